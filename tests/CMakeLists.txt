@@ -1,0 +1,36 @@
+# Unit tests per library (GoogleTest, registered with CTest).
+set(AVP_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+add_executable(avp_common_tests
+  common/geometry_test.cpp
+  common/vehicle_model_test.cpp
+  common/clock_test.cpp
+  common/command_line_test.cpp
+  common/logging_test.cpp
+  common/lane_graph_test.cpp
+  common/premises_loader_test.cpp
+)
+target_link_libraries(avp_common_tests PRIVATE avp::common avp_map_summary GTest::gtest_main avp::warnings)
+target_compile_definitions(avp_common_tests PRIVATE
+  AVP_TEST_DATA_DIR="${AVP_TEST_DATA_DIR}"
+  AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
+  AVP_README="${AVP_SOURCE_ROOT}/README.md")
+gtest_discover_tests(avp_common_tests DISCOVERY_TIMEOUT 60)
+
+# The map checker as a user runs it: exit codes and messages.
+add_test(NAME mapcheck.default_map_is_valid
+  COMMAND avp_mapcheck ${AVP_SOURCE_ROOT}/deploy/maps/default.textproto)
+set_tests_properties(mapcheck.default_map_is_valid PROPERTIES
+  PASS_REGULAR_EXPRESSION "default.textproto: OK")
+add_test(NAME mapcheck.small_map_is_valid
+  COMMAND avp_mapcheck ${AVP_SOURCE_ROOT}/deploy/maps/small.textproto)
+set_tests_properties(mapcheck.small_map_is_valid PROPERTIES PASS_REGULAR_EXPRESSION "small.textproto: OK")
+add_test(NAME mapcheck.bad_map_exits_2
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:avp_mapcheck>
+          -DARGS=${AVP_TEST_DATA_DIR}/maps/overlapping_places.textproto -DEXPECT_CODE=2
+          -DEXPECT_OUTPUT=overlapping_places.textproto:[0-9]+:\ error:\ place
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME mapcheck.missing_file_exits_2
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:avp_mapcheck> -DARGS=/nonexistent/map.textproto
+          -DEXPECT_CODE=2 -DEXPECT_OUTPUT=no\ such\ file
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
