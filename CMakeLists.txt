@@ -57,6 +57,7 @@ endif()
 
 # ---------------------------------------------------------------- project
 set(AVP_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(tools)
 

@@ -25,9 +25,11 @@ add_library(avp_common STATIC
   src/premises/premises_conversion.cpp
   src/premises/premises_validation.cpp
   src/premises/premises_loader.cpp
+  src/protocol/rejection.cpp
 )
 add_library(avp::common ALIAS avp_common)
 target_include_directories(avp_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avp_common
   PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt avp_common_proto protobuf::libprotobuf
   PRIVATE avp::warnings)
+add_subdirectory(dds)

@@ -1,0 +1,52 @@
+#include "avp/dds/qos.hpp"
+
+namespace avp::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+// Enough instances for every place of the largest map the IDL allows.
+constexpr std::int32_t kMaxInstances = 4096;
+
+eprosima::fastrtps::Duration_t toDuration(std::chrono::nanoseconds ns) {
+  if (ns.count() <= 0) return eprosima::fastrtps::c_TimeInfinite;
+  const auto seconds = std::chrono::duration_cast<std::chrono::seconds>(ns);
+  return {static_cast<std::int32_t>(seconds.count()), static_cast<std::uint32_t>((ns - seconds).count())};
+}
+
+template <typename Qos>
+void apply(const TopicQos& spec, Qos& qos) {
+  qos.reliability().kind = spec.reliability == Reliability::kReliable ? fdds::RELIABLE_RELIABILITY_QOS
+                                                                      : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = spec.durability == Durability::kTransientLocal ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                                                         : fdds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = spec.depth;
+  qos.resource_limits().max_instances = kMaxInstances;
+  qos.resource_limits().max_samples_per_instance = spec.depth;
+  qos.resource_limits().max_samples = 0;  // unlimited: bounded by instances x depth
+  qos.deadline().period = toDuration(spec.deadline);
+  qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  qos.liveliness().lease_duration = toDuration(spec.liveliness_lease);
+  if (spec.liveliness_lease.count() > 0) {
+    // Assert well within the lease so one lost announcement is not a loss.
+    qos.liveliness().announcement_period = toDuration(spec.liveliness_lease / 4);
+  }
+}
+
+}  // namespace
+
+fdds::DataWriterQos writerQos(const TopicQos& spec) {
+  fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  apply(spec, qos);
+  return qos;
+}
+
+fdds::DataReaderQos readerQos(const TopicQos& spec) {
+  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  apply(spec, qos);
+  return qos;
+}
+
+}  // namespace avp::dds
