@@ -34,3 +34,24 @@ add_test(NAME mapcheck.missing_file_exits_2
   COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:avp_mapcheck> -DARGS=/nonexistent/map.textproto
           -DEXPECT_CODE=2 -DEXPECT_OUTPUT=no\ such\ file
           -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+
+# ---------------------------------------------------------------- DDS
+add_library(avp_test_support STATIC support/child_process.cpp)
+target_include_directories(avp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(avp_test_support PRIVATE avp::warnings)
+
+add_executable(avp_dds_test_peer dds/test_peer.cpp)
+target_link_libraries(avp_dds_test_peer PRIVATE avp::dds avp::warnings)
+
+add_executable(avp_dds_conversion_tests dds/conversion_test.cpp)
+target_link_libraries(avp_dds_conversion_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
+target_compile_definitions(avp_dds_conversion_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
+gtest_discover_tests(avp_dds_conversion_tests DISCOVERY_TIMEOUT 60)
+
+# Over loopback DDS with a second process. Domain ids 110..129 belong to
+# these tests: every test has its own, so that parallel runs never meet.
+add_executable(avp_dds_process_tests dds/dds_process_test.cpp)
+target_link_libraries(avp_dds_process_tests PRIVATE avp::dds avp_test_support GTest::gtest_main avp::warnings)
+target_compile_definitions(avp_dds_process_tests PRIVATE AVP_DDS_TEST_PEER="$<TARGET_FILE:avp_dds_test_peer>")
+add_dependencies(avp_dds_process_tests avp_dds_test_peer)
+gtest_discover_tests(avp_dds_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS dds)

@@ -32,10 +32,10 @@ struct LivelinessChange {
 
 template <typename Idl>
 struct ReaderCallbacks {
-  std::function<void(const Idl&, const SampleMeta&)> on_sample;
-  std::function<void(int matched_writers)> on_matched;
-  std::function<void(int total_missed)> on_deadline_missed;  // an instance was not updated in time
-  std::function<void(const LivelinessChange&)> on_liveliness_changed;
+  std::function<void(const Idl&, const SampleMeta&)> on_sample{};
+  std::function<void(int matched_writers)> on_matched{};
+  std::function<void(int total_missed)> on_deadline_missed{};  // an instance was not updated in time
+  std::function<void(const LivelinessChange&)> on_liveliness_changed{};
 };
 
 // A typed DataReader on one topic, with the topic's QoS profile. Callbacks

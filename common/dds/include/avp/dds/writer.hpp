@@ -19,9 +19,9 @@
 namespace avp::dds {
 
 struct WriterCallbacks {
-  std::function<void(int matched_readers)> on_matched;
-  std::function<void()> on_deadline_missed;  // this writer did not write in time
-  std::function<void()> on_liveliness_lost;
+  std::function<void(int matched_readers)> on_matched{};
+  std::function<void()> on_deadline_missed{};  // this writer did not write in time
+  std::function<void()> on_liveliness_lost{};
 };
 
 // A typed DataWriter on one topic, with the topic's QoS profile.

@@ -1,0 +1,32 @@
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include <sys/types.h>
+
+namespace avp::test {
+
+// A process a test starts: SIGTERM then, if it lingers, SIGKILL on
+// destruction, so that no test leaves a process behind.
+class ChildProcess {
+ public:
+  explicit ChildProcess(std::vector<std::string> argv);
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
+  void signal(int sig) const;
+  // Waits for the exit; returns its status code, or -1 on timeout or a signal death.
+  int wait(std::chrono::milliseconds timeout);
+  // SIGTERM, a grace period, then SIGKILL.
+  void stop();
+
+ private:
+  pid_t pid_ = -1;
+};
+
+}  // namespace avp::test
