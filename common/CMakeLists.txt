@@ -20,6 +20,7 @@ add_library(avp_common STATIC
   src/util/logging.cpp
   src/util/command_line.cpp
   src/util/text_proto.cpp
+  src/util/child_process.cpp
   src/premises/lane_graph.cpp
   src/premises/premises.cpp
   src/premises/premises_conversion.cpp

@@ -36,10 +36,6 @@ add_test(NAME mapcheck.missing_file_exits_2
           -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 
 # ---------------------------------------------------------------- DDS
-add_library(avp_test_support STATIC support/child_process.cpp)
-target_include_directories(avp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(avp_test_support PRIVATE avp::warnings)
-
 add_executable(avp_dds_test_peer dds/test_peer.cpp)
 target_link_libraries(avp_dds_test_peer PRIVATE avp::dds avp::warnings)
 
@@ -48,10 +44,20 @@ target_link_libraries(avp_dds_conversion_tests PRIVATE avp::dds GTest::gtest_mai
 target_compile_definitions(avp_dds_conversion_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
 gtest_discover_tests(avp_dds_conversion_tests DISCOVERY_TIMEOUT 60)
 
-# Over loopback DDS with a second process. Domain ids 110..129 belong to
+# Over loopback DDS with a second process. Domain ids 110..139 belong to
 # these tests: every test has its own, so that parallel runs never meet.
 add_executable(avp_dds_process_tests dds/dds_process_test.cpp)
-target_link_libraries(avp_dds_process_tests PRIVATE avp::dds avp_test_support GTest::gtest_main avp::warnings)
+target_link_libraries(avp_dds_process_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_dds_process_tests PRIVATE AVP_DDS_TEST_PEER="$<TARGET_FILE:avp_dds_test_peer>")
 add_dependencies(avp_dds_process_tests avp_dds_test_peer)
 gtest_discover_tests(avp_dds_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS dds)
+
+# The benchmarks still run (not a timing test: only that they work and report).
+if(TARGET dds_latency)
+  add_test(NAME bench.dds_latency_reports
+    COMMAND dds_latency --json --round-trips 40 --blocks 2 --warmup 10 --load-cars 5 --domain 130)
+  set_tests_properties(bench.dds_latency_reports PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"udp-loopback\": {\"idle\": {\"wrapper\": {\"rtt_p50_us\": [0-9.]+.*\"ratio_p50\"" TIMEOUT 120 LABELS dds)
+  add_test(NAME bench.conversion_bench_runs COMMAND conversion_bench --benchmark_min_time=0.01)
+  set_tests_properties(bench.conversion_bench_runs PROPERTIES PASS_REGULAR_EXPRESSION "CarStatusFromIdl/20")
+endif()

@@ -1,5 +1,6 @@
 // DDS between real processes on loopback: each test on its own domain id
-// (110..129), the peer process started and stopped by the test.
+// (110..129; 130.. are the benchmark smoke tests), the peer process started
+// and stopped by the test.
 #include <atomic>
 #include <csignal>
 #include <mutex>
@@ -11,7 +12,7 @@
 #include "avp/dds/conversion.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/writer.hpp"
-#include "child_process.hpp"
+#include "avp/util/child_process.hpp"
 #include "test_topics.hpp"
 
 namespace avp::dds {
@@ -19,11 +20,11 @@ namespace {
 
 using namespace std::chrono_literals;
 
-test::ChildProcess startPeer(const std::string& mode, int domain, const std::string& transport = "udp-loopback",
+ChildProcess startPeer(const std::string& mode, int domain, const std::string& transport = "udp-loopback",
                              std::vector<std::string> extra = {}) {
   std::vector<std::string> argv{AVP_DDS_TEST_PEER, mode, "--domain", std::to_string(domain), "--transport", transport};
   argv.insert(argv.end(), extra.begin(), extra.end());
-  return test::ChildProcess(std::move(argv));
+  return ChildProcess(std::move(argv));
 }
 
 std::unique_ptr<Participant> makeParticipant(int domain, TransportProfile transport = TransportProfile::kUdpLoopback) {
@@ -211,6 +212,78 @@ TEST(Validation, MalformedSamplesAreRejectedAndGoodOnesStillArrive) {
   EXPECT_GE(rejected.get(RejectReason::kUnknownVersion), 2u);
   EXPECT_GE(rejected.get(RejectReason::kUnknownEnum), 2u);
   EXPECT_EQ(last_good_stamp.load() % 5, 4) << "only the fifth of each cycle is good";
+}
+
+TEST(Shutdown, SigtermEndsAPeerCleanlyAndItsWriterGoesAtOnce) {
+  constexpr int kDomain = 117;
+  auto peer = startPeer("heartbeat", kDomain);
+  auto participant = makeParticipant(kDomain);
+  std::atomic<int> samples{0}, alive{0};
+  auto reader = Reader<avp_msg::CarStatus>::create(
+      *participant, topics::kCarStatus,
+      {.on_sample = [&](const avp_msg::CarStatus&, const SampleMeta&) { ++samples; },
+       .on_liveliness_changed = [&](const LivelinessChange& c) { alive = c.alive_writers; }});
+  ASSERT_TRUE(reader.has_value());
+  ASSERT_TRUE(eventually([&] { return samples.load() >= 3 && alive.load() == 1; }, 10s));
+  const auto sent = std::chrono::steady_clock::now();
+  peer.signal(SIGTERM);
+  EXPECT_EQ(peer.wait(5s), 0) << "the peer did not exit with status 0 on SIGTERM";
+  // A writer deleted on shutdown is gone at once, not after its 2 s lease.
+  EXPECT_TRUE(eventually([&] { return alive.load() == 0 && (*reader)->matchedWriters() == 0; }, 1500ms));
+  EXPECT_LT(std::chrono::steady_clock::now() - sent, kCarStatusLease);
+}
+
+TEST(DiscoveryServer, ClientsFindEachOtherThroughIt) {
+  constexpr int kDomain = 118;
+  const std::string port = "11918";  // this test's own server port
+  ChildProcess server({"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", port});
+  auto peer = startPeer("places", kDomain, "udp-loopback", {"--count", "5", "--discovery-server", "127.0.0.1:" + port});
+  ParticipantOptions options;
+  options.domain_id = kDomain;
+  options.transport = TransportProfile::kUdpLoopback;
+  options.discovery_server = "127.0.0.1:" + port;
+  auto participant = Participant::create(options);
+  ASSERT_TRUE(participant.has_value()) << participant.error();
+  std::mutex mutex;
+  std::set<std::string> keys;
+  auto reader = Reader<avp_msg::PlaceStatus>::create(
+      **participant, topics::kPlaces, {.on_sample = [&](const avp_msg::PlaceStatus& p, const SampleMeta&) {
+        std::lock_guard lock(mutex);
+        keys.insert(p.place_id());
+      }});
+  ASSERT_TRUE(reader.has_value());
+  EXPECT_TRUE(eventually([&] { std::lock_guard lock(mutex); return keys.size() == 5; }, 15s));
+}
+
+TEST(ParticipantOptions, FromFlagsAndEnvironment) {
+  const auto parse = [](std::vector<const char*> args) {
+    CommandLine cli("t", "test");
+    addParticipantOptions(cli);
+    args.insert(args.begin(), "t");
+    EXPECT_TRUE(cli.parse(static_cast<int>(args.size()), args.data()).has_value());
+    return participantOptionsFrom(cli, "t");
+  };
+  ::unsetenv("AVP_DOMAIN");
+  ::unsetenv("AVP_TRANSPORT");
+  ::unsetenv("AVP_PEERS");
+  ::unsetenv("AVP_DISCOVERY_SERVER");
+  EXPECT_EQ(parse({})->domain_id, 0);
+  EXPECT_EQ(parse({})->transport, TransportProfile::kDefault);
+  ::setenv("AVP_DOMAIN", "42", 1);
+  EXPECT_EQ(parse({})->domain_id, 42);
+  EXPECT_EQ(parse({"--domain", "7"})->domain_id, 7);  // the flag wins
+  ::unsetenv("AVP_DOMAIN");
+  const auto too_high = parse({"--domain", "233"});
+  ASSERT_FALSE(too_high.has_value());
+  EXPECT_NE(too_high.error().find("0..232"), std::string::npos);
+  EXPECT_FALSE(parse({"--domain", "seven"}).has_value());
+  EXPECT_EQ(parse({"--transport", "udp-lan"})->transport, TransportProfile::kUdpLan);
+  EXPECT_FALSE(parse({"--transport", "carrier-pigeon"}).has_value());
+  const auto peers = parse({"--peers", "10.0.0.2,10.0.0.3"});
+  ASSERT_TRUE(peers.has_value());
+  EXPECT_EQ(peers->initial_peers.size(), 2u);
+  EXPECT_FALSE(parse({"--peers", "not-an-ip"}).has_value());
+  EXPECT_FALSE(parse({"--discovery-server", "127.0.0.1"}).has_value());
 }
 
 }  // namespace

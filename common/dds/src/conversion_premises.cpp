@@ -43,56 +43,56 @@ class PremisesCheck {
     for (const auto& n : m.lane_nodes()) nodes_.insert(n.id());
   }
 
-  void point(const std::string& field, const avp_msg::Vec2& p) {
-    check_.finite(field + ".x", p.x()).finite(field + ".y", p.y());
+  void point(const FieldName& field, const avp_msg::Vec2& p) {
+    check_.finite(field.then("x"), p.x()).finite(field.then("y"), p.y());
     inBounds(field, p.x(), p.y());
   }
 
-  void pose(const std::string& field, const avp_msg::Pose2& p) {
-    check_.finite(field + ".x", p.x()).finite(field + ".y", p.y()).finite(field + ".heading", p.heading());
+  void pose(const FieldName& field, const avp_msg::Pose2& p) {
+    check_.finite(field.then("x"), p.x()).finite(field.then("y"), p.y()).finite(field.then("heading"), p.heading());
     inBounds(field, p.x(), p.y());
   }
 
-  void box(const std::string& field, const avp_msg::OrientedBox& b) {
-    pose(field + ".pose", b.pose());
-    check_.positive(field + ".length", b.length()).positive(field + ".width", b.width());
+  void box(const FieldName& field, const avp_msg::OrientedBox& b) {
+    pose(field.then("pose"), b.pose());
+    check_.positive(field.then("length"), b.length()).positive(field.then("width"), b.width());
   }
 
-  void polyline(const std::string& field, const std::vector<avp_msg::Vec2>& points, std::size_t min_points) {
+  void polyline(const FieldName& field, const std::vector<avp_msg::Vec2>& points, std::size_t min_points) {
     check_.size(field, points.size(), avp_msg::MAX_POLYGON_POINTS);
     if (check_.ok() && points.size() < min_points) {
       check_.fail(RejectReason::kInvalidValue,
-                  fmt::format("{} has {} points, needs at least {}", field, points.size(), min_points));
+                  fmt::format("{} has {} points, needs at least {}", field.str(), points.size(), min_points));
     }
-    for (std::size_t i = 0; i < points.size() && check_.ok(); ++i) point(fmt::format("{}[{}]", field, i), points[i]);
+    for (std::size_t i = 0; i < points.size() && check_.ok(); ++i) point(field.at(i), points[i]);
   }
 
-  void node(const std::string& field, const std::string& id) {
+  void node(const FieldName& field, const std::string& id) {
     check_.id(field, id);
     if (check_.ok() && !nodes_.contains(id)) {
-      check_.fail(RejectReason::kUnknownId, fmt::format("{} '{}' is not a lane node", field, id));
+      check_.fail(RejectReason::kUnknownId, fmt::format("{} '{}' is not a lane node", field.str(), id));
     }
   }
 
-  void nodeIndex(const std::string& field, std::uint32_t index) {
+  void nodeIndex(const FieldName& field, std::uint32_t index) {
     if (check_.ok() && index >= m_.lane_nodes().size()) {
       check_.fail(RejectReason::kUnknownId,
-                  fmt::format("{} is {}, there are {} lane nodes", field, index, m_.lane_nodes().size()));
+                  fmt::format("{} is {}, there are {} lane nodes", field.str(), index, m_.lane_nodes().size()));
     }
   }
 
-  void zone(const std::string& field, const avp_msg::Zone& z) {
-    check_.id(field + ".id", z.id(), false);
-    box(field + ".area", z.area());
-    node(field + ".lane_node", z.lane_node());
+  void zone(const FieldName& field, const avp_msg::Zone& z) {
+    check_.id(field.then("id"), z.id(), false);
+    box(field.then("area"), z.area());
+    node(field.then("lane_node"), z.lane_node());
   }
 
  private:
-  void inBounds(const std::string& field, double x, double y) {
+  void inBounds(const FieldName& field, double x, double y) {
     const auto& lo = m_.bounds_min();
     const auto& hi = m_.bounds_max();
     if (check_.ok() && (x < lo.x() || x > hi.x() || y < lo.y() || y > hi.y())) {
-      check_.fail(RejectReason::kOutOfMap, fmt::format("{} ({:.2f}, {:.2f}) is outside the bounds", field, x, y));
+      check_.fail(RejectReason::kOutOfMap, fmt::format("{} ({:.2f}, {:.2f}) is outside the bounds", field.str(), x, y));
     }
   }
 
@@ -214,70 +214,70 @@ Validated<Premises> fromIdl(const avp_msg::Premises& m, const ValidationContext&
   }
   PremisesCheck premises(m, check);
   for (std::size_t i = 0; i < m.lane_nodes().size() && check.ok(); ++i) {
-    check.id(fmt::format("lane_nodes[{}].id", i), m.lane_nodes()[i].id());
-    premises.point(fmt::format("lane_nodes[{}].position", i), m.lane_nodes()[i].position());
+    check.id(FieldName("lane_nodes", i).then("id"), m.lane_nodes()[i].id());
+    premises.point(FieldName("lane_nodes", i).then("position"), m.lane_nodes()[i].position());
   }
   for (std::size_t i = 0; i < m.places().size() && check.ok(); ++i) {
     const auto& p = m.places()[i];
-    const std::string f = fmt::format("places[{}]", i);
-    check.id(f + ".id", p.id()).enumeration(f + ".kind", p.kind(), avp_msg::PLACE_KIND_EV);
-    premises.pose(f + ".pose", p.pose());
-    check.positive(f + ".length", p.length()).positive(f + ".width", p.width());
-    premises.node(f + ".approach_node", p.approach_node());
+    const FieldName f("places", i);
+    check.id(f.then("id"), p.id()).enumeration(f.then("kind"), p.kind(), avp_msg::PLACE_KIND_EV);
+    premises.pose(f.then("pose"), p.pose());
+    check.positive(f.then("length"), p.length()).positive(f.then("width"), p.width());
+    premises.node(f.then("approach_node"), p.approach_node());
   }
   for (std::size_t i = 0; i < m.lane_edges().size() && check.ok(); ++i) {
     const auto& e = m.lane_edges()[i];
-    const std::string f = fmt::format("lane_edges[{}]", i);
-    premises.nodeIndex(f + ".from_node", e.from_node());
-    premises.nodeIndex(f + ".to_node", e.to_node());
-    check.positive(f + ".speed_limit", e.speed_limit()).positive(f + ".width", e.width());
+    const FieldName f("lane_edges", i);
+    premises.nodeIndex(f.then("from_node"), e.from_node());
+    premises.nodeIndex(f.then("to_node"), e.to_node());
+    check.positive(f.then("speed_limit"), e.speed_limit()).positive(f.then("width"), e.width());
   }
   for (std::size_t i = 0; i < m.turn_restrictions().size() && check.ok(); ++i) {
     const auto& r = m.turn_restrictions()[i];
-    const std::string f = fmt::format("turn_restrictions[{}]", i);
-    premises.nodeIndex(f + ".from_node", r.from_node());
-    premises.nodeIndex(f + ".via_node", r.via_node());
-    premises.nodeIndex(f + ".to_node", r.to_node());
+    const FieldName f("turn_restrictions", i);
+    premises.nodeIndex(f.then("from_node"), r.from_node());
+    premises.nodeIndex(f.then("via_node"), r.via_node());
+    premises.nodeIndex(f.then("to_node"), r.to_node());
   }
   for (std::size_t i = 0; i < m.obstacles().size() && check.ok(); ++i) {
     const auto& o = m.obstacles()[i];
-    const std::string f = fmt::format("obstacles[{}]", i);
-    check.id(f + ".id", o.id()).enumeration(f + ".kind", o.kind(), avp_msg::OBSTACLE_KIND_FIXTURE);
-    premises.polyline(f + ".shape", o.shape().points(), 3);
-    if (o.is_box()) premises.box(f + ".box", o.box());
+    const FieldName f("obstacles", i);
+    check.id(f.then("id"), o.id()).enumeration(f.then("kind"), o.kind(), avp_msg::OBSTACLE_KIND_FIXTURE);
+    premises.polyline(f.then("shape"), o.shape().points(), 3);
+    if (o.is_box()) premises.box(f.then("box"), o.box());
   }
   for (std::size_t i = 0; i < m.walls().size() && check.ok(); ++i) {
     const auto& w = m.walls()[i];
-    const std::string f = fmt::format("walls[{}]", i);
-    check.id(f + ".id", w.id());
-    premises.polyline(f + ".line", w.line(), 2);
-    check.positive(f + ".thickness", w.thickness());
+    const FieldName f("walls", i);
+    check.id(f.then("id"), w.id());
+    premises.polyline(f.then("line"), w.line(), 2);
+    check.positive(f.then("thickness"), w.thickness());
   }
   premises.zone("drop_off", m.drop_off());
   premises.zone("pick_up", m.pick_up());
   for (std::size_t i = 0; i < m.exits().size() && check.ok(); ++i) {
     const auto& e = m.exits()[i];
-    check.id(fmt::format("exits[{}].id", i), e.id())
-        .enumeration(fmt::format("exits[{}].kind", i), e.kind(), avp_msg::EXIT_KIND_STAIRS);
-    premises.point(fmt::format("exits[{}].position", i), e.position());
+    check.id(FieldName("exits", i).then("id"), e.id())
+        .enumeration(FieldName("exits", i).then("kind"), e.kind(), avp_msg::EXIT_KIND_STAIRS);
+    premises.point(FieldName("exits", i).then("position"), e.position());
   }
   for (std::size_t i = 0; i < m.areas().size() && check.ok(); ++i) {
     const auto& a = m.areas()[i];
-    check.id(fmt::format("areas[{}].id", i), a.id())
-        .enumeration(fmt::format("areas[{}].kind", i), a.kind(), avp_msg::AREA_KIND_CROSSING);
-    premises.polyline(fmt::format("areas[{}].shape", i), a.shape().points(), 3);
+    check.id(FieldName("areas", i).then("id"), a.id())
+        .enumeration(FieldName("areas", i).then("kind"), a.kind(), avp_msg::AREA_KIND_CROSSING);
+    premises.polyline(FieldName("areas", i).then("shape"), a.shape().points(), 3);
   }
   for (std::size_t i = 0; i < m.sensors().size() && check.ok(); ++i) {
     const auto& s = m.sensors()[i];
-    const std::string f = fmt::format("sensors[{}]", i);
-    check.id(f + ".id", s.id());
-    premises.pose(f + ".pose", s.pose());
-    premises.polyline(f + ".coverage", s.coverage().points(), 3);
-    check.positive(f + ".rate_hz", s.rate_hz())
-        .positive(f + ".position_sigma", s.position_sigma())
-        .probability(f + ".detection_probability", s.detection_probability())
-        .nonNegative(f + ".false_alarm_rate_hz", s.false_alarm_rate_hz())
-        .nonNegative(f + ".latency", s.latency());
+    const FieldName f("sensors", i);
+    check.id(f.then("id"), s.id());
+    premises.pose(f.then("pose"), s.pose());
+    premises.polyline(f.then("coverage"), s.coverage().points(), 3);
+    check.positive(f.then("rate_hz"), s.rate_hz())
+        .positive(f.then("position_sigma"), s.position_sigma())
+        .probability(f.then("detection_probability"), s.detection_probability())
+        .nonNegative(f.then("false_alarm_rate_hz"), s.false_alarm_rate_hz())
+        .nonNegative(f.then("latency"), s.latency());
   }
   if (!check.ok()) return std::unexpected(check.rejection());
 

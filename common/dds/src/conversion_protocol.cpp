@@ -116,9 +116,9 @@ Validated<Assignment> fromIdl(const avp_msg::Assignment& m, const ValidationCont
   if (check.ok() && m.revision() == 0) check.fail(RejectReason::kInvalidValue, "revision is 0, revisions start at 1");
   for (std::size_t i = 0; i < m.itinerary().size() && check.ok(); ++i) {
     const auto& w = m.itinerary()[i];
-    const std::string field = fmt::format("itinerary[{}]", i);
-    check.finite(field + ".x", w.x()).finite(field + ".y", w.y()).finite(field + ".heading", w.heading());
-    check.positive(field + ".speed_limit", w.speed_limit()).inMap(field, w.x(), w.y());
+    const FieldName field("itinerary", i);
+    check.finite(field.then("x"), w.x()).finite(field.then("y"), w.y()).finite(field.then("heading"), w.heading());
+    check.positive(field.then("speed_limit"), w.speed_limit()).inMap(field, w.x(), w.y());
   }
   if (!check.ok()) return std::unexpected(check.rejection());
   Assignment out{m.header().stamp_ns(), m.car_id(), m.request_id(), m.revision(), enumCast<AssignmentKind>(m.kind()),
@@ -154,7 +154,7 @@ Validated<CarStatus> fromIdl(const avp_msg::CarStatus& m, const ValidationContex
       .text("reason", m.reason())
       .size("trajectory", m.trajectory().size(), avp_msg::MAX_TRAJECTORY_STATES);
   for (std::size_t i = 0; i < m.trajectory().size() && check.ok(); ++i) {
-    check.timedState(fmt::format("trajectory[{}]", i), m.trajectory()[i]);
+    check.timedState(FieldName("trajectory", i), m.trajectory()[i]);
   }
   if (!check.ok()) return std::unexpected(check.rejection());
   CarStatus out{m.header().stamp_ns(), m.car_id(), fromIdl(m.state()), fromIdl(m.covariance()),
@@ -224,25 +224,25 @@ Validated<MovingObjects> fromIdl(const avp_msg::MovingObjects& m, const Validati
   check.version(m.header()).size("objects", m.objects().size(), avp_msg::MAX_MOVING_OBJECTS);
   for (std::size_t i = 0; i < m.objects().size() && check.ok(); ++i) {
     const auto& o = m.objects()[i];
-    const std::string f = fmt::format("objects[{}]", i);
-    check.enumeration(f + ".object_class", o.object_class(), avp_msg::OBJECT_CLASS_AVP_CAR)
-        .id(f + ".car_id", o.car_id(), o.object_class() == avp_msg::OBJECT_CLASS_AVP_CAR)
-        .pose(f + ".pose", o.pose())
-        .finite(f + ".velocity.x", o.velocity().x())
-        .finite(f + ".velocity.y", o.velocity().y())
-        .covariance(f + ".covariance", o.covariance())
-        .size(f + ".prediction", o.prediction().size(), avp_msg::MAX_PREDICTION_SAMPLES)
-        .size(f + ".goals", o.goals().size(), avp_msg::MAX_GOALS);
+    const FieldName f("objects", i);
+    check.enumeration(f.then("object_class"), o.object_class(), avp_msg::OBJECT_CLASS_AVP_CAR)
+        .id(f.then("car_id"), o.car_id(), o.object_class() == avp_msg::OBJECT_CLASS_AVP_CAR)
+        .pose(f.then("pose"), o.pose())
+        .finite(f.then("velocity").then("x"), o.velocity().x())
+        .finite(f.then("velocity").then("y"), o.velocity().y())
+        .covariance(f.then("covariance"), o.covariance())
+        .size(f.then("prediction"), o.prediction().size(), avp_msg::MAX_PREDICTION_SAMPLES)
+        .size(f.then("goals"), o.goals().size(), avp_msg::MAX_GOALS);
     for (std::size_t k = 0; k < o.prediction().size() && check.ok(); ++k) {
       const auto& p = o.prediction()[k];
       // Predictions may run past the walls of the premises; only finiteness.
-      check.finite(fmt::format("{}.prediction[{}].position.x", f, k), p.position().x())
-          .finite(fmt::format("{}.prediction[{}].position.y", f, k), p.position().y())
-          .nonNegative(fmt::format("{}.prediction[{}].spread", f, k), p.spread());
+      check.finite(f.then("prediction", k).then("position").then("x"), p.position().x())
+          .finite(f.then("prediction", k).then("position").then("y"), p.position().y())
+          .nonNegative(f.then("prediction", k).then("spread"), p.spread());
     }
     for (std::size_t k = 0; k < o.goals().size() && check.ok(); ++k) {
-      check.id(fmt::format("{}.goals[{}].goal_id", f, k), o.goals()[k].goal_id())
-          .probability(fmt::format("{}.goals[{}].probability", f, k), o.goals()[k].probability());
+      check.id(f.then("goals", k).then("goal_id"), o.goals()[k].goal_id())
+          .probability(f.then("goals", k).then("probability"), o.goals()[k].probability());
     }
   }
   if (!check.ok()) return std::unexpected(check.rejection());
@@ -331,7 +331,7 @@ Validated<Diagnostics> fromIdl(const avp_msg::Diagnostics& m, const ValidationCo
       .text("detail", m.detail())
       .size("counters", m.counters().size(), avp_msg::MAX_COUNTERS);
   for (std::size_t i = 0; i < m.counters().size() && check.ok(); ++i) {
-    check.id(fmt::format("counters[{}].name", i), m.counters()[i].name());
+    check.id(FieldName("counters", i).then("name"), m.counters()[i].name());
   }
   if (!check.ok()) return std::unexpected(check.rejection());
   Diagnostics out{m.header().stamp_ns(), m.process_id(), enumCast<Health>(m.health()), m.detail(), {}};

@@ -99,10 +99,10 @@ Validated<Detections> fromIdl(const avp_msg::Detections& m, const ValidationCont
                                                                  avp_msg::MAX_DETECTIONS);
   for (std::size_t i = 0; i < m.detections().size() && check.ok(); ++i) {
     const auto& d = m.detections()[i];
-    const std::string f = fmt::format("detections[{}]", i);
-    check.enumeration(f + ".object_class", d.object_class(), kLastObjectClass)
-        .point(f + ".position", d.position())
-        .covariance(f + ".covariance", d.covariance());
+    const FieldName f("detections", i);
+    check.enumeration(f.then("object_class"), d.object_class(), kLastObjectClass)
+        .point(f.then("position"), d.position())
+        .covariance(f.then("covariance"), d.covariance());
   }
   if (!check.ok()) return std::unexpected(check.rejection());
   Detections out{m.header().stamp_ns(), m.sensor_id(), m.measured_ns(), {}};
@@ -219,17 +219,17 @@ Validated<GroundTruth> fromIdl(const avp_msg::GroundTruth& m, const ValidationCo
   check.version(m.header()).size("objects", m.objects().size(), avp_msg::MAX_TRUTH_OBJECTS);
   for (std::size_t i = 0; i < m.objects().size() && check.ok(); ++i) {
     const auto& o = m.objects()[i];
-    const std::string f = fmt::format("objects[{}]", i);
-    check.id(f + ".id", o.id())
-        .enumeration(f + ".object_class", o.object_class(), kLastObjectClass)
-        .pose(f + ".pose", o.pose())
-        .finite(f + ".velocity.x", o.velocity().x())
-        .finite(f + ".velocity.y", o.velocity().y())
-        .finite(f + ".footprint.pose.x", o.footprint().pose().x())
-        .finite(f + ".footprint.pose.y", o.footprint().pose().y())
-        .finite(f + ".footprint.pose.heading", o.footprint().pose().heading())
-        .positive(f + ".footprint.length", o.footprint().length())
-        .positive(f + ".footprint.width", o.footprint().width());
+    const FieldName f("objects", i);
+    check.id(f.then("id"), o.id())
+        .enumeration(f.then("object_class"), o.object_class(), kLastObjectClass)
+        .pose(f.then("pose"), o.pose())
+        .finite(f.then("velocity").then("x"), o.velocity().x())
+        .finite(f.then("velocity").then("y"), o.velocity().y())
+        .finite(f.then("footprint").then("pose").then("x"), o.footprint().pose().x())
+        .finite(f.then("footprint").then("pose").then("y"), o.footprint().pose().y())
+        .finite(f.then("footprint").then("pose").then("heading"), o.footprint().pose().heading())
+        .positive(f.then("footprint").then("length"), o.footprint().length())
+        .positive(f.then("footprint").then("width"), o.footprint().width());
   }
   if (!check.ok()) return std::unexpected(check.rejection());
   GroundTruth out{m.header().stamp_ns(), m.tick(), {}};

@@ -1,4 +1,4 @@
-#include "child_process.hpp"
+#include "avp/util/child_process.hpp"
 
 #include <csignal>
 #include <stdexcept>
@@ -9,13 +9,14 @@
 
 extern char** environ;
 
-namespace avp::test {
+namespace avp {
 
 ChildProcess::ChildProcess(std::vector<std::string> argv) {
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);
-  if (posix_spawn(&pid_, args[0], nullptr, nullptr, args.data(), environ) != 0) {
+  // posix_spawnp: a bare program name is looked up on PATH.
+  if (posix_spawnp(&pid_, args[0], nullptr, nullptr, args.data(), environ) != 0) {
     pid_ = -1;
     throw std::runtime_error("cannot start " + argv[0]);
   }
@@ -52,4 +53,4 @@ void ChildProcess::stop() {
   }
 }
 
-}  // namespace avp::test
+}  // namespace avp

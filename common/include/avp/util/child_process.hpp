@@ -6,10 +6,10 @@
 
 #include <sys/types.h>
 
-namespace avp::test {
+namespace avp {
 
-// A process a test starts: SIGTERM then, if it lingers, SIGKILL on
-// destruction, so that no test leaves a process behind.
+// A process started by a test, a benchmark or a launcher: SIGTERM then, if it
+// lingers, SIGKILL on destruction, so that nothing is left behind.
 class ChildProcess {
  public:
   explicit ChildProcess(std::vector<std::string> argv);
@@ -29,4 +29,4 @@ class ChildProcess {
   pid_t pid_ = -1;
 };
 
-}  // namespace avp::test
+}  // namespace avp

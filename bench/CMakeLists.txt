@@ -1,0 +1,11 @@
+# Benchmarks: programs that print JSON (or Google Benchmark). See README.md
+# "Performance" for what each reports and the figures measured here.
+add_executable(dds_latency
+  dds_latency/main.cpp
+  dds_latency/wrapped_path.cpp
+  dds_latency/plain_path.cpp)
+target_link_libraries(dds_latency PRIVATE avp::dds avp::warnings)
+
+add_executable(conversion_bench conversion_bench.cpp)
+target_link_libraries(conversion_bench PRIVATE avp::dds benchmark::benchmark avp::warnings)
+target_compile_definitions(conversion_bench PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
