@@ -39,10 +39,13 @@ add_test(NAME mapcheck.missing_file_exits_2
 add_executable(avp_dds_test_peer dds/test_peer.cpp)
 target_link_libraries(avp_dds_test_peer PRIVATE avp::dds avp::warnings)
 
-add_executable(avp_dds_conversion_tests dds/conversion_test.cpp)
-target_link_libraries(avp_dds_conversion_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
-target_compile_definitions(avp_dds_conversion_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
-gtest_discover_tests(avp_dds_conversion_tests DISCOVERY_TIMEOUT 60)
+# Without a network: conversions, validation, the topic table and its QoS.
+add_executable(avp_dds_unit_tests dds/conversion_test.cpp dds/topics_test.cpp)
+target_link_libraries(avp_dds_unit_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
+target_compile_definitions(avp_dds_unit_tests PRIVATE
+  AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
+  AVP_README="${AVP_SOURCE_ROOT}/README.md")
+gtest_discover_tests(avp_dds_unit_tests DISCOVERY_TIMEOUT 60)
 
 # Over loopback DDS with a second process. Domain ids 110..139 belong to
 # these tests: every test has its own, so that parallel runs never meet.
