@@ -14,6 +14,7 @@ add_library(avp_common STATIC
   src/geometry/polygon.cpp
   src/geometry/oriented_box.cpp
   src/geometry/polyline.cpp
+  src/geometry/ray.cpp
   src/vehicle/vehicle_params.cpp
   src/vehicle/vehicle_model.cpp
   src/time/clock.cpp

@@ -132,3 +132,35 @@ TEST(Polyline, ArcLengthPointsAndProjection) {
 
 }  // namespace
 }  // namespace avp
+
+#include "avp/geometry/ray.hpp"
+
+namespace avp {
+namespace {
+
+TEST(Ray, MeetsSegmentAtHandComputedDistance) {
+  // A wall x = 5 from y = -10 to 10; a ray from the origin at 30 degrees
+  // meets it after 5 / cos(30 deg).
+  const double a = kPi / 6;
+  const Ray ray{{0, 0}, {std::cos(a), std::sin(a)}};
+  const auto t = intersect(ray, Vec2(5, -10), Vec2(5, 10));
+  ASSERT_TRUE(t.has_value());
+  EXPECT_NEAR(*t, 5.0 / std::cos(a), 1e-12);
+  EXPECT_FALSE(intersect(ray, Vec2(-5, -10), Vec2(-5, 10)).has_value());  // behind
+  EXPECT_FALSE(intersect(ray, Vec2(5, -10), Vec2(5, 2)).has_value());     // too short
+  // Collinear: the nearer end point.
+  EXPECT_NEAR(*intersect(Ray{{0, 0}, {1, 0}}, Vec2(7, 0), Vec2(3, 0)), 3.0, 1e-12);
+}
+
+TEST(Ray, MeetsCircleWhereItEnters) {
+  const Ray ray{{0, 0}, {1, 0}};
+  EXPECT_NEAR(*intersect(ray, Vec2(10, 0), 1.0), 9.0, 1e-12);
+  // Offset by 0.6: enters at 10 - sqrt(1 - 0.36) = 9.2.
+  EXPECT_NEAR(*intersect(ray, Vec2(10, 0.6), 1.0), 9.2, 1e-12);
+  EXPECT_FALSE(intersect(ray, Vec2(10, 1.01), 1.0).has_value());
+  EXPECT_FALSE(intersect(ray, Vec2(-10, 0), 1.0).has_value());
+  EXPECT_EQ(*intersect(ray, Vec2(0.5, 0), 1.0), 0.0);  // inside
+}
+
+}  // namespace
+}  // namespace avp

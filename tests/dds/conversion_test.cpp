@@ -200,12 +200,12 @@ TEST(Conversion, RejectsOtherMessagesToo) {
   OperatorRequest summon{1, "desk", 1, OperatorAction::kSummon, "", "", ""};
   EXPECT_EQ(fromIdl(toIdl(summon)).error().reason, RejectReason::kMissingId);
 
-  LaserScan scan{1, "car-1", Pose2(), -1.5f, 0.01f, 30.0f, {1.0f, 2.0f, std::numeric_limits<float>::infinity()}};
+  LaserScan scan{1, "car-1", 3, Pose2(), -1.5f, 0.01f, 30.0f, {1.0f, 2.0f, std::numeric_limits<float>::infinity()}};
   EXPECT_TRUE(fromIdl(toIdl(scan)).has_value()) << "inf is 'nothing seen'";
   scan.ranges[1] = std::nanf("");
   EXPECT_EQ(fromIdl(toIdl(scan)).error().reason, RejectReason::kNonFinite);
 
-  Detections detections{1, "cam-1", 1, {Detection{}}};
+  Detections detections{1, "cam-1", 3, 1, {Detection{}}};
   auto idl = toIdl(detections);
   idl.detections()[0].object_class(17);
   EXPECT_EQ(fromIdl(idl).error().reason, RejectReason::kUnknownEnum);

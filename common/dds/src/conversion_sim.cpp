@@ -19,6 +19,7 @@ avp_msg::LaserScan toIdl(const LaserScan& m) {
   avp_msg::LaserScan out;
   out.header(header(m.stamp));
   out.car_id(m.car_id);
+  out.tick(m.tick);
   out.mount(toIdl(m.mount));
   out.angle_min(m.angle_min);
   out.angle_increment(m.angle_increment);
@@ -46,8 +47,8 @@ Validated<LaserScan> fromIdl(const avp_msg::LaserScan& m, const ValidationContex
     if (std::isnan(r) || r < 0.0f) check.fail(RejectReason::kNonFinite, fmt::format("ranges[{}] is {}", i, r));
   }
   if (!check.ok()) return std::unexpected(check.rejection());
-  return LaserScan{m.header().stamp_ns(), m.car_id(),         fromIdl(m.mount()), m.angle_min(),
-                   m.angle_increment(),   m.range_max(),      m.ranges()};
+  return LaserScan{m.header().stamp_ns(), m.car_id(),     m.tick(),      fromIdl(m.mount()),
+                   m.angle_min(),         m.angle_increment(), m.range_max(), m.ranges()};
 }
 
 // ---------------------------------------------------------------- Odometry
@@ -55,6 +56,7 @@ avp_msg::Odometry toIdl(const Odometry& m) {
   avp_msg::Odometry out;
   out.header(header(m.stamp));
   out.car_id(m.car_id);
+  out.tick(m.tick);
   out.speed(m.speed);
   out.steering(m.steering);
   out.yaw_rate(m.yaw_rate);
@@ -71,7 +73,7 @@ Validated<Odometry> fromIdl(const avp_msg::Odometry& m, const ValidationContext&
       .finite("yaw_rate", m.yaw_rate())
       .finite("distance", m.distance());
   if (!check.ok()) return std::unexpected(check.rejection());
-  return Odometry{m.header().stamp_ns(), m.car_id(), m.speed(), m.steering(), m.yaw_rate(), m.distance()};
+  return Odometry{m.header().stamp_ns(), m.car_id(), m.tick(), m.speed(), m.steering(), m.yaw_rate(), m.distance()};
 }
 
 // ---------------------------------------------------------------- Detections
@@ -79,6 +81,7 @@ avp_msg::Detections toIdl(const Detections& m) {
   avp_msg::Detections out;
   out.header(header(m.stamp));
   out.sensor_id(m.sensor_id);
+  out.tick(m.tick);
   out.measured_ns(m.measured);
   out.detections().reserve(m.detections.size());
   for (const Detection& d : m.detections) {
@@ -105,7 +108,7 @@ Validated<Detections> fromIdl(const avp_msg::Detections& m, const ValidationCont
         .covariance(f.then("covariance"), d.covariance());
   }
   if (!check.ok()) return std::unexpected(check.rejection());
-  Detections out{m.header().stamp_ns(), m.sensor_id(), m.measured_ns(), {}};
+  Detections out{m.header().stamp_ns(), m.sensor_id(), m.tick(), m.measured_ns(), {}};
   out.detections.reserve(m.detections().size());
   for (const auto& d : m.detections()) {
     out.detections.push_back({static_cast<ObjectClass>(d.object_class()), fromIdl(d.position()),

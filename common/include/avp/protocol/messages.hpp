@@ -170,6 +170,7 @@ struct Diagnostics {
 struct LaserScan {
   TimeNs stamp = 0;
   std::string car_id;
+  std::uint64_t tick = 0;  // lockstep tick (0 in real mode)
   Pose2 mount;  // on the car, rear-axle frame
   float angle_min = 0.0f;
   float angle_increment = 0.0f;
@@ -180,6 +181,7 @@ struct LaserScan {
 struct Odometry {
   TimeNs stamp = 0;
   std::string car_id;
+  std::uint64_t tick = 0;
   double speed = 0.0;
   double steering = 0.0;
   double yaw_rate = 0.0;
@@ -195,6 +197,7 @@ struct Detection {
 struct Detections {
   TimeNs stamp = 0;
   std::string sensor_id;
+  std::uint64_t tick = 0;
   TimeNs measured = 0;
   std::vector<Detection> detections;
 };
