@@ -59,6 +59,7 @@ endif()
 set(AVP_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(idl)
 add_subdirectory(common)
+add_subdirectory(simulator)
 add_subdirectory(tools)
 
 if(AVP_BUILD_TESTS)

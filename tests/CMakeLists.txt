@@ -64,3 +64,9 @@ if(TARGET dds_latency)
   add_test(NAME bench.conversion_bench_runs COMMAND conversion_bench --benchmark_min_time=0.01)
   set_tests_properties(bench.conversion_bench_runs PROPERTIES PASS_REGULAR_EXPRESSION "CarStatusFromIdl/20")
 endif()
+
+# ---------------------------------------------------------------- simulator
+add_executable(avp_sim_tests sim/laser_test.cpp sim/world_test.cpp)
+target_link_libraries(avp_sim_tests PRIVATE avp::sim GTest::gtest_main avp::warnings)
+target_compile_definitions(avp_sim_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
+gtest_discover_tests(avp_sim_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,75 @@
+#pragma once
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "avp/sim/scene.hpp"
+#include "avp/sim/walk_planner.hpp"
+
+namespace avp::sim {
+
+struct PedestrianConfig {
+  int count = 10;
+  double radius = 0.25;        // m
+  double min_speed = 1.0;      // m/s, each walker draws a preferred speed in [min, max]
+  double max_speed = 1.6;
+  double speed_noise = 0.1;    // m/s, slow random variation of the speed
+  double pause_rate_hz = 0.05; // chance per second of stopping on the way
+  double min_pause_s = 1.0;
+  double max_pause_s = 3.0;
+  bool yield_to_cars = false;  // by default they do not (the worst case)
+  double yield_distance = 3.0; // m, when yielding: stop for a car this close ahead
+};
+
+// Where pedestrians go: the exits, the drop-off and pick-up zones, and the
+// doors of parked cars (which makes them walk between parked cars and appear
+// from behind them).
+struct PedestrianGoal {
+  std::string name;
+  Vec2 position;
+};
+
+struct Pedestrian {
+  std::string id;
+  Vec2 position;
+  Vec2 velocity = Vec2::Zero();
+  double preferred_speed = 1.3;
+  double speed = 1.3;
+  std::vector<Vec2> path;
+  std::size_t next = 0;        // index of the waypoint walked to
+  std::string goal;
+  double pause_left = 0.0;     // s
+};
+
+// The walkers of the world. Each walks from a goal to another through free
+// space with noise and pauses, and ends there; a new one then starts, so that
+// the count stays the same.
+class PedestrianCrowd {
+ public:
+  PedestrianCrowd(const PedestrianConfig& config, const WalkPlanner& planner, std::vector<PedestrianGoal> goals,
+                  std::uint64_t seed);
+
+  const std::vector<Pedestrian>& pedestrians() const { return pedestrians_; }
+  const PedestrianConfig& config() const { return config_; }
+  // Names of the pedestrians that reached their goal, in order (for evaluation).
+  const std::vector<std::string>& arrived() const { return arrived_; }
+
+  // Advances by dt; `cars` are the moving cars (for yielding).
+  void step(double dt, const std::vector<SceneBox>& cars);
+  void addTo(Scene& scene) const;
+
+ private:
+  bool spawn();
+  void walk(Pedestrian& p, double dt, const std::vector<SceneBox>& cars);
+
+  PedestrianConfig config_;
+  const WalkPlanner& planner_;
+  std::vector<PedestrianGoal> goals_;
+  std::mt19937_64 rng_;
+  std::vector<Pedestrian> pedestrians_;
+  std::vector<std::string> arrived_;
+  int next_id_ = 1;
+};
+
+}  // namespace avp::sim

@@ -1,0 +1,143 @@
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "avp/premises/premises.hpp"
+#include "avp/protocol/messages.hpp"
+#include "avp/sim/collision_monitor.hpp"
+#include "avp/sim/infrastructure_sensor.hpp"
+#include "avp/sim/laser_scanner.hpp"
+#include "avp/sim/odometry_sensor.hpp"
+#include "avp/sim/pedestrians.hpp"
+#include "avp/sim/scenario.hpp"
+#include "avp/sim/sim_car.hpp"
+
+namespace avp::sim {
+
+struct WorldConfig {
+  std::uint64_t seed = 1;
+  TimeNs physics_step = 10'000'000;      // 10 ms
+  TimeNs watchdog_timeout = 300'000'000; // a command older than this brakes the car
+  // AVP cars, in order of arrival at the drop-off zone; the car agent with
+  // the same id drives each.
+  std::vector<std::string> car_ids;
+  double first_arrival_s = 1.0;
+  double arrival_interval_s = 20.0;
+  // Seconds after a car has come to rest in a place at which the world asks
+  // (operator channel, SUMMON) for its retrieval; none: never.
+  std::optional<double> retrieve_after_s;
+  double parked_confirm_s = 2.0;  // at rest in a place this long counts as parked
+  int occupied_places = 15;       // random static parked cars, besides the scenario's
+  VehicleParams vehicle;          // of every car, AVP or parked
+  LaserConfig laser;
+  OdometryConfig odometry;
+  PedestrianConfig pedestrians;
+  bool infrastructure_sensors = true;
+};
+
+// Everything a step produced, for the caller to publish or record.
+struct WorldOutputs {
+  std::vector<LaserScan> scans;
+  std::vector<Odometry> odometry;
+  std::vector<Detections> detections;
+  std::vector<Collision> collisions;
+  std::vector<OperatorRequest> operator_requests;
+  std::vector<std::string> arrivals;
+  void clear();
+};
+
+struct WorldSummary {
+  double sim_time_s = 0.0;
+  int cars_arrived = 0;
+  int cars_parked = 0;          // came to rest in a place (at least once)
+  int retrievals_requested = 0;
+  int collisions = 0;
+  int passive_collisions = 0;
+  double min_pedestrian_distance_m = 0.0;  // infinity when no car met a pedestrian
+  std::size_t pedestrians_arrived = 0;
+};
+
+// The simulated car park: ground truth, sensors and the safety referee.
+// Deterministic for a seed and a sequence of commands.
+class World {
+ public:
+  World(const Premises& premises, WorldConfig config, Scenario scenario = {});
+
+  const Premises& premises() const { return premises_; }
+  const WorldConfig& config() const { return config_; }
+  TimeNs now() const { return now_; }
+
+  // One physics step (config.physics_step); sensors due are sampled after it.
+  void step();
+  // Steps until now() >= t.
+  void advanceTo(TimeNs t);
+  WorldOutputs takeOutputs();
+
+  // The agent's command for car `car_id`; false for a car that is not (yet) in the world.
+  bool command(const std::string& car_id, const VehicleControl& control);
+
+  const std::vector<SimCar>& cars() const { return cars_; }
+  const SimCar* car(const std::string& id) const;
+  const PedestrianCrowd& pedestrians() const { return *crowd_; }
+  const std::vector<ScriptedActor>& scriptedActors() const { return scenario_.actors; }
+  // The pose of a scripted actor at any time, past or future (exact predictions).
+  std::optional<Pose2> scriptedPoseAt(const std::string& id, TimeNs t) const;
+  const std::vector<std::string>& parkedCarIds() const { return parked_ids_; }
+  const CollisionMonitor& collisionMonitor() const { return monitor_; }
+  const Scene& scene() const { return scene_; }
+  // The place a car is parked in (at rest inside it long enough), if any.
+  std::optional<std::string> parkedPlace(const std::string& car_id) const;
+
+  GroundTruth groundTruth(std::uint64_t tick) const;
+  WorldSummary summary() const;
+
+ private:
+  struct CarBook {
+    TimeNs next_laser = 0;
+    TimeNs next_odometry = 0;
+    double distance_since_odometry = 0.0;
+    std::optional<std::string> resting_place;
+    TimeNs resting_since = 0;
+    std::optional<std::string> parked_place;
+    std::optional<TimeNs> summon_at;
+    bool summoned = false;
+    bool ever_parked = false;
+  };
+
+  void placeParkedCars();
+  std::vector<PedestrianGoal> pedestrianGoals() const;
+  void arrivals();
+  void buildScene();
+  void sampleSensors();
+  void bookkeeping();
+  std::optional<std::string> placeContaining(const Vec2& p) const;
+
+  const Premises& premises_;
+  WorldConfig config_;
+  Scenario scenario_;
+  TimeNs now_ = 0;
+  std::mt19937_64 sensor_rng_;
+  std::mt19937_64 placement_rng_;
+  std::vector<OrientedBox> parked_boxes_;
+  std::vector<std::string> parked_ids_;
+  std::unique_ptr<WalkPlanner> walk_planner_;
+  std::unique_ptr<PedestrianCrowd> crowd_;
+  std::vector<SimCar> cars_;
+  std::map<std::string, CarBook> books_;
+  std::size_t next_arrival_ = 0;
+  LaserScanner laser_;
+  OdometrySensor odometry_;
+  std::vector<InfrastructureSensorModel> infrastructure_;
+  std::vector<TimeNs> next_detection_;
+  Scene scene_;
+  CollisionMonitor monitor_;
+  WorldOutputs outputs_;
+  std::uint64_t next_request_id_ = 1;
+};
+
+}  // namespace avp::sim

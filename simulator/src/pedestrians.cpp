@@ -1,0 +1,106 @@
+#include "avp/sim/pedestrians.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace avp::sim {
+
+PedestrianCrowd::PedestrianCrowd(const PedestrianConfig& config, const WalkPlanner& planner,
+                                 std::vector<PedestrianGoal> goals, std::uint64_t seed)
+    : config_(config), planner_(planner), goals_(std::move(goals)), rng_(seed) {
+  for (int i = 0; i < config_.count && goals_.size() >= 2; ++i) {
+    for (int attempt = 0; attempt < 10 && !spawn(); ++attempt) {
+    }
+  }
+}
+
+bool PedestrianCrowd::spawn() {
+  std::uniform_int_distribution<std::size_t> pick(0, goals_.size() - 1);
+  const std::size_t from = pick(rng_);
+  std::size_t to = pick(rng_);
+  if (to == from) to = (to + 1) % goals_.size();
+  auto path = planner_.plan(goals_[from].position, goals_[to].position);
+  if (!path || path->size() < 2) return false;
+  Pedestrian p;
+  p.id = fmt::format("ped-{}", next_id_++);
+  p.position = path->front();
+  std::uniform_real_distribution<double> speed(config_.min_speed, config_.max_speed);
+  p.preferred_speed = speed(rng_);
+  p.speed = p.preferred_speed;
+  p.path = std::move(*path);
+  p.next = 1;
+  p.goal = goals_[to].name;
+  pedestrians_.push_back(std::move(p));
+  return true;
+}
+
+void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>& cars) {
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  // Speed: a mean-reverting random walk around the preferred speed.
+  p.speed += -0.5 * (p.speed - p.preferred_speed) * dt + config_.speed_noise * std::sqrt(dt) * normal(rng_);
+  p.speed = std::clamp(p.speed, 0.5 * config_.min_speed, 1.2 * config_.max_speed);
+  if (p.pause_left > 0.0) {
+    p.pause_left -= dt;
+    p.velocity = Vec2::Zero();
+    return;
+  }
+  if (uniform(rng_) < config_.pause_rate_hz * dt) {
+    std::uniform_real_distribution<double> pause(config_.min_pause_s, config_.max_pause_s);
+    p.pause_left = pause(rng_);
+    p.velocity = Vec2::Zero();
+    return;
+  }
+  const Vec2 to_next = p.path[p.next] - p.position;
+  const Vec2 heading = to_next.norm() > 1e-9 ? Vec2(to_next.normalized()) : Vec2::Zero();
+  if (config_.yield_to_cars) {
+    for (const SceneBox& car : cars) {
+      const Vec2 rel = car.box.pose().translation() - p.position;
+      if (rel.norm() < config_.yield_distance + 0.5 * car.box.length() && rel.dot(heading) > 0.0 &&
+          car.velocity.norm() > 0.05) {
+        p.velocity = Vec2::Zero();  // wait for the car to pass
+        return;
+      }
+    }
+  }
+  double budget = p.speed * dt;
+  Vec2 start = p.position;
+  while (budget > 0.0 && p.next < p.path.size()) {
+    const Vec2 d = p.path[p.next] - p.position;
+    const double len = d.norm();
+    if (len <= budget) {
+      p.position = p.path[p.next++];
+      budget -= len;
+    } else {
+      p.position += d * (budget / len);
+      budget = 0.0;
+    }
+  }
+  p.velocity = (p.position - start) / dt;
+}
+
+void PedestrianCrowd::step(double dt, const std::vector<SceneBox>& cars) {
+  for (Pedestrian& p : pedestrians_) walk(p, dt, cars);
+  // Those at their goal end there; others start in their stead.
+  const auto done = [](const Pedestrian& p) { return p.next >= p.path.size(); };
+  int ended = 0;
+  for (const Pedestrian& p : pedestrians_) {
+    if (done(p)) {
+      arrived_.push_back(p.id);
+      ++ended;
+    }
+  }
+  std::erase_if(pedestrians_, done);
+  for (int i = 0; i < ended; ++i) {
+    for (int attempt = 0; attempt < 10 && !spawn(); ++attempt) {
+    }
+  }
+}
+
+void PedestrianCrowd::addTo(Scene& scene) const {
+  for (const Pedestrian& p : pedestrians_) scene.circles.push_back({p.id, p.position, config_.radius, p.velocity});
+}
+
+}  // namespace avp::sim

@@ -1,0 +1,262 @@
+#include "avp/sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include <spdlog/spdlog.h>
+
+namespace avp::sim {
+
+void WorldOutputs::clear() {
+  scans.clear();
+  odometry.clear();
+  detections.clear();
+  collisions.clear();
+  operator_requests.clear();
+  arrivals.clear();
+}
+
+World::World(const Premises& premises, WorldConfig config, Scenario scenario)
+    : premises_(premises),
+      config_(std::move(config)),
+      scenario_(std::move(scenario)),
+      // Separate streams, so that changing one part does not reshuffle the others.
+      sensor_rng_(config_.seed * 7 + 1),
+      placement_rng_(config_.seed * 7 + 3),
+      laser_(config_.laser),
+      odometry_(config_.odometry) {
+  placeParkedCars();
+  scene_.setStatic(premises_, parked_boxes_, parked_ids_);
+  walk_planner_ = std::make_unique<WalkPlanner>(premises_, parked_boxes_, config_.pedestrians.radius);
+  crowd_ = std::make_unique<PedestrianCrowd>(config_.pedestrians, *walk_planner_, pedestrianGoals(),
+                                             config_.seed * 7 + 2);
+  if (config_.infrastructure_sensors) {
+    for (const auto& s : premises_.sensors) {
+      infrastructure_.emplace_back(s);
+      next_detection_.push_back(0);
+    }
+  }
+  buildScene();
+}
+
+void World::placeParkedCars() {
+  std::vector<std::string> chosen = scenario_.parked_places;
+  std::vector<std::size_t> free;
+  for (std::size_t i = 0; i < premises_.places.size(); ++i) {
+    const Place& p = premises_.places[i];
+    if (std::find(chosen.begin(), chosen.end(), p.id) == chosen.end()) free.push_back(i);
+  }
+  std::shuffle(free.begin(), free.end(), placement_rng_);
+  for (int k = 0; k < config_.occupied_places && k < static_cast<int>(free.size()); ++k) {
+    chosen.push_back(premises_.places[free[k]].id);
+  }
+  for (const std::string& id : chosen) {
+    const Place* place = premises_.findPlace(id);
+    if (place == nullptr) continue;
+    parked_boxes_.emplace_back(place->pose, config_.vehicle.length, config_.vehicle.width);
+    parked_ids_.push_back("parked-" + id);
+  }
+}
+
+std::vector<PedestrianGoal> World::pedestrianGoals() const {
+  std::vector<PedestrianGoal> goals;
+  for (const auto& e : premises_.exits) goals.push_back({e.id, e.position});
+  goals.push_back({premises_.drop_off.id, premises_.drop_off.area.pose().translation()});
+  goals.push_back({premises_.pick_up.id, premises_.pick_up.area.pose().translation()});
+  for (std::size_t i = 0; i < parked_boxes_.size(); ++i) {
+    // The driver's door: beside the car, a little ahead of its centre.
+    const OrientedBox& car = parked_boxes_[i];
+    goals.push_back({parked_ids_[i] + "/door", car.pose().transformPoint({0.3, 0.5 * car.width() + 0.35})});
+  }
+  return goals;
+}
+
+const SimCar* World::car(const std::string& id) const {
+  const auto it = std::find_if(cars_.begin(), cars_.end(), [&](const SimCar& c) { return c.id() == id; });
+  return it == cars_.end() ? nullptr : &*it;
+}
+
+bool World::command(const std::string& car_id, const VehicleControl& control) {
+  const auto it = std::find_if(cars_.begin(), cars_.end(), [&](const SimCar& c) { return c.id() == car_id; });
+  if (it == cars_.end()) return false;
+  it->command(control, now_);
+  return true;
+}
+
+void World::arrivals() {
+  if (next_arrival_ >= config_.car_ids.size()) return;
+  const TimeNs due = fromSeconds(config_.first_arrival_s + config_.arrival_interval_s * next_arrival_);
+  if (now_ < due) return;
+  const Zone& zone = premises_.drop_off;
+  for (const SimCar& c : cars_) {
+    if (c.footprint().intersects(zone.area)) return;  // the zone is taken: wait
+  }
+  const VehicleParams& v = config_.vehicle;
+  const Pose2 rear_axle = zone.area.pose() * Pose2(-(0.5 * v.length - v.rear_overhang), 0.0, 0.0);
+  const VehicleState initial{rear_axle.x(), rear_axle.y(), rear_axle.heading(), 0.0, 0.0};
+  const std::string& id = config_.car_ids[next_arrival_++];
+  cars_.emplace_back(id, v, initial, config_.watchdog_timeout);
+  books_[id] = CarBook{now_, now_, 0.0, {}, 0, {}, {}, false, false};
+  outputs_.arrivals.push_back(id);
+  spdlog::info("t={:.1f}s {} arrives at the drop-off zone", toSeconds(now_), id);
+}
+
+void World::buildScene() {
+  scene_.clearDynamic();
+  for (const SimCar& c : cars_) scene_.boxes.push_back({c.id(), ShapeKind::kAvpCar, c.footprint(), c.velocity()});
+  for (const ScriptedActor& a : scenario_.actors) {
+    if (a.kind() == ScriptedActor::Kind::kCar) {
+      scene_.boxes.push_back({a.id(), ShapeKind::kCar, a.footprintAt(now_), a.velocityAt(now_)});
+    } else {
+      scene_.circles.push_back({a.id(), a.poseAt(now_).translation(), a.radius(), a.velocityAt(now_)});
+    }
+  }
+  crowd_->addTo(scene_);
+}
+
+std::optional<std::string> World::placeContaining(const Vec2& p) const {
+  for (const Place& place : premises_.places) {
+    if (place.footprint().contains(p)) return place.id;
+  }
+  return std::nullopt;
+}
+
+void World::bookkeeping() {
+  for (const SimCar& c : cars_) {
+    CarBook& b = books_[c.id()];
+    b.distance_since_odometry += c.state().speed * toSeconds(config_.physics_step);
+    const bool at_rest = std::abs(c.state().speed) < CollisionMonitor::kRestSpeed;
+    const auto place = at_rest ? placeContaining(c.footprint().pose().translation()) : std::nullopt;
+    if (place != b.resting_place) {
+      b.resting_place = place;
+      b.resting_since = now_;
+    }
+    const bool parked = place && now_ - b.resting_since >= fromSeconds(config_.parked_confirm_s);
+    if (parked && b.parked_place != place) {
+      b.parked_place = place;
+      b.ever_parked = true;
+      spdlog::info("t={:.1f}s {} is parked in {}", toSeconds(now_), c.id(), *place);
+      if (config_.retrieve_after_s && !b.summoned) b.summon_at = now_ + fromSeconds(*config_.retrieve_after_s);
+    }
+    if (!parked && !place) b.parked_place.reset();
+    if (b.summon_at && !b.summoned && now_ >= *b.summon_at) {
+      b.summoned = true;
+      outputs_.operator_requests.push_back(
+          {now_, "avp_world", next_request_id_++, OperatorAction::kSummon, "", c.id(), "scheduled retrieval"});
+      spdlog::info("t={:.1f}s the driver of {} asks for it back", toSeconds(now_), c.id());
+    }
+  }
+}
+
+void World::sampleSensors() {
+  for (const SimCar& c : cars_) {
+    CarBook& b = books_[c.id()];
+    if (now_ >= b.next_laser) {
+      b.next_laser += fromSeconds(1.0 / config_.laser.rate_hz);
+      const Pose2 sensor = c.state().pose() * config_.laser.mount;
+      LaserScan scan{now_,
+                     c.id(),
+                     0,
+                     config_.laser.mount,
+                     static_cast<float>(laser_.angleMin()),
+                     static_cast<float>(laser_.angleIncrement()),
+                     static_cast<float>(config_.laser.range_max),
+                     laser_.scan(scene_, sensor, c.id(), sensor_rng_)};
+      outputs_.scans.push_back(std::move(scan));
+    }
+    if (now_ >= b.next_odometry) {
+      b.next_odometry += fromSeconds(1.0 / config_.odometry.rate_hz);
+      Odometry o = odometry_.measure(c.id(), c.state(), config_.vehicle.wheelbase, b.distance_since_odometry,
+                                     sensor_rng_);
+      o.stamp = now_;
+      b.distance_since_odometry = 0.0;
+      outputs_.odometry.push_back(std::move(o));
+    }
+  }
+  for (std::size_t i = 0; i < infrastructure_.size(); ++i) {
+    if (now_ < next_detection_[i]) continue;
+    next_detection_[i] += fromSeconds(1.0 / infrastructure_[i].sensor().rate_hz);
+    Detections d = infrastructure_[i].detect(scene_, sensor_rng_);
+    d.stamp = now_;
+    d.measured = now_;
+    outputs_.detections.push_back(std::move(d));
+  }
+}
+
+void World::step() {
+  arrivals();
+  const double dt = toSeconds(config_.physics_step);
+  for (SimCar& c : cars_) c.step(now_, dt);
+  crowd_->step(dt, scene_.boxes);
+  now_ += config_.physics_step;
+  buildScene();
+  for (Collision& c : monitor_.check(now_, scene_)) {
+    spdlog::warn("t={:.2f}s COLLISION {} with {} '{}' at {:.2f} m/s{}", toSeconds(now_), c.car_id,
+                 toString(c.other_kind), c.other_id, c.relative_speed, c.passive ? " (the car was at rest)" : "");
+    outputs_.collisions.push_back(c);
+  }
+  bookkeeping();
+  sampleSensors();
+}
+
+void World::advanceTo(TimeNs t) {
+  while (now_ < t) step();
+}
+
+WorldOutputs World::takeOutputs() {
+  WorldOutputs out = std::move(outputs_);
+  outputs_.clear();
+  return out;
+}
+
+std::optional<Pose2> World::scriptedPoseAt(const std::string& id, TimeNs t) const {
+  for (const ScriptedActor& a : scenario_.actors) {
+    if (a.id() == id) return a.poseAt(t);
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> World::parkedPlace(const std::string& car_id) const {
+  const auto it = books_.find(car_id);
+  if (it == books_.end()) return std::nullopt;
+  return it->second.parked_place;
+}
+
+GroundTruth World::groundTruth(std::uint64_t tick) const {
+  GroundTruth truth{now_, tick, {}};
+  for (const SimCar& c : cars_) {
+    truth.objects.push_back({c.id(), ObjectClass::kAvpCar, c.state().pose(), c.velocity(), c.footprint()});
+  }
+  for (const SceneBox& b : scene_.boxes) {
+    if (b.kind == ShapeKind::kCar) truth.objects.push_back({b.id, ObjectClass::kCar, b.box.pose(), b.velocity, b.box});
+  }
+  for (std::size_t i = 0; i < parked_boxes_.size(); ++i) {
+    truth.objects.push_back({parked_ids_[i], ObjectClass::kCar, parked_boxes_[i].pose(), Vec2::Zero(), parked_boxes_[i]});
+  }
+  for (const SceneCircle& c : scene_.circles) {
+    const double d = 2.0 * c.radius;
+    truth.objects.push_back({c.id, ObjectClass::kPedestrian, Pose2(c.centre, std::atan2(c.velocity.y(), c.velocity.x())),
+                             c.velocity, OrientedBox(Pose2(c.centre, 0.0), d, d)});
+  }
+  return truth;
+}
+
+WorldSummary World::summary() const {
+  WorldSummary s;
+  s.sim_time_s = toSeconds(now_);
+  s.cars_arrived = static_cast<int>(cars_.size());
+  for (const auto& [id, b] : books_) {
+    if (b.ever_parked) ++s.cars_parked;
+    if (b.summoned) ++s.retrievals_requested;
+  }
+  s.collisions = static_cast<int>(monitor_.collisions().size());
+  s.passive_collisions = static_cast<int>(
+      std::count_if(monitor_.collisions().begin(), monitor_.collisions().end(), [](const Collision& c) { return c.passive; }));
+  s.min_pedestrian_distance_m = monitor_.minPedestrianDistanceOverall();
+  s.pedestrians_arrived = crowd_->arrived().size();
+  return s;
+}
+
+}  // namespace avp::sim
