@@ -19,7 +19,13 @@ add_library(avp_sim STATIC
   src/infrastructure_sensor.cpp
   src/collision_monitor.cpp
   src/world.cpp
+  src/tick_barrier.cpp
+  src/recorder.cpp
 )
 add_library(avp::sim ALIAS avp_sim)
 target_include_directories(avp_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avp_sim PUBLIC avp::common avp_sim_proto PRIVATE avp::warnings)
+
+add_executable(avp_world world_main.cpp)
+target_link_libraries(avp_world PRIVATE avp::sim avp::dds avp::warnings)
+target_compile_definitions(avp_world PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")

@@ -66,7 +66,15 @@ if(TARGET dds_latency)
 endif()
 
 # ---------------------------------------------------------------- simulator
-add_executable(avp_sim_tests sim/laser_test.cpp sim/world_test.cpp)
+add_executable(avp_sim_tests sim/laser_test.cpp sim/world_test.cpp sim/tick_barrier_test.cpp)
 target_link_libraries(avp_sim_tests PRIVATE avp::sim GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_sim_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
 gtest_discover_tests(avp_sim_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(avp_world_process_tests sim/world_process_test.cpp)
+target_link_libraries(avp_world_process_tests PRIVATE avp::sim avp::dds GTest::gtest_main avp::warnings)
+target_compile_definitions(avp_world_process_tests PRIVATE
+  AVP_WORLD="$<TARGET_FILE:avp_world>"
+  AVP_BAD_MAP="${AVP_TEST_DATA_DIR}/maps/overlapping_places.textproto")
+add_dependencies(avp_world_process_tests avp_world)
+gtest_discover_tests(avp_world_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds)

@@ -62,3 +62,11 @@ std::vector<Collision> CollisionMonitor::check(TimeNs now, const Scene& scene) {
 }
 
 }  // namespace avp::sim
+
+namespace avp::sim {
+
+CollisionEvent toEvent(const Collision& c) {
+  return {c.onset, c.car_id, c.other_id, std::string(toString(c.other_kind)), c.position, c.relative_speed};
+}
+
+}  // namespace avp::sim

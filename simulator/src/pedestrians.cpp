@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "avp/sim/collision_monitor.hpp"
+
 namespace avp::sim {
 
 PedestrianCrowd::PedestrianCrowd(const PedestrianConfig& config, const WalkPlanner& planner,
@@ -66,7 +68,8 @@ void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>
     }
   }
   double budget = p.speed * dt;
-  Vec2 start = p.position;
+  const Vec2 start = p.position;
+  const std::size_t start_next = p.next;
   while (budget > 0.0 && p.next < p.path.size()) {
     const Vec2 d = p.path[p.next] - p.position;
     const double len = d.norm();
@@ -78,19 +81,30 @@ void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>
       budget = 0.0;
     }
   }
+  // Walkers do not yield to moving cars (unless configured), but nobody walks
+  // into a car standing still: they wait, and give up after a while.
+  for (const SceneBox& car : cars) {
+    if (car.velocity.norm() < 0.05 && distanceToBox(car.box, p.position) < config_.radius + 0.1) {
+      p.position = start;
+      p.next = start_next;
+      p.blocked_s += dt;
+      p.velocity = Vec2::Zero();
+      return;
+    }
+  }
+  p.blocked_s = 0.0;
   p.velocity = (p.position - start) / dt;
 }
 
 void PedestrianCrowd::step(double dt, const std::vector<SceneBox>& cars) {
   for (Pedestrian& p : pedestrians_) walk(p, dt, cars);
   // Those at their goal end there; others start in their stead.
-  const auto done = [](const Pedestrian& p) { return p.next >= p.path.size(); };
+  const auto arrived = [](const Pedestrian& p) { return p.next >= p.path.size(); };
+  const auto done = [&](const Pedestrian& p) { return arrived(p) || p.blocked_s > config_.give_up_s; };
   int ended = 0;
   for (const Pedestrian& p : pedestrians_) {
-    if (done(p)) {
-      arrived_.push_back(p.id);
-      ++ended;
-    }
+    if (arrived(p)) arrived_.push_back(p.id);
+    if (done(p)) ++ended;
   }
   std::erase_if(pedestrians_, done);
   for (int i = 0; i < ended; ++i) {

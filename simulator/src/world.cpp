@@ -63,8 +63,10 @@ void World::placeParkedCars() {
 std::vector<PedestrianGoal> World::pedestrianGoals() const {
   std::vector<PedestrianGoal> goals;
   for (const auto& e : premises_.exits) goals.push_back({e.id, e.position});
-  goals.push_back({premises_.drop_off.id, premises_.drop_off.area.pose().translation()});
-  goals.push_back({premises_.pick_up.id, premises_.pick_up.area.pose().translation()});
+  // Drivers wait beside the zones (on their left), not where the cars stand.
+  for (const Zone* zone : {&premises_.drop_off, &premises_.pick_up}) {
+    goals.push_back({zone->id, zone->area.pose().transformPoint({0.0, 0.5 * zone->area.width() + 0.6})});
+  }
   for (std::size_t i = 0; i < parked_boxes_.size(); ++i) {
     // The driver's door: beside the car, a little ahead of its centre.
     const OrientedBox& car = parked_boxes_[i];
@@ -92,6 +94,10 @@ void World::arrivals() {
   const Zone& zone = premises_.drop_off;
   for (const SimCar& c : cars_) {
     if (c.footprint().intersects(zone.area)) return;  // the zone is taken: wait
+  }
+  const OrientedBox clearance = zone.area.shrunk(-0.5);
+  for (const SceneCircle& p : scene_.circles) {
+    if (clearance.contains(p.centre)) return;  // nobody is run over by an appearing car
   }
   const VehicleParams& v = config_.vehicle;
   const Pose2 rear_axle = zone.area.pose() * Pose2(-(0.5 * v.length - v.rear_overhang), 0.0, 0.0);

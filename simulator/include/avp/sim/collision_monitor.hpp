@@ -50,3 +50,10 @@ class CollisionMonitor {
 double distanceToBox(const OrientedBox& box, const Vec2& p);
 
 }  // namespace avp::sim
+
+namespace avp::sim {
+
+// The protocol's form of a collision (sim/collision).
+CollisionEvent toEvent(const Collision& collision);
+
+}  // namespace avp::sim

@@ -20,6 +20,7 @@ struct PedestrianConfig {
   double max_pause_s = 3.0;
   bool yield_to_cars = false;  // by default they do not (the worst case)
   double yield_distance = 3.0; // m, when yielding: stop for a car this close ahead
+  double give_up_s = 10.0;     // a walker blocked by a standing car this long goes away
 };
 
 // Where pedestrians go: the exits, the drop-off and pick-up zones, and the
@@ -40,11 +41,13 @@ struct Pedestrian {
   std::size_t next = 0;        // index of the waypoint walked to
   std::string goal;
   double pause_left = 0.0;     // s
+  double blocked_s = 0.0;      // waiting for a car standing in the way
 };
 
 // The walkers of the world. Each walks from a goal to another through free
 // space with noise and pauses, and ends there; a new one then starts, so that
-// the count stays the same.
+// the count stays the same. Walkers do not yield to moving cars unless
+// configured to (the worst case), but wait for one standing in their way.
 class PedestrianCrowd {
  public:
   PedestrianCrowd(const PedestrianConfig& config, const WalkPlanner& planner, std::vector<PedestrianGoal> goals,

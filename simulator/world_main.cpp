@@ -1,0 +1,371 @@
+// avp_world: the simulated car park over DDS. It publishes the cars' laser
+// scans and odometry, the infrastructure sensors' detections, collisions and
+// ground truth (on its own partition), takes the cars' vehicle commands, and
+// owns time in lockstep mode. See README.md "Simulator".
+#include <condition_variable>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "avp/dds/reader.hpp"
+#include "avp/dds/shutdown.hpp"
+#include "avp/dds/writer.hpp"
+#include "avp/premises/premises_loader.hpp"
+#include "avp/sim/recorder.hpp"
+#include "avp/sim/tick_barrier.hpp"
+#include "avp/sim/world.hpp"
+#include "avp/util/logging.hpp"
+
+namespace avp::sim {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Options {
+  std::string map = AVP_DEFAULT_MAP;
+  std::optional<std::string> scenario;
+  std::optional<std::string> record;
+  ClockMode clock = ClockMode::kLockstep;
+  double speed = 1.0;
+  TimeNs tick = fromSeconds(0.02);
+  int expect = 0;
+  std::chrono::milliseconds ack_timeout{2000};
+  std::chrono::milliseconds startup_timeout{30000};
+  double duration_s = 0.0;
+  double progress_s = 5.0;
+  WorldConfig world;
+};
+
+template <typename T>
+T need(std::expected<T, std::string> value) {
+  if (!value) throw std::invalid_argument(value.error());
+  return std::move(*value);
+}
+
+// Messages from the DDS threads, handed to the main loop.
+struct Inbox {
+  std::mutex mutex;
+  std::condition_variable changed;
+  struct Received {
+    VehicleCommand command;
+    std::uint64_t sequence;  // order of arrival, to apply each command once
+  };
+  std::map<std::string, Received> commands;  // latest per car
+  std::uint64_t received = 0;
+  std::vector<TickAck> acks;
+  RejectionCounters rejected;
+};
+
+class WorldNode {
+ public:
+  WorldNode(const Options& o, const Premises& premises, World& world, dds::Participant& participant)
+      : o_(o), world_(world), barrier_(o.ack_timeout) {
+    context_.premises = &premises;
+    scans_ = need(dds::Writer<avp_msg::LaserScan>::create(participant, dds::topics::kSimLaserScan));
+    odometry_ = need(dds::Writer<avp_msg::Odometry>::create(participant, dds::topics::kSimOdometry));
+    detections_ = need(dds::Writer<avp_msg::Detections>::create(participant, dds::topics::kSimDetections));
+    collisions_ = need(dds::Writer<avp_msg::CollisionEvent>::create(participant, dds::topics::kSimCollision));
+    clock_ = need(dds::Writer<avp_msg::ClockTick>::create(participant, dds::topics::kSimClock));
+    truth_ = need(dds::Writer<avp_msg::GroundTruth>::create(participant, dds::topics::kSimGroundTruth));
+    operator_ = need(dds::Writer<avp_msg::OperatorRequest>::create(participant, dds::topics::kOperator));
+    commands_ = need(dds::Reader<avp_msg::VehicleCommand>::create(
+        participant, dds::topics::kSimVehicleCommand,
+        {.on_sample = dds::validated<avp_msg::VehicleCommand>(
+             dds::topics::kSimVehicleCommand.name, inbox_.rejected, &context_,
+             [this](const VehicleCommand& c, const dds::SampleMeta&) {
+               {
+                 std::lock_guard lock(inbox_.mutex);
+                 inbox_.commands[c.car_id] = {c, ++inbox_.received};
+               }
+               inbox_.changed.notify_all();
+             })}));
+    acks_ = need(dds::Reader<avp_msg::TickAck>::create(
+        participant, dds::topics::kSimTickAck,
+        {.on_sample = dds::validated<avp_msg::TickAck>(dds::topics::kSimTickAck.name, inbox_.rejected, &context_,
+                                                       [this](const TickAck& a, const dds::SampleMeta&) {
+                                                         {
+                                                           std::lock_guard lock(inbox_.mutex);
+                                                           inbox_.acks.push_back(a);
+                                                         }
+                                                         inbox_.changed.notify_all();
+                                                       })}));
+    if (o.record) recorder_.emplace(need(Recorder::open(*o.record)));
+  }
+
+  int run() {
+    const auto start_wall = std::chrono::steady_clock::now();
+    if (o_.clock == ClockMode::kLockstep && !waitForProcesses()) return 1;
+    TimeNs next_progress = fromSeconds(o_.progress_s);
+    TimeNs next_truth = 0;
+    const TimeNs end = o_.duration_s > 0 ? fromSeconds(o_.duration_s) : std::numeric_limits<TimeNs>::max();
+    while (!dds::ShutdownSignal::requested() && world_.now() < end) {
+      applyCommands();
+      world_.advanceTo(world_.now() + o_.tick);
+      ++tick_;
+      publish(world_.takeOutputs());
+      if (world_.now() >= next_truth) {
+        next_truth += fromSeconds(0.1);
+        const GroundTruth truth = world_.groundTruth(tick_);
+        truth_->write(dds::toIdl(stamped(truth)));
+        if (recorder_) recorder_->groundTruth(truth);
+      }
+      if (world_.now() >= next_progress) {
+        next_progress += fromSeconds(o_.progress_s);
+        printProgress();
+      }
+      if (o_.clock == ClockMode::kLockstep) {
+        publishTick();
+        awaitTick();
+      } else {
+        // Real time: sim time runs at `speed` times the wall clock.
+        const auto target = start_wall + std::chrono::nanoseconds(static_cast<long long>(world_.now() / o_.speed));
+        std::this_thread::sleep_until(target);
+      }
+    }
+    printSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count());
+    return 0;
+  }
+
+ private:
+  TimeNs stampNow() const { return o_.clock == ClockMode::kLockstep ? world_.now() : RealClock().now(); }
+
+  template <typename T>
+  T stamped(T message) const {
+    message.stamp = stampNow();
+    return message;
+  }
+
+  bool waitForProcesses() {
+    // Tick 0: processes register by acknowledging it. It is published again
+    // until all are there: an acknowledgement written before the writer has
+    // matched our reader is lost, and a repeated tick makes them answer again.
+    const auto deadline = std::chrono::steady_clock::now() + o_.startup_timeout;
+    auto next_publication = std::chrono::steady_clock::now();
+    while (static_cast<int>(barrier_.registeredProcesses()) < o_.expect || !barrier_.complete()) {
+      if (std::chrono::steady_clock::now() >= next_publication) {
+        publishTick();
+        next_publication += 250ms;
+      }
+      if (dds::ShutdownSignal::requested()) return false;
+      if (std::chrono::steady_clock::now() > deadline) {
+        spdlog::error("only {} of the {} expected processes acknowledged tick 0 within {} s", barrier_.registeredProcesses(),
+                      o_.expect, o_.startup_timeout.count() / 1000.0);
+        return false;
+      }
+      drainInbox(50ms);
+    }
+    if (o_.expect > 0) spdlog::info("{} processes registered; the world starts", barrier_.registeredProcesses());
+    return true;
+  }
+
+  void publishTick() {
+    ClockTick tick{world_.now(), tick_, world_.now(), o_.tick};
+    barrier_.opened(tick_, std::chrono::steady_clock::now());
+    clock_->write(dds::toIdl(tick));
+  }
+
+  void drainInbox(std::chrono::milliseconds wait) {
+    std::unique_lock lock(inbox_.mutex);
+    inbox_.changed.wait_for(lock, wait, [&] { return !inbox_.acks.empty(); });
+    for (const TickAck& a : inbox_.acks) {
+      if (!barrier_.knows(a.process_id)) spdlog::info("process '{}' registered at tick {}", a.process_id, a.tick);
+      barrier_.acknowledge(a.process_id, a.tick);
+    }
+    inbox_.acks.clear();
+    for (const auto& [car, r] : inbox_.commands) barrier_.commandReceived(car, r.command.tick);
+  }
+
+  void awaitTick() {
+    while (!barrier_.complete() && !dds::ShutdownSignal::requested()) {
+      drainInbox(5ms);
+      for (const std::string& gone : barrier_.dropSilent(std::chrono::steady_clock::now())) {
+        spdlog::warn("{} did not answer tick {} within {} ms: dropped from the wait", gone, tick_,
+                     o_.ack_timeout.count());
+      }
+    }
+  }
+
+  void applyCommands() {
+    std::lock_guard lock(inbox_.mutex);
+    // Each command once: a car whose agent went silent must meet its watchdog.
+    for (const auto& [car, r] : inbox_.commands) {
+      if (applied_[car] >= r.sequence) continue;
+      if (world_.command(car, r.command.control)) applied_[car] = r.sequence;
+    }
+  }
+
+  void publish(const WorldOutputs& out) {
+    for (LaserScan s : out.scans) {
+      s.tick = tick_;
+      s.stamp = stampNow();
+      scans_->write(dds::toIdl(s));
+      if (recorder_) recorder_->laserScan(s);
+    }
+    for (Odometry od : out.odometry) {
+      od.tick = tick_;
+      od.stamp = stampNow();
+      odometry_->write(dds::toIdl(od));
+    }
+    for (Detections d : out.detections) {
+      d.tick = tick_;
+      d.stamp = d.measured = stampNow();
+      detections_->write(dds::toIdl(d));
+      if (recorder_) recorder_->detections(d);
+    }
+    for (const Collision& c : out.collisions) {
+      collisions_->write(dds::toIdl(stamped(toEvent(c))));
+      if (recorder_) recorder_->collision(c);
+    }
+    for (const OperatorRequest& r : out.operator_requests) operator_->write(dds::toIdl(stamped(r)));
+  }
+
+  void printProgress() const {
+    std::string cars;
+    for (const SimCar& c : world_.cars()) {
+      const auto place = world_.parkedPlace(c.id());
+      cars += fmt::format("  {} ({:.1f}, {:.1f}) {:.1f} m/s{}{}", c.id(), c.state().x, c.state().y, c.state().speed,
+                          place ? " parked in " + *place : "", c.watchdogBraking(world_.now()) ? " [no command]" : "");
+    }
+    fmt::print("t={:7.1f}s tick {:6} pedestrians {:2} collisions {}{}\n", toSeconds(world_.now()), tick_,
+               world_.pedestrians().pedestrians().size(), world_.collisionMonitor().collisions().size(), cars);
+    std::fflush(stdout);
+  }
+
+  void printSummary(double wall_s) const {
+    const WorldSummary s = world_.summary();
+    fmt::print("avp_world summary: sim {:.1f} s in {:.1f} s wall; cars arrived {}, parked {}, retrievals asked {}; "
+               "collisions {} ({} passive); min pedestrian distance {}; pedestrians arrived {}; rejected messages {}\n",
+               s.sim_time_s, wall_s, s.cars_arrived, s.cars_parked, s.retrievals_requested, s.collisions,
+               s.passive_collisions,
+               std::isfinite(s.min_pedestrian_distance_m) ? fmt::format("{:.2f} m", s.min_pedestrian_distance_m) : "n/a",
+               s.pedestrians_arrived, inbox_.rejected.total());
+    std::fflush(stdout);
+  }
+
+  const Options& o_;
+  World& world_;
+  TickBarrier barrier_;
+  dds::ValidationContext context_;
+  Inbox inbox_;
+  std::map<std::string, std::uint64_t> applied_;
+  std::uint64_t tick_ = 0;
+  std::optional<Recorder> recorder_;
+  std::unique_ptr<dds::Writer<avp_msg::LaserScan>> scans_;
+  std::unique_ptr<dds::Writer<avp_msg::Odometry>> odometry_;
+  std::unique_ptr<dds::Writer<avp_msg::Detections>> detections_;
+  std::unique_ptr<dds::Writer<avp_msg::CollisionEvent>> collisions_;
+  std::unique_ptr<dds::Writer<avp_msg::ClockTick>> clock_;
+  std::unique_ptr<dds::Writer<avp_msg::GroundTruth>> truth_;
+  std::unique_ptr<dds::Writer<avp_msg::OperatorRequest>> operator_;
+  std::unique_ptr<dds::Reader<avp_msg::VehicleCommand>> commands_;
+  std::unique_ptr<dds::Reader<avp_msg::TickAck>> acks_;
+};
+
+Options parseOptions(const CommandLine& cli) {
+  Options o;
+  o.map = *cli.value("map");
+  o.scenario = cli.value("scenario");
+  o.record = cli.value("record");
+  o.clock = need(parseClockMode(*cli.value("clock")));
+  o.speed = need(cli.number("speed"));
+  if (!(o.speed > 0)) throw std::invalid_argument("--speed must be > 0");
+  const double tick_ms = need(cli.number("tick-ms"));
+  if (!(tick_ms >= 10 && tick_ms <= 1000)) throw std::invalid_argument("--tick-ms must be in 10..1000");
+  o.tick = fromSeconds(tick_ms / 1000.0);
+  o.expect = static_cast<int>(need(cli.integer("expect")));
+  o.ack_timeout = std::chrono::milliseconds(static_cast<long>(1000 * need(cli.number("ack-timeout"))));
+  o.startup_timeout = std::chrono::milliseconds(static_cast<long>(1000 * need(cli.number("startup-timeout"))));
+  o.duration_s = need(cli.number("duration"));
+  o.progress_s = need(cli.number("progress"));
+  WorldConfig& w = o.world;
+  w.seed = static_cast<std::uint64_t>(need(cli.integer("seed")));
+  const long long cars = need(cli.integer("cars"));
+  if (cars < 0 || cars > 200) throw std::invalid_argument("--cars must be in 0..200");
+  for (long long i = 1; i <= cars; ++i) w.car_ids.push_back(fmt::format("{}{}", *cli.value("car-prefix"), i));
+  w.first_arrival_s = need(cli.number("first-arrival"));
+  w.arrival_interval_s = need(cli.number("arrival-interval"));
+  const double retrieve = need(cli.number("retrieve-after"));
+  if (retrieve >= 0) w.retrieve_after_s = retrieve;
+  w.occupied_places = static_cast<int>(need(cli.integer("occupied-places")));
+  w.pedestrians.count = static_cast<int>(need(cli.integer("pedestrians")));
+  w.pedestrians.yield_to_cars = cli.flag("pedestrians-yield");
+  w.watchdog_timeout = fromSeconds(need(cli.number("command-timeout")));
+  return o;
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  CommandLine cli("avp_world", "The simulated car park: sensors, vehicles, pedestrians, time and the safety referee.");
+  cli.addOption("map", "FILE", "premises map", AVP_DEFAULT_MAP);
+  cli.addOption("scenario", "FILE", "scripted actors and parked places (simulator/proto/scenario.proto)");
+  cli.addOption("seed", "N", "seed of every random source", "1");
+  cli.addOption("cars", "N", "AVP cars arriving at the drop-off zone", "1");
+  cli.addOption("car-prefix", "TEXT", "car ids are TEXT1, TEXT2, ...", "car-");
+  cli.addOption("first-arrival", "S", "simulated time of the first arrival", "1");
+  cli.addOption("arrival-interval", "S", "seconds between arrivals", "20");
+  cli.addOption("retrieve-after", "S", "ask for a car back S seconds after it parked (-1: never)", "30");
+  cli.addOption("occupied-places", "N", "places holding a static parked car", "15");
+  cli.addOption("pedestrians", "N", "walkers at any time", "10");
+  cli.addFlag("pedestrians-yield", "pedestrians wait for cars (by default they do not)");
+  cli.addOption("clock", "MODE", "lockstep (the world owns time) or real", "lockstep");
+  cli.addOption("speed", "K", "real mode: simulated seconds per wall second", "1");
+  cli.addOption("tick-ms", "MS", "simulated milliseconds per tick", "20");
+  cli.addOption("expect", "N", "lockstep: processes to wait for before starting", "0");
+  cli.addOption("ack-timeout", "S", "lockstep: wall seconds before a silent process is dropped", "2");
+  cli.addOption("startup-timeout", "S", "lockstep: wall seconds to wait for --expect processes", "30");
+  cli.addOption("command-timeout", "S", "a car brakes when its last command is older", "0.3");
+  cli.addOption("duration", "S", "stop after S simulated seconds (0: run until SIGINT/SIGTERM)", "0");
+  cli.addOption("progress", "S", "print progress every S simulated seconds", "5");
+  cli.addOption("record", "FILE", "write ground truth, scans, detections and collisions (length-delimited protobuf)");
+  cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
+  dds::addParticipantOptions(cli);
+  if (auto ok = cli.parse(argc, argv); !ok) {
+    fmt::print(stderr, "avp_world: {}\n", ok.error());
+    return 64;
+  }
+  if (cli.helpRequested()) {
+    fmt::print("{}", cli.help());
+    return 0;
+  }
+  if (auto ok = setupLogging("avp_world", cli.value("log-level").value_or("")); !ok) {
+    fmt::print(stderr, "avp_world: {}\n", ok.error());
+    return 64;
+  }
+  dds::ShutdownSignal::install();
+  try {
+    const Options o = parseOptions(cli);
+    auto premises = loadPremisesFile(o.map);
+    if (!premises) {
+      fmt::print(stderr, "{}\n", premises.error().format());
+      return 2;
+    }
+    Scenario scenario;
+    if (o.scenario) {
+      auto loaded = loadScenarioFile(*o.scenario, *premises);
+      if (!loaded) {
+        fmt::print(stderr, "{}\n", loaded.error());
+        return 2;
+      }
+      scenario = std::move(*loaded);
+    }
+    auto participant = need(dds::Participant::create(need(dds::participantOptionsFrom(cli, "avp_world"))));
+    World world(*premises, o.world, std::move(scenario));
+    WorldNode node(o, *premises, world, *participant);
+    return node.run();
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "avp_world: {}\n", e.what());
+    return 64;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "avp_world: {}\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace avp::sim
+
+int main(int argc, char** argv) { return avp::sim::run(argc, argv); }
