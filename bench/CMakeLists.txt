@@ -9,3 +9,7 @@ target_link_libraries(dds_latency PRIVATE avp::dds avp::warnings)
 add_executable(conversion_bench conversion_bench.cpp)
 target_link_libraries(conversion_bench PRIVATE avp::dds benchmark::benchmark avp::warnings)
 target_compile_definitions(conversion_bench PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
+
+add_executable(world_bench world_bench.cpp)
+target_link_libraries(world_bench PRIVATE avp::sim avp::warnings)
+target_compile_definitions(world_bench PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")

@@ -14,7 +14,7 @@ WalkPlanner::WalkPlanner(const Premises& premises, const std::vector<OrientedBox
   const Vec2 size = premises.bounds.sizes();
   width_ = static_cast<int>(std::ceil(size.x() / resolution));
   height_ = static_cast<int>(std::ceil(size.y() / resolution));
-  free_.assign(static_cast<std::size_t>(width_) * height_, true);
+  free_.assign(static_cast<std::size_t>(width_) * height_, 1);
   std::vector<Polygon> solids;
   for (const Wall& wall : premises.walls) {
     for (const OrientedBox& s : wall.segments()) solids.push_back(s.toPolygon());
@@ -32,7 +32,7 @@ WalkPlanner::WalkPlanner(const Premises& premises, const std::vector<OrientedBox
     const int y1 = std::min(height_ - 1, static_cast<int>((box.max().y() - origin_.y()) / resolution));
     for (int y = y0; y <= y1; ++y) {
       for (int x = x0; x <= x1; ++x) {
-        if (free_[index(x, y)] && solid.distanceTo(centre(x, y)) < radius) free_[index(x, y)] = false;
+        if (free_[index(x, y)] && solid.distanceTo(centre(x, y)) < radius) free_[index(x, y)] = 0;
       }
     }
   }
@@ -40,7 +40,7 @@ WalkPlanner::WalkPlanner(const Premises& premises, const std::vector<OrientedBox
   const int margin = static_cast<int>(std::ceil(radius / resolution));
   for (int y = 0; y < height_; ++y) {
     for (int x = 0; x < width_; ++x) {
-      if (x < margin || y < margin || x >= width_ - margin || y >= height_ - margin) free_[index(x, y)] = false;
+      if (x < margin || y < margin || x >= width_ - margin || y >= height_ - margin) free_[index(x, y)] = 0;
     }
   }
 }
@@ -97,7 +97,11 @@ std::optional<std::vector<Vec2>> WalkPlanner::plan(const Vec2& start_point, cons
   std::vector<int> parent(n, -1);
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-  const auto heuristic = [&](int x, int y) { return std::hypot(x - gx, y - gy); };
+  // Octile distance: exact on an empty 8-connected grid, so admissible and consistent.
+  const auto heuristic = [&](int x, int y) {
+    const int dx = std::abs(x - gx), dy = std::abs(y - gy);
+    return std::max(dx, dy) + (std::numbers::sqrt2 - 1.0) * std::min(dx, dy);
+  };
   cost[index(sx, sy)] = 0.0;
   open.emplace(heuristic(sx, sy), index(sx, sy));
   const int goal_index = index(gx, gy);

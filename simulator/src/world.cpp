@@ -80,6 +80,14 @@ const SimCar* World::car(const std::string& id) const {
   return it == cars_.end() ? nullptr : &*it;
 }
 
+bool World::spawnCar(const std::string& car_id, const VehicleState& state) {
+  if (car(car_id) != nullptr) return false;
+  cars_.emplace_back(car_id, config_.vehicle, state, config_.watchdog_timeout);
+  books_[car_id] = CarBook{now_, now_, 0.0, {}, 0, {}, {}, false, false};
+  buildScene();
+  return true;
+}
+
 bool World::command(const std::string& car_id, const VehicleControl& control) {
   const auto it = std::find_if(cars_.begin(), cars_.end(), [&](const SimCar& c) { return c.id() == car_id; });
   if (it == cars_.end()) return false;
@@ -103,8 +111,7 @@ void World::arrivals() {
   const Pose2 rear_axle = zone.area.pose() * Pose2(-(0.5 * v.length - v.rear_overhang), 0.0, 0.0);
   const VehicleState initial{rear_axle.x(), rear_axle.y(), rear_axle.heading(), 0.0, 0.0};
   const std::string& id = config_.car_ids[next_arrival_++];
-  cars_.emplace_back(id, v, initial, config_.watchdog_timeout);
-  books_[id] = CarBook{now_, now_, 0.0, {}, 0, {}, {}, false, false};
+  spawnCar(id, initial);
   outputs_.arrivals.push_back(id);
   spdlog::info("t={:.1f}s {} arrives at the drop-off zone", toSeconds(now_), id);
 }

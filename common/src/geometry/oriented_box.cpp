@@ -10,8 +10,10 @@ OrientedBox::OrientedBox(const Pose2& centre, double length, double width)
 std::array<Vec2, 4> OrientedBox::corners() const {
   const double hl = 0.5 * length_;
   const double hw = 0.5 * width_;
-  return {pose_.transformPoint({-hl, -hw}), pose_.transformPoint({hl, -hw}), pose_.transformPoint({hl, hw}),
-          pose_.transformPoint({-hl, hw})};
+  const Vec2 along = hl * pose_.direction();
+  const Vec2 across = hw * Vec2(-pose_.direction().y(), pose_.direction().x());
+  const Vec2& c = pose_.translation();
+  return {c - along - across, c + along - across, c + along + across, c - along + across};
 }
 
 Polygon OrientedBox::toPolygon() const {

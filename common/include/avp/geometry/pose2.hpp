@@ -39,6 +39,9 @@ class Pose2 {
  private:
   Vec2 translation_ = Vec2::Zero();
   double heading_ = 0.0;
+  // Kept with the heading: transforms are far more frequent than poses.
+  double cos_ = 1.0;
+  double sin_ = 0.0;
 };
 
 bool isFinite(const Vec2& v);

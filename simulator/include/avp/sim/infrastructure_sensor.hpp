@@ -19,7 +19,10 @@ class InfrastructureSensorModel {
   explicit InfrastructureSensorModel(const InfrastructureSensor& sensor);
 
   const InfrastructureSensor& sensor() const { return sensor_; }
-  bool inLineOfSight(const Scene& scene, const Vec2& target, std::string_view target_id) const;
+  // Is `target` visible? The target's own shape (a static shape's index, or
+  // a moving box) does not hide it.
+  bool inLineOfSight(const Scene& scene, const Vec2& target, int static_index = -1,
+                     const SceneBox* box = nullptr) const;
   Detections detect(const Scene& scene, std::mt19937_64& rng) const;
 
  private:

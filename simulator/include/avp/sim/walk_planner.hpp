@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -32,7 +33,7 @@ class WalkPlanner {
   double resolution_;
   int width_ = 0;
   int height_ = 0;
-  std::vector<bool> free_;
+  std::vector<std::uint8_t> free_;  // bytes, not vector<bool>: read in the A* inner loop
 };
 
 }  // namespace avp::sim

@@ -78,6 +78,10 @@ class World {
   void advanceTo(TimeNs t);
   WorldOutputs takeOutputs();
 
+  // Puts an AVP car in the world now, outside the arrival schedule (tests,
+  // benchmarks, evaluations); false if the id is taken.
+  bool spawnCar(const std::string& car_id, const VehicleState& state);
+
   // The agent's command for car `car_id`; false for a car that is not (yet) in the world.
   bool command(const std::string& car_id, const VehicleControl& control);
 
