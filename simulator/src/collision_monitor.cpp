@@ -36,7 +36,9 @@ std::vector<Collision> CollisionMonitor::check(TimeNs now, const Scene& scene) {
     if (car.kind != ShapeKind::kAvpCar) continue;
     const Polygon footprint = car.box.toPolygon();
     const Eigen::AlignedBox2d bounds = footprint.boundingBox();
+    const double reach = kDistanceRecorded + 0.5 * std::hypot(car.box.length(), car.box.width());
     for (const SceneCircle& ped : scene.circles) {
+      if ((ped.centre - car.box.pose().translation()).squaredNorm() > reach * reach) continue;
       const double d = std::max(0.0, distanceToBox(car.box, ped.centre) - ped.radius);
       auto [it, fresh] = min_distance_.emplace(std::pair{car.id, ped.id}, d);
       if (!fresh) it->second = std::min(it->second, d);

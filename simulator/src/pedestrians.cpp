@@ -23,7 +23,10 @@ bool PedestrianCrowd::spawn() {
   const std::size_t from = pick(rng_);
   std::size_t to = pick(rng_);
   if (to == from) to = (to + 1) % goals_.size();
-  auto path = planner_.plan(goals_[from].position, goals_[to].position);
+  // Walkers start and end at goals, so the paths between them are planned once.
+  auto [cached, fresh] = paths_.try_emplace({from, to});
+  if (fresh) cached->second = planner_.plan(goals_[from].position, goals_[to].position);
+  const auto& path = cached->second;
   if (!path || path->size() < 2) return false;
   Pedestrian p;
   p.id = fmt::format("ped-{}", next_id_++);
@@ -31,7 +34,7 @@ bool PedestrianCrowd::spawn() {
   std::uniform_real_distribution<double> speed(config_.min_speed, config_.max_speed);
   p.preferred_speed = speed(rng_);
   p.speed = p.preferred_speed;
-  p.path = std::move(*path);
+  p.path = *path;
   p.next = 1;
   p.goal = goals_[to].name;
   pedestrians_.push_back(std::move(p));

@@ -29,12 +29,16 @@ class CollisionMonitor {
  public:
   // A car slower than this is at rest (a passive collision).
   static constexpr double kRestSpeed = 0.05;  // m/s
+  // Car-pedestrian distances are recorded when below this (farther ones do
+  // not matter for safety, and skipping them keeps the check cheap).
+  static constexpr double kDistanceRecorded = 15.0;  // m
 
   // Checks the scene at time `now`; returns the collisions that start now.
   std::vector<Collision> check(TimeNs now, const Scene& scene);
 
   const std::vector<Collision>& collisions() const { return collisions_; }
-  // min over time of the distance from car to pedestrian footprints (0 on contact).
+  // Min over time of the distance between car and pedestrian footprints (0 on
+  // contact), for the pairs that came closer than kDistanceRecorded.
   const std::map<std::pair<std::string, std::string>, double>& minPedestrianDistance() const {
     return min_distance_;
   }

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -69,6 +71,7 @@ class PedestrianCrowd {
   PedestrianConfig config_;
   const WalkPlanner& planner_;
   std::vector<PedestrianGoal> goals_;
+  std::map<std::pair<std::size_t, std::size_t>, std::optional<std::vector<Vec2>>> paths_;
   std::mt19937_64 rng_;
   std::vector<Pedestrian> pedestrians_;
   std::vector<std::string> arrived_;
