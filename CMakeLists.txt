@@ -62,9 +62,10 @@ add_subdirectory(common)
 add_subdirectory(simulator)
 add_subdirectory(tools)
 
-if(AVP_BUILD_TESTS)
-  add_subdirectory(tests)
-endif()
 if(AVP_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
+endif()
+# After bench/: the tests also check that the benchmarks run.
+if(AVP_BUILD_TESTS)
+  add_subdirectory(tests)
 endif()

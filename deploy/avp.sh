@@ -47,24 +47,29 @@ run_tests() {
 
 run_demo() {
   build
-  # The full valet parking demo (simulator, parking server, car agents) is not
-  # built yet: until it is, the demo checks and summarises the map it would
-  # run on, which is what exists today.
-  local map="$ROOT/deploy/maps/default.textproto"
-  while (($#)); do
-    case "$1" in
-      --map) map=$2; shift 2 ;;
-      --map=*) map=${1#--map=}; shift ;;
+  # The full valet parking demo (simulator, parking server and car agents) is
+  # not built yet: until it is, the demo runs what exists, the simulated car
+  # park on its own. Arguments go to avp_world (see avp_world --help).
+  local map="$ROOT/deploy/maps/default.textproto" args=("$@")
+  for ((i = 0; i < ${#args[@]}; ++i)); do
+    case "${args[i]}" in
+      --map) map=${args[i + 1]:-} ;;
+      --map=*) map=${args[i]#--map=} ;;
       -h|--help)
-        echo "usage: deploy/avp.sh demo [--map FILE]"
-        echo "Today: checks and summarises the premises map. The multi-car valet demo comes with the car agent."
+        echo "usage: deploy/avp.sh demo [avp_world options]"
+        echo "Today: the simulated car park alone (no parking server or car agents yet)."
+        "$BUILD_DIR/simulator/avp_world" --help
         return 0 ;;
-      *) echo "avp.sh demo: unknown argument '$1' (see deploy/avp.sh demo --help)" >&2; return 64 ;;
     esac
   done
-  echo "AVP demo (preview): the simulator, parking server and car agents are not built yet."
-  echo "Checking the car park the demo will use:"
+  echo "AVP demo (preview): the parking server and the car agents are not built yet;"
+  echo "this runs the simulated car park alone: pedestrians walk, the first car waits"
+  echo "at the drop-off zone for an agent that does not exist yet (it stays braked)."
+  echo
   "$BUILD_DIR/tools/mapcheck/avp_mapcheck" "$map"
+  echo
+  "$BUILD_DIR/simulator/avp_world" --domain "${AVP_DEMO_DOMAIN:-90}" --transport udp-loopback \
+    --cars 2 --pedestrians 15 --duration 60 --progress 10 "${args[@]}"
 }
 
 cmd=${1:-}

@@ -68,7 +68,9 @@ endif()
 # ---------------------------------------------------------------- simulator
 add_executable(avp_sim_tests sim/laser_test.cpp sim/world_test.cpp sim/tick_barrier_test.cpp)
 target_link_libraries(avp_sim_tests PRIVATE avp::sim GTest::gtest_main avp::warnings)
-target_compile_definitions(avp_sim_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
+target_compile_definitions(avp_sim_tests PRIVATE
+  AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
+  AVP_README="${AVP_SOURCE_ROOT}/README.md")
 gtest_discover_tests(avp_sim_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(avp_world_process_tests sim/world_process_test.cpp)
@@ -78,3 +80,8 @@ target_compile_definitions(avp_world_process_tests PRIVATE
   AVP_BAD_MAP="${AVP_TEST_DATA_DIR}/maps/overlapping_places.textproto")
 add_dependencies(avp_world_process_tests avp_world)
 gtest_discover_tests(avp_world_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds)
+if(TARGET world_bench)
+  add_test(NAME bench.world_bench_reports COMMAND world_bench --json --runs 1 --sim-seconds 2 --cars 4 --pedestrians 10)
+  set_tests_properties(bench.world_bench_reports PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"scan_us\": [0-9.]+, \"realtime_factor\": [0-9.]+")
+endif()

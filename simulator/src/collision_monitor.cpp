@@ -68,7 +68,7 @@ std::vector<Collision> CollisionMonitor::check(TimeNs now, const Scene& scene) {
 namespace avp::sim {
 
 CollisionEvent toEvent(const Collision& c) {
-  return {c.onset, c.car_id, c.other_id, std::string(toString(c.other_kind)), c.position, c.relative_speed};
+  return {c.onset, c.car_id, c.other_id, std::string(toString(c.other_kind)), c.position, c.relative_speed, c.passive};
 }
 
 }  // namespace avp::sim

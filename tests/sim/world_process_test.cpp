@@ -1,5 +1,6 @@
 // avp_world over DDS: this test is the car agent. Domain ids 140..149.
 #include <atomic>
+#include <csignal>
 #include <mutex>
 #include <thread>
 
@@ -142,6 +143,13 @@ TEST(AvpWorld, LockstepRunsWithTheSameSeedAndAgentAreIdentical) {
   ASSERT_GE(truths[0].size(), 59u);
   ASSERT_EQ(truths[0].size(), truths[1].size());
   for (std::size_t i = 0; i < truths[0].size(); ++i) ASSERT_EQ(truths[0][i], truths[1][i]) << "frame " << i;
+}
+
+TEST(AvpWorld, EndsCleanlyOnSigtermWithASummary) {
+  ChildProcess world({AVP_WORLD, "--domain", "144", "--transport", "udp-loopback", "--clock", "real", "--speed", "4"});
+  std::this_thread::sleep_for(1s);
+  world.signal(SIGTERM);
+  EXPECT_EQ(world.wait(10s), 0);
 }
 
 TEST(AvpWorld, RejectsABadMapWithExitCode2) {

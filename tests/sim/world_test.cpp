@@ -1,4 +1,6 @@
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -257,6 +259,22 @@ TEST(World, ScriptedActorsFollowTheirPathsAndCanBeQueriedAhead) {
   ASSERT_NE(it, truth.objects.end());
   EXPECT_NEAR(it->pose.y(), 9.5, 1e-9);
   EXPECT_NEAR(it->velocity.y(), 1.5, 1e-9);
+}
+
+TEST(Scenario, ReadmeExampleLoads) {
+  std::ifstream in(AVP_README);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string readme = ss.str();
+  const auto intro = readme.find("**Scenario files**");
+  ASSERT_NE(intro, std::string::npos);
+  const auto begin = readme.find("```\n", intro);
+  const auto end = readme.find("```", begin + 4);
+  ASSERT_NE(end, std::string::npos);
+  const auto scenario = loadScenarioText(readme.substr(begin + 4, end - begin - 4), "README.md", defaultMap());
+  ASSERT_TRUE(scenario.has_value()) << scenario.error();
+  EXPECT_EQ(scenario->actors.size(), 2u);
+  EXPECT_EQ(scenario->parked_places, std::vector<std::string>{"A03"});
 }
 
 TEST(Scenario, ErrorsNameTheLine) {

@@ -147,6 +147,7 @@ avp_msg::CollisionEvent toIdl(const CollisionEvent& m) {
   out.other_kind(m.other_kind);
   out.position(toIdl(m.position));
   out.relative_speed(m.relative_speed);
+  out.passive(m.passive);
   return out;
 }
 
@@ -159,8 +160,8 @@ Validated<CollisionEvent> fromIdl(const avp_msg::CollisionEvent& m, const Valida
       .point("position", m.position())
       .nonNegative("relative_speed", m.relative_speed());
   if (!check.ok()) return std::unexpected(check.rejection());
-  return CollisionEvent{m.header().stamp_ns(), m.car_id(), m.other_id(), m.other_kind(), fromIdl(m.position()),
-                        m.relative_speed()};
+  return CollisionEvent{m.header().stamp_ns(), m.car_id(),         m.other_id(), m.other_kind(),
+                        fromIdl(m.position()), m.relative_speed(), m.passive()};
 }
 
 // ---------------------------------------------------------------- ClockTick, TickAck

@@ -216,6 +216,7 @@ struct CollisionEvent {
   std::string other_kind;
   Vec2 position = Vec2::Zero();
   double relative_speed = 0.0;
+  bool passive = false;  // the AVP car was at rest
 };
 
 struct ClockTick {
