@@ -294,6 +294,13 @@ Options parseOptions(const CommandLine& cli) {
   w.pedestrians.count = static_cast<int>(need(cli.integer("pedestrians")));
   w.pedestrians.yield_to_cars = cli.flag("pedestrians-yield");
   w.watchdog_timeout = fromSeconds(need(cli.number("command-timeout")));
+  w.laser.range_sigma = need(cli.number("laser-sigma"));
+  w.laser.dropout_probability = need(cli.number("laser-dropout"));
+  w.odometry.speed_scale_bias = need(cli.number("odometry-bias"));
+  w.infrastructure_sensors = !cli.flag("no-infrastructure");
+  if (w.laser.range_sigma < 0 || w.laser.dropout_probability < 0 || w.laser.dropout_probability > 1) {
+    throw std::invalid_argument("--laser-sigma must be >= 0 and --laser-dropout in [0, 1]");
+  }
   return o;
 }
 
@@ -319,6 +326,11 @@ int run(int argc, char** argv) {
   cli.addOption("ack-timeout", "S", "lockstep: wall seconds before a silent process is dropped", "2");
   cli.addOption("startup-timeout", "S", "lockstep: wall seconds to wait for --expect processes", "30");
   cli.addOption("command-timeout", "S", "a car brakes when its last command is older", "0.3");
+  cli.addOption("laser-sigma", "M", "laser range noise (standard deviation)", "0.02");
+  cli.addOption("laser-dropout", "P", "probability that a beam returns nothing", "0");
+  cli.addOption("odometry-bias", "K", "odometry speed scale error (0.02: reads 2 % fast)", "0");
+  cli.addFlag("no-infrastructure", "switch the map's infrastructure sensors off (their noise, detection and "
+                                   "false-alarm figures are in the map)");
   cli.addOption("duration", "S", "stop after S simulated seconds (0: run until SIGINT/SIGTERM)", "0");
   cli.addOption("progress", "S", "print progress every S simulated seconds", "5");
   cli.addOption("record", "FILE", "write ground truth, scans, detections and collisions (length-delimited protobuf)");

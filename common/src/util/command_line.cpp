@@ -84,13 +84,13 @@ std::string CommandLine::help() const {
   std::string out = fmt::format("{}\n\n{}\n", usage, summary_);
   if (!positionals_.empty()) {
     out += "\narguments:\n";
-    for (const auto& p : positionals_) out += fmt::format("  {:<26}{}\n", p.name, p.help);
+    for (const auto& p : positionals_) out += fmt::format("  {:<26} {}\n", p.name, p.help);
   }
   out += "\noptions:\n";
   for (const auto& name : option_order_) {
     const Option& o = options_.at(name);
     const std::string left = o.value_name.empty() ? "--" + name : fmt::format("--{} {}", name, o.value_name);
-    std::string line = fmt::format("  {:<26}{}", left, o.help);
+    std::string line = fmt::format("  {:<26} {}", left, o.help);
     if (o.default_value) line += fmt::format(" (default: {})", *o.default_value);
     out += line + "\n";
   }
