@@ -60,6 +60,7 @@ set(AVP_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(simulator)
+add_subdirectory(parking_server)
 add_subdirectory(tools)
 
 if(AVP_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)

@@ -1,0 +1,90 @@
+#pragma once
+
+#include <map>
+#include <set>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avp/parking/journal.hpp"
+#include "avp/parking/parking_state.hpp"
+#include "avp/parking/place_allocator.hpp"
+#include "avp/parking/route_planner.hpp"
+
+namespace avp::parking {
+
+struct ServerConfig {
+  AllocationPolicy policy = AllocationPolicy::kLowestRouteCost;
+  double traffic_penalty_s = 4.0;      // per car already routed over a lane edge
+  double standing_vehicle_s = 5.0;     // infrastructure: a vehicle this long in a place occupies it
+  double detection_gap_s = 1.0;        // ...seen again within this counts as still there
+};
+
+// What the server must publish after a batch of changes has been made durable.
+struct Effects {
+  std::vector<Assignment> assignments;
+  std::vector<PlaceStatus> places;
+  std::vector<CarCommand> commands;
+  void merge(Effects&& other);
+  bool empty() const { return assignments.empty() && places.empty() && commands.empty(); }
+};
+
+// The parking server's logic, without DDS: requests, operator actions, the
+// cars' reports and the infrastructure's observations in; journal entries and
+// effects out. Every change is appended to the journal before it is applied,
+// and the caller publishes the effects only after Journal::sync() returned.
+class ParkingService {
+ public:
+  ParkingService(const Premises& premises, ServerConfig config, Journal& journal,
+                 const RestoredState& restored = {});
+
+  Effects onRequest(const ParkingRequest& request, TimeNs now);
+  Effects onOperator(const OperatorRequest& request, TimeNs now);
+  Effects onCarStatus(const CarStatus& status, TimeNs now);
+  // Car-class detections of the infrastructure (premises frame).
+  Effects onVehicleDetections(const std::vector<Vec2>& positions, TimeNs now);
+  void onCarSilent(const std::string& car_id);
+  void onCarBack(const std::string& car_id);
+
+  // Everything the readers should see, e.g. after a restart.
+  Effects currentState(TimeNs now) const;
+
+  const ParkingState& state() const { return state_; }
+  bool unresponsive(const std::string& car_id) const { return unresponsive_.contains(car_id); }
+  const std::map<std::string, std::uint64_t>& counters() const { return counters_; }
+
+ private:
+  struct CarInfo {
+    VehicleParams vehicle;
+    std::optional<Vec2> position;   // from its last status
+    MissionState mission = MissionState::kArrived;
+    std::optional<Route> route;     // for the traffic load
+  };
+
+  void write(proto::JournalEntry entry);
+  bool placeEvent(const std::string& place_id, PlaceEvent event, const std::string& car_id, TimeNs now, Effects& fx);
+  Assignment answer(const std::string& car_id, std::uint64_t request_id, TimeNs now) const;
+  void publishAssignment(Assignment a, Effects& fx);
+  void refuse(const ParkingRequest& r, RefusalReason reason, std::string text, TimeNs now, Effects& fx);
+  void allocate(const std::string& car_id, std::uint64_t request_id, std::size_t from_node, TimeNs now, Effects& fx);
+  void retrieve(const std::string& car_id, TimeNs now, Effects& fx);
+  void command(const std::string& car_id, CommandKind kind, std::string reason, TimeNs now, Effects& fx);
+  std::size_t nearestNode(const Vec2& p) const;
+  void count(const std::string& name) { ++counters_[name]; }
+
+  const Premises& premises_;
+  ServerConfig config_;
+  Journal& journal_;
+  ParkingState state_;
+  RoutePlanner planner_;
+  PlaceAllocator allocator_;
+  TrafficLoad traffic_;
+  std::map<std::string, CarInfo> cars_;
+  std::map<std::string, std::pair<TimeNs, TimeNs>> seen_in_place_;  // first and last sighting
+  std::set<std::string> unresponsive_;
+  std::map<std::string, std::uint64_t> counters_;
+  bool operation_stopped_ = false;
+  std::uint64_t next_command_id_ = 1;
+};
+
+}  // namespace avp::parking

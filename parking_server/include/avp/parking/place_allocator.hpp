@@ -1,0 +1,44 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "avp/parking/parking_state.hpp"
+#include "avp/parking/route_planner.hpp"
+
+namespace avp::parking {
+
+enum class AllocationPolicy {
+  kLowestRouteCost,  // the free place reached soonest from the drop-off
+  kNearestExit,      // the free place nearest to a pedestrian exit (the driver walks less)
+};
+
+std::expected<AllocationPolicy, std::string> parseAllocationPolicy(std::string_view text);
+
+// Room a place must leave around a car, beyond the car's own size.
+inline constexpr double kPlaceWidthMargin = 0.4;   // m
+inline constexpr double kPlaceLengthMargin = 0.2;  // m
+
+bool fits(const Place& place, const VehicleParams& vehicle);
+
+struct Allocation {
+  const Place* place;
+  Route route;  // drop-off node to the place's approach node
+};
+
+// Chooses a free place that fits the vehicle, by policy; ties go to the
+// smaller place id, so the choice is deterministic.
+class PlaceAllocator {
+ public:
+  PlaceAllocator(const Premises& premises, const RoutePlanner& planner, AllocationPolicy policy);
+
+  std::optional<Allocation> allocate(const ParkingState& state, const VehicleParams& vehicle, std::size_t from_node,
+                                     const TrafficLoad* traffic) const;
+
+ private:
+  const Premises& premises_;
+  const RoutePlanner& planner_;
+  AllocationPolicy policy_;
+};
+
+}  // namespace avp::parking

@@ -1,0 +1,263 @@
+// parking_server: place allocation, routes, monitoring and the AVP protocol
+// over DDS, with a durable journal. See README.md "Parking server".
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
+#include <variant>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "avp/dds/reader.hpp"
+#include "avp/dds/shutdown.hpp"
+#include "avp/dds/writer.hpp"
+#include "avp/parking/group_commit.hpp"
+#include "avp/parking/parking_service.hpp"
+#include "avp/premises/premises_loader.hpp"
+#include "avp/util/logging.hpp"
+
+namespace avp::parking {
+namespace {
+
+using namespace std::chrono_literals;
+
+template <typename T>
+T need(std::expected<T, std::string> value) {
+  if (!value) throw std::runtime_error(value.error());
+  return std::move(*value);
+}
+
+struct VehicleSightings {
+  std::vector<Vec2> positions;
+};
+using Message = std::variant<ParkingRequest, OperatorRequest, CarStatus, VehicleSightings, ClockTick>;
+
+class ServerNode {
+ public:
+  ServerNode(const Premises& premises, ParkingService& service, FileJournal& journal, dds::Participant& participant,
+             ClockMode clock, std::size_t snapshot_every, std::string process_id)
+      : premises_(premises), service_(service), journal_(journal), clock_mode_(clock), snapshot_every_(snapshot_every),
+        process_id_(std::move(process_id)) {
+    context_.premises = &premises;
+    premises_writer_ = need(dds::Writer<avp_msg::Premises>::create(participant, dds::topics::kPremises));
+    places_ = need(dds::Writer<avp_msg::PlaceStatus>::create(participant, dds::topics::kPlaces));
+    assignments_ = need(dds::Writer<avp_msg::Assignment>::create(participant, dds::topics::kAssignment));
+    commands_ = need(dds::Writer<avp_msg::CarCommand>::create(participant, dds::topics::kCommand));
+    diagnostics_ = need(dds::Writer<avp_msg::Diagnostics>::create(participant, dds::topics::kDiagnostics));
+    acks_ = need(dds::Writer<avp_msg::TickAck>::create(participant, dds::topics::kSimTickAck));
+    requests_ = reader<avp_msg::ParkingRequest, ParkingRequest>(participant, dds::topics::kRequest);
+    operators_ = reader<avp_msg::OperatorRequest, OperatorRequest>(participant, dds::topics::kOperator);
+    status_ = need(dds::Reader<avp_msg::CarStatus>::create(
+        participant, dds::topics::kCarStatus,
+        {.on_sample = dds::validated<avp_msg::CarStatus>(dds::topics::kCarStatus.name, rejected_, &context_,
+                                                         [this](const CarStatus& s, const dds::SampleMeta&) { push(s); }),
+         .on_deadline_missed = [this](int) { ++deadline_misses_; },
+         .on_liveliness_changed = [this](const dds::LivelinessChange& c) {
+           if (c.alive_change < 0 || c.not_alive_change > 0) ++liveliness_losses_;
+         }}));
+    detections_ = need(dds::Reader<avp_msg::Detections>::create(
+        participant, dds::topics::kSimDetections,
+        {.on_sample = dds::validated<avp_msg::Detections>(
+             dds::topics::kSimDetections.name, rejected_, &context_, [this](const Detections& d, const dds::SampleMeta&) {
+               VehicleSightings cars;
+               for (const auto& det : d.detections) {
+                 if (det.object_class == ObjectClass::kCar || det.object_class == ObjectClass::kAvpCar) {
+                   cars.positions.push_back(det.position);
+                 }
+               }
+               if (!cars.positions.empty()) push(std::move(cars));
+             })}));
+    if (clock == ClockMode::kLockstep) {
+      ticks_ = reader<avp_msg::ClockTick, ClockTick>(participant, dds::topics::kSimClock);
+    }
+  }
+
+  int run() {
+    premises_writer_->write(dds::toIdl(premises_, now()));
+    publish(service_.currentState(now()));  // after a restart, the same state as before it
+    auto next_diagnostics = std::chrono::steady_clock::now();
+    while (!dds::ShutdownSignal::requested()) {
+      std::vector<Message> batch;
+      {
+        std::unique_lock lock(mutex_);
+        changed_.wait_for(lock, 100ms, [&] { return !inbox_.empty(); });
+        batch.assign(std::make_move_iterator(inbox_.begin()), std::make_move_iterator(inbox_.end()));
+        inbox_.clear();
+      }
+      process(batch);
+      if (std::chrono::steady_clock::now() >= next_diagnostics) {
+        next_diagnostics += 1s;
+        checkSilentCars();
+        publishDiagnostics();
+      }
+    }
+    return 0;
+  }
+
+ private:
+  template <typename Idl, typename Domain>
+  std::unique_ptr<dds::Reader<Idl>> reader(dds::Participant& participant, const dds::TopicSpec& spec) {
+    return need(dds::Reader<Idl>::create(
+        participant, spec,
+        {.on_sample = dds::validated<Idl>(spec.name, rejected_, &context_,
+                                          [this](const Domain& m, const dds::SampleMeta&) { push(m); })}));
+  }
+
+  TimeNs now() const { return clock_mode_ == ClockMode::kLockstep ? sim_time_ : RealClock().now(); }
+
+  void push(Message m) {
+    {
+      std::lock_guard lock(mutex_);
+      inbox_.push_back(std::move(m));
+    }
+    changed_.notify_one();
+  }
+
+  // Group commit: every change of the batch is appended, one sync makes them
+  // durable, and only then does anything about them leave the server.
+  void process(std::vector<Message>& batch) {
+    GroupCommit commit(journal_, [this](const Effects& fx) { publish(fx); });
+    std::vector<ClockTick> ticks;
+    for (Message& m : batch) {
+      if (auto* r = std::get_if<ParkingRequest>(&m)) commit.add(service_.onRequest(*r, now()));
+      if (auto* o = std::get_if<OperatorRequest>(&m)) commit.add(service_.onOperator(*o, now()));
+      if (auto* s = std::get_if<CarStatus>(&m)) {
+        last_status_[s->car_id] = std::chrono::steady_clock::now();
+        service_.onCarBack(s->car_id);
+        commit.add(service_.onCarStatus(*s, now()));
+      }
+      if (auto* v = std::get_if<VehicleSightings>(&m)) commit.add(service_.onVehicleDetections(v->positions, now()));
+      if (auto* t = std::get_if<ClockTick>(&m)) ticks.push_back(*t);
+    }
+    entries_since_snapshot_ += commit.commit();
+    if (entries_since_snapshot_ >= snapshot_every_) {
+      if (auto ok = journal_.writeSnapshot(service_.state().snapshot()); !ok) {
+        spdlog::error("snapshot failed (the journal still holds everything): {}", ok.error());
+      }
+      entries_since_snapshot_ = 0;
+    }
+    for (const ClockTick& t : ticks) {
+      sim_time_ = t.sim_time;
+      acks_->write(dds::toIdl(TickAck{t.sim_time, process_id_, t.tick}));
+    }
+  }
+
+  void publish(const Effects& fx) {
+    for (const PlaceStatus& p : fx.places) places_->write(dds::toIdl(p));
+    for (const Assignment& a : fx.assignments) assignments_->write(dds::toIdl(a));
+    for (const CarCommand& c : fx.commands) commands_->write(dds::toIdl(c));
+  }
+
+  void checkSilentCars() {
+    const auto limit = std::chrono::steady_clock::now() - dds::kCarStatusLease;
+    for (const auto& [car, seen] : last_status_) {
+      if (seen < limit) service_.onCarSilent(car);
+    }
+  }
+
+  void publishDiagnostics() {
+    Diagnostics d;
+    d.stamp = now();
+    d.process_id = process_id_;
+    d.counters = service_.counters();
+    for (std::size_t r = 0; r < kRejectReasonCount; ++r) {
+      const auto reason = static_cast<RejectReason>(r);
+      if (rejected_.get(reason) > 0) d.counters[fmt::format("rejected.{}", toString(reason))] = rejected_.get(reason);
+    }
+    d.counters["deadline_missed.car_status"] = deadline_misses_.load();
+    d.counters["liveliness_lost.car_status"] = liveliness_losses_.load();
+    d.counters["journal.syncs"] = journal_.syncs();
+    int silent = 0;
+    for (const auto& [car, seen] : last_status_) silent += service_.unresponsive(car);
+    d.health = silent > 0 ? Health::kDegraded : Health::kOk;
+    d.detail = silent > 0 ? fmt::format("{} unresponsive car(s)", silent) : "";
+    diagnostics_->write(dds::toIdl(d));
+  }
+
+  const Premises& premises_;
+  ParkingService& service_;
+  FileJournal& journal_;
+  ClockMode clock_mode_;
+  std::size_t snapshot_every_;
+  std::string process_id_;
+  dds::ValidationContext context_;
+  RejectionCounters rejected_;
+  std::atomic<std::uint64_t> deadline_misses_{0}, liveliness_losses_{0};
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Message> inbox_;
+  std::map<std::string, std::chrono::steady_clock::time_point> last_status_;
+  std::size_t entries_since_snapshot_ = 0;
+  TimeNs sim_time_ = 0;
+  std::unique_ptr<dds::Writer<avp_msg::Premises>> premises_writer_;
+  std::unique_ptr<dds::Writer<avp_msg::PlaceStatus>> places_;
+  std::unique_ptr<dds::Writer<avp_msg::Assignment>> assignments_;
+  std::unique_ptr<dds::Writer<avp_msg::CarCommand>> commands_;
+  std::unique_ptr<dds::Writer<avp_msg::Diagnostics>> diagnostics_;
+  std::unique_ptr<dds::Writer<avp_msg::TickAck>> acks_;
+  std::unique_ptr<dds::Reader<avp_msg::ParkingRequest>> requests_;
+  std::unique_ptr<dds::Reader<avp_msg::OperatorRequest>> operators_;
+  std::unique_ptr<dds::Reader<avp_msg::CarStatus>> status_;
+  std::unique_ptr<dds::Reader<avp_msg::Detections>> detections_;
+  std::unique_ptr<dds::Reader<avp_msg::ClockTick>> ticks_;
+};
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  CommandLine cli("parking_server", "The car park's system: places, routes, monitoring and the AVP protocol over DDS.");
+  cli.addOption("map", "FILE", "premises map", AVP_DEFAULT_MAP);
+  cli.addOption("state-dir", "DIR", "journal and snapshots (durable state; keep it across restarts)", "avp-state");
+  cli.addOption("policy", "NAME", "route-cost (nearest by driving time) or nearest-exit", "route-cost");
+  cli.addOption("traffic-penalty", "S", "extra cost per car already routed over a lane segment", "4");
+  cli.addOption("snapshot-every", "N", "write a compacted snapshot after N changes", "1000");
+  cli.addOption("clock", "MODE", "real, or lockstep (acknowledge the simulator's ticks)", "real");
+  cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
+  dds::addParticipantOptions(cli);
+  if (auto ok = cli.parse(argc, argv); !ok) {
+    fmt::print(stderr, "parking_server: {}\n", ok.error());
+    return 64;
+  }
+  if (cli.helpRequested()) {
+    fmt::print("{}", cli.help());
+    return 0;
+  }
+  if (auto ok = setupLogging("parking_server", cli.value("log-level").value_or("")); !ok) {
+    fmt::print(stderr, "parking_server: {}\n", ok.error());
+    return 64;
+  }
+  dds::ShutdownSignal::install();
+  try {
+    auto premises = loadPremisesFile(*cli.value("map"));
+    if (!premises) {
+      fmt::print(stderr, "{}\n", premises.error().format());
+      return 2;
+    }
+    ServerConfig config;
+    config.policy = need(parseAllocationPolicy(*cli.value("policy")));
+    config.traffic_penalty_s = need(cli.number("traffic-penalty"));
+    const auto snapshot_every = need(cli.integer("snapshot-every"));
+    const ClockMode clock = need(parseClockMode(*cli.value("clock")));
+    RestoredState restored;
+    auto journal = FileJournal::open(*cli.value("state-dir"), &restored);
+    if (!journal) {
+      fmt::print(stderr, "parking_server: {}\n", journal.error());
+      return 3;
+    }
+    ParkingService service(*premises, config, **journal, restored);
+    spdlog::info("state restored from {}: {} journal entries after the snapshot{}", (*journal)->directory().string(),
+                 restored.entries.size(), restored.torn_tail_dropped ? " (a torn last record was dropped)" : "");
+    auto participant = need(dds::Participant::create(need(dds::participantOptionsFrom(cli, "parking_server"))));
+    ServerNode node(*premises, service, **journal, *participant, clock, static_cast<std::size_t>(std::max(1LL, snapshot_every)),
+                    "parking_server");
+    return node.run();
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "parking_server: {}\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace avp::parking
+
+int main(int argc, char** argv) { return avp::parking::run(argc, argv); }

@@ -1,0 +1,325 @@
+#include "avp/parking/parking_service.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+namespace avp::parking {
+
+void Effects::merge(Effects&& other) {
+  for (auto& a : other.assignments) assignments.push_back(std::move(a));
+  for (auto& p : other.places) places.push_back(std::move(p));
+  for (auto& c : other.commands) commands.push_back(std::move(c));
+}
+
+ParkingService::ParkingService(const Premises& premises, ServerConfig config, Journal& journal,
+                               const RestoredState& restored)
+    : premises_(premises),
+      config_(config),
+      journal_(journal),
+      state_(premises),
+      planner_(premises.lane_graph, config.traffic_penalty_s),
+      allocator_(premises, planner_, config.policy) {
+  if (restored.snapshot) state_.restore(*restored.snapshot);
+  for (const auto& entry : restored.entries) state_.apply(entry);
+  for (const auto& [car, c] : state_.commands()) next_command_id_ = std::max(next_command_id_, c.command_id + 1);
+  const auto all = state_.commands().find(std::string(kAllCars));
+  operation_stopped_ = all != state_.commands().end() && all->second.kind == CommandKind::kStop;
+}
+
+void ParkingService::write(proto::JournalEntry entry) {
+  entry.set_sequence(state_.lastSequence() + 1);
+  journal_.append(entry);
+  state_.apply(entry);
+}
+
+bool ParkingService::placeEvent(const std::string& place_id, PlaceEvent event, const std::string& car_id, TimeNs now,
+                                Effects& fx) {
+  auto record = state_.transition(place_id, event, car_id);
+  if (!record) {
+    spdlog::warn("illegal place transition rejected: {}", record.error());
+    count("illegal_transition");
+    return false;
+  }
+  const PlaceHold* before = state_.place(place_id);
+  if (before->state == static_cast<PlaceState>(record->state()) && before->car_id == record->car_id()) return true;
+  proto::JournalEntry entry;
+  *entry.mutable_place() = *record;
+  write(std::move(entry));
+  const PlaceHold* after = state_.place(place_id);
+  spdlog::info("place {} -> {}{}", place_id, static_cast<int>(after->state), after->car_id.empty() ? "" : " " + after->car_id);
+  fx.places.push_back(toStatus(place_id, *after, now));
+  return true;
+}
+
+void ParkingService::publishAssignment(Assignment a, Effects& fx) {
+  if (const Assignment* old = state_.assignment(a.car_id)) a.revision = old->revision + 1;
+  proto::JournalEntry entry;
+  *entry.mutable_assignment() = toRecord(a);
+  write(std::move(entry));
+  spdlog::info("assignment to {} (request {}, revision {}): {}{}", a.car_id, a.request_id, a.revision,
+               a.kind == AssignmentKind::kRefusal ? "refused: " + a.refusal_text : "place " + a.place_id,
+               a.itinerary.empty() ? "" : fmt::format(", {} waypoints", a.itinerary.size()));
+  fx.assignments.push_back(std::move(a));
+}
+
+void ParkingService::refuse(const ParkingRequest& r, RefusalReason reason, std::string text, TimeNs now, Effects& fx) {
+  Assignment a;
+  a.stamp = now;
+  a.car_id = r.car_id;
+  a.request_id = r.request_id;
+  a.kind = AssignmentKind::kRefusal;
+  a.refusal_reason = reason;
+  a.refusal_text = std::move(text);
+  count("refusals");
+  publishAssignment(std::move(a), fx);
+}
+
+std::size_t ParkingService::nearestNode(const Vec2& p) const {
+  const auto& nodes = premises_.lane_graph.nodes();
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < nodes.size(); ++i) {
+    if ((nodes[i].position - p).squaredNorm() < (nodes[best].position - p).squaredNorm()) best = i;
+  }
+  return best;
+}
+
+void ParkingService::allocate(const std::string& car_id, std::uint64_t request_id, std::size_t from_node, TimeNs now,
+                              Effects& fx) {
+  CarInfo& car = cars_[car_id];
+  auto allocation = allocator_.allocate(state_, car.vehicle, from_node, &traffic_);
+  ParkingRequest request{now, car_id, request_id, RequestKind::kPark, car.vehicle};
+  if (!allocation) {
+    const bool any_free = std::any_of(state_.places().begin(), state_.places().end(),
+                                      [](const auto& p) { return p.second.state == PlaceState::kFree; });
+    if (any_free) {
+      refuse(request, RefusalReason::kVehicleUnsuitable, "no free place fits this vehicle or can be reached", now, fx);
+    } else {
+      refuse(request, RefusalReason::kFull, "the car park is full", now, fx);
+    }
+    return;
+  }
+  placeEvent(allocation->place->id, PlaceEvent::kReserve, car_id, now, fx);
+  if (car.route) traffic_.remove(*car.route);
+  traffic_.add(allocation->route);
+  car.route = allocation->route;
+  Assignment a;
+  a.stamp = now;
+  a.car_id = car_id;
+  a.request_id = request_id;
+  a.kind = AssignmentKind::kPlace;
+  a.place_id = allocation->place->id;
+  a.itinerary = planner_.itinerary(allocation->route, car.vehicle.minTurningRadius());
+  publishAssignment(std::move(a), fx);
+}
+
+Effects ParkingService::onRequest(const ParkingRequest& r, TimeNs now) {
+  Effects fx;
+  count("requests");
+  const Assignment* last = state_.assignment(r.car_id);
+  if (last != nullptr && r.request_id == last->request_id) {
+    // A retry: the same answer again, not a new one.
+    count("retries");
+    fx.assignments.push_back(*last);
+    return fx;
+  }
+  if (last != nullptr && r.request_id < last->request_id) {
+    count("stale_requests");
+    spdlog::info("stale request {} from {} (already answered {}): ignored", r.request_id, r.car_id, last->request_id);
+    return fx;
+  }
+  cars_[r.car_id].vehicle = r.vehicle;
+  if (operation_stopped_) {
+    refuse(r, RefusalReason::kOperationStopped, "the operation is stopped", now, fx);
+    return fx;
+  }
+  if (r.kind == RequestKind::kRetrieve) {
+    if (!state_.placeOf(r.car_id)) {
+      refuse(r, RefusalReason::kUnknownCar, "this car holds no place here", now, fx);
+      return fx;
+    }
+    retrieve(r.car_id, now, fx);
+    return fx;
+  }
+  // A car that already holds a place gets that place.
+  if (const auto held = state_.placeOf(r.car_id)) {
+    Assignment a = last != nullptr ? *last : Assignment{};
+    a.stamp = now;
+    a.car_id = r.car_id;
+    a.request_id = r.request_id;
+    a.kind = AssignmentKind::kPlace;
+    a.place_id = *held;
+    publishAssignment(std::move(a), fx);
+    return fx;
+  }
+  const auto drop_off = premises_.lane_graph.nodeIndex(premises_.drop_off.lane_node);
+  allocate(r.car_id, r.request_id, *drop_off, now, fx);
+  return fx;
+}
+
+void ParkingService::command(const std::string& car_id, CommandKind kind, std::string reason, TimeNs now, Effects& fx) {
+  CarCommand c{now, car_id, next_command_id_++, kind, std::move(reason)};
+  proto::JournalEntry entry;
+  *entry.mutable_command() = toRecord(c);
+  write(std::move(entry));
+  spdlog::info("command to {}: {}{}", car_id, static_cast<int>(kind), c.reason.empty() ? "" : " (" + c.reason + ")");
+  fx.commands.push_back(std::move(c));
+}
+
+void ParkingService::retrieve(const std::string& car_id, TimeNs now, Effects& fx) {
+  const auto place_id = state_.placeOf(car_id);
+  const Place* place = place_id ? premises_.findPlace(*place_id) : nullptr;
+  const Assignment* last = state_.assignment(car_id);
+  if (place == nullptr) return;
+  const auto from = premises_.lane_graph.nodeIndex(place->approach_node);
+  const auto to = premises_.lane_graph.nodeIndex(premises_.pick_up.lane_node);
+  auto route = planner_.plan(*from, *to, &traffic_);
+  if (!route) {
+    spdlog::error("no route from {} to the pick-up zone: {}", place->id, route.error());
+    count("no_route");
+    return;
+  }
+  CarInfo& car = cars_[car_id];
+  if (car.route) traffic_.remove(*car.route);
+  traffic_.add(*route);
+  car.route = *route;
+  Assignment a;
+  a.stamp = now;
+  a.car_id = car_id;
+  a.request_id = last != nullptr ? last->request_id : 0;
+  a.kind = AssignmentKind::kRetrieval;
+  a.place_id = place->id;
+  a.itinerary = planner_.itinerary(*route, car.vehicle.minTurningRadius());
+  publishAssignment(std::move(a), fx);
+  command(car_id, CommandKind::kRetrieve, "summoned", now, fx);
+}
+
+Effects ParkingService::onOperator(const OperatorRequest& r, TimeNs now) {
+  Effects fx;
+  count("operator_requests");
+  switch (r.action) {
+    case OperatorAction::kPlaceOutOfService:
+      placeEvent(r.place_id, PlaceEvent::kOutOfService, "", now, fx);
+      break;
+    case OperatorAction::kPlaceInService:
+      placeEvent(r.place_id, PlaceEvent::kBackInService, "", now, fx);
+      break;
+    case OperatorAction::kOperationStop:
+      operation_stopped_ = true;
+      command(std::string(kAllCars), CommandKind::kStop, r.reason.empty() ? "operation stop" : r.reason, now, fx);
+      break;
+    case OperatorAction::kOperationResume:
+      operation_stopped_ = false;
+      command(std::string(kAllCars), CommandKind::kRun, "operation resumed", now, fx);
+      break;
+    case OperatorAction::kSummon:
+      if (!state_.placeOf(r.car_id)) {
+        spdlog::warn("summon of {}: it holds no place", r.car_id);
+        count("summon_unknown_car");
+        break;
+      }
+      retrieve(r.car_id, now, fx);
+      break;
+  }
+  return fx;
+}
+
+Effects ParkingService::onCarStatus(const CarStatus& s, TimeNs now) {
+  Effects fx;
+  CarInfo& car = cars_[s.car_id];
+  car.position = Vec2(s.state.state.x, s.state.state.y);
+  car.mission = s.mission;
+  const Assignment* a = state_.assignment(s.car_id);
+  const auto held = state_.placeOf(s.car_id);
+  if (s.mission == MissionState::kParked && !s.place_id.empty()) {
+    if (held && *held != s.place_id) {
+      spdlog::warn("{} reports parking in {} but was given {}", s.car_id, s.place_id, *held);
+      count("wrong_place");
+      placeEvent(*held, PlaceEvent::kRelease, s.car_id, now, fx);
+    }
+    placeEvent(s.place_id, PlaceEvent::kOccupy, s.car_id, now, fx);
+    if (car.route) {
+      traffic_.remove(*car.route);
+      car.route.reset();
+    }
+  }
+  // A retrieved car frees its place once it has left it.
+  if (a != nullptr && a->kind == AssignmentKind::kRetrieval && held && s.mission != MissionState::kParked) {
+    const Place* place = premises_.findPlace(*held);
+    if (place != nullptr && !place->footprint().contains(*car.position)) {
+      placeEvent(*held, PlaceEvent::kRelease, s.car_id, now, fx);
+    }
+  }
+  if (s.mission == MissionState::kAtPickup && car.route) {
+    traffic_.remove(*car.route);
+    car.route.reset();
+  }
+  return fx;
+}
+
+Effects ParkingService::onVehicleDetections(const std::vector<Vec2>& positions, TimeNs now) {
+  Effects fx;
+  const TimeNs gap = fromSeconds(config_.detection_gap_s);
+  for (const Vec2& p : positions) {
+    for (const Place& place : premises_.places) {
+      if (!place.footprint().contains(p)) continue;
+      auto [it, fresh] = seen_in_place_.try_emplace(place.id, now, now);
+      if (!fresh && now - it->second.second > gap) it->second.first = now;  // a new stay
+      it->second.second = now;
+    }
+  }
+  for (const auto& [place_id, seen] : seen_in_place_) {
+    if (now - seen.second > gap || now - seen.first < fromSeconds(config_.standing_vehicle_s)) continue;
+    const PlaceHold* hold = state_.place(place_id);
+    if (hold == nullptr || hold->state == PlaceState::kOutOfService) continue;
+    if (hold->state == PlaceState::kOccupied) continue;  // known to be taken
+    // Is it the car the place is reserved for, standing in it?
+    if (hold->state == PlaceState::kReserved) {
+      const auto car = cars_.find(hold->car_id);
+      const Place* place = premises_.findPlace(place_id);
+      if (car != cars_.end() && car->second.position && place->footprint().shrunk(-1.0).contains(*car->second.position)) {
+        continue;
+      }
+    }
+    const std::string displaced = hold->state == PlaceState::kReserved ? hold->car_id : "";
+    spdlog::warn("an unknown vehicle stands in place {}{}", place_id,
+                 displaced.empty() ? "" : " (reserved for " + displaced + ")");
+    count("unknown_vehicle");
+    if (!displaced.empty()) placeEvent(place_id, PlaceEvent::kRelease, displaced, now, fx);
+    placeEvent(place_id, PlaceEvent::kOccupy, std::string(kUnknownVehicle), now, fx);
+    if (!displaced.empty()) {
+      // The car driving there gets another place, from where it is now.
+      const Assignment* last = state_.assignment(displaced);
+      const auto& info = cars_[displaced];
+      const std::size_t from = info.position ? nearestNode(*info.position)
+                                             : *premises_.lane_graph.nodeIndex(premises_.drop_off.lane_node);
+      count("reallocations");
+      allocate(displaced, last != nullptr ? last->request_id : 0, from, now, fx);
+    }
+  }
+  return fx;
+}
+
+void ParkingService::onCarSilent(const std::string& car_id) {
+  if (unresponsive_.insert(car_id).second) {
+    count("cars_unresponsive");
+    const auto held = state_.placeOf(car_id);
+    spdlog::warn("{} is unresponsive (no status within its deadline / lease){}", car_id,
+                 held ? "; its place " + *held + " stays held" : "");
+  }
+}
+
+void ParkingService::onCarBack(const std::string& car_id) {
+  if (unresponsive_.erase(car_id) > 0) spdlog::info("{} is responsive again", car_id);
+}
+
+Effects ParkingService::currentState(TimeNs now) const {
+  Effects fx;
+  for (const auto& [id, hold] : state_.places()) fx.places.push_back(toStatus(id, hold, now));
+  for (const auto& [car, a] : state_.assignments()) fx.assignments.push_back(a);
+  for (const auto& [car, c] : state_.commands()) fx.commands.push_back(c);
+  return fx;
+}
+
+}  // namespace avp::parking
