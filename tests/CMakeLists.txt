@@ -85,3 +85,10 @@ if(TARGET world_bench)
   set_tests_properties(bench.world_bench_reports PROPERTIES
     PASS_REGULAR_EXPRESSION "\"scan_us\": [0-9.]+, \"realtime_factor\": [0-9.]+")
 endif()
+
+# ---------------------------------------------------------------- parking server
+add_executable(avp_parking_tests parking/route_planner_test.cpp parking/journal_test.cpp
+  parking/parking_service_test.cpp)
+target_link_libraries(avp_parking_tests PRIVATE avp::parking GTest::gtest_main avp::warnings)
+target_compile_definitions(avp_parking_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
+gtest_discover_tests(avp_parking_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,264 @@
+#include <random>
+#include <set>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "avp/parking/parking_service.hpp"
+#include "avp/premises/premises_loader.hpp"
+
+namespace avp::parking {
+namespace {
+
+const Premises& loadMap(const std::string& name) {
+  static std::map<std::string, Premises> maps;
+  auto it = maps.find(name);
+  if (it == maps.end()) it = maps.emplace(name, *loadPremisesFile(std::string(AVP_MAPS_DIR) + "/" + name)).first;
+  return it->second;
+}
+
+class MemoryJournal final : public Journal {
+ public:
+  void append(const proto::JournalEntry& e) override { pending.push_back(e); }
+  void sync() override {
+    durable.insert(durable.end(), pending.begin(), pending.end());
+    pending.clear();
+  }
+  std::vector<proto::JournalEntry> pending, durable;
+};
+
+ParkingRequest request(const std::string& car, std::uint64_t id, RequestKind kind = RequestKind::kPark) {
+  return {1, car, id, kind, VehicleParams{}};
+}
+
+CarStatus parkedAt(const Premises& premises, const std::string& car, const std::string& place_id) {
+  CarStatus s;
+  s.car_id = car;
+  const Pose2 pose = premises.findPlace(place_id)->pose;
+  s.state.state = {pose.x(), pose.y(), pose.heading(), 0.0, 0.0};
+  s.mission = MissionState::kParked;
+  s.place_id = place_id;
+  return s;
+}
+
+TEST(ParkingService, AssignsTheNearestFittingPlaceWithARouteAndRetriesGetTheSameAnswer) {
+  const Premises& map = loadMap("default.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  const Effects first = service.onRequest(request("car-1", 1), 10);
+  ASSERT_EQ(first.assignments.size(), 1u);
+  const Assignment& a = first.assignments[0];
+  EXPECT_EQ(a.kind, AssignmentKind::kPlace);
+  EXPECT_EQ(a.revision, 1u);
+  EXPECT_FALSE(a.itinerary.empty());
+  // Its itinerary starts at the drop-off node and ends at the place's approach node.
+  const auto& g = map.lane_graph;
+  EXPECT_LT((a.itinerary.front().pose.translation() - g.nodes()[*g.nodeIndex("dropoff")].position).norm(), 1e-9);
+  const Place* place = map.findPlace(a.place_id);
+  ASSERT_NE(place, nullptr);
+  EXPECT_LT((a.itinerary.back().pose.translation() - g.nodes()[*g.nodeIndex(place->approach_node)].position).norm(), 1e-9);
+  ASSERT_EQ(first.places.size(), 1u);
+  EXPECT_EQ(first.places[0].state, PlaceState::kReserved);
+  // Aisle 1 is entered first: the nearest place is on it, in the first column.
+  EXPECT_EQ(place->approach_node, "a1_01");
+  journal.sync();
+  const std::size_t entries = journal.durable.size();
+  const Effects retry = service.onRequest(request("car-1", 1), 20);
+  ASSERT_EQ(retry.assignments.size(), 1u);
+  EXPECT_EQ(retry.assignments[0].place_id, a.place_id);
+  EXPECT_EQ(retry.assignments[0].revision, a.revision);
+  EXPECT_TRUE(journal.pending.empty()) << "a retry changes nothing";
+  EXPECT_EQ(journal.durable.size(), entries);
+  // A new request from a car that holds a place: that place again.
+  const Effects again = service.onRequest(request("car-1", 2), 30);
+  EXPECT_EQ(again.assignments.at(0).place_id, a.place_id);
+  EXPECT_EQ(again.assignments.at(0).request_id, 2u);
+}
+
+TEST(ParkingService, FullCarParkIsRefusedWithFull) {
+  const Premises& map = loadMap("small.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  std::set<std::string> places;
+  for (int i = 1; i <= 4; ++i) {
+    const Effects fx = service.onRequest(request(fmt::format("car-{}", i), 1), i);
+    ASSERT_EQ(fx.assignments.at(0).kind, AssignmentKind::kPlace);
+    places.insert(fx.assignments[0].place_id);
+  }
+  EXPECT_EQ(places.size(), 4u);
+  const Effects fifth = service.onRequest(request("car-5", 1), 5);
+  EXPECT_EQ(fifth.assignments.at(0).kind, AssignmentKind::kRefusal);
+  EXPECT_EQ(fifth.assignments[0].refusal_reason, RefusalReason::kFull);
+}
+
+TEST(ParkingService, TooLargeAVehicleIsUnsuitableNotFull) {
+  const Premises& map = loadMap("small.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  ParkingRequest van = request("van", 1);
+  van.vehicle.width = 2.3;  // needs 2.7 m, the places are 2.5 m
+  const Effects fx = service.onRequest(van, 1);
+  EXPECT_EQ(fx.assignments.at(0).refusal_reason, RefusalReason::kVehicleUnsuitable);
+}
+
+TEST(ParkingService, RetrievalFreesThePlaceOnceTheCarHasLeft) {
+  const Premises& map = loadMap("small.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  const std::string place = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
+  service.onCarStatus(parkedAt(map, "car-1", place), 2);
+  EXPECT_EQ(service.state().place(place)->state, PlaceState::kOccupied);
+  const Effects summon = service.onOperator({3, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, 3);
+  ASSERT_EQ(summon.assignments.size(), 1u);
+  EXPECT_EQ(summon.assignments[0].kind, AssignmentKind::kRetrieval);
+  EXPECT_EQ(summon.assignments[0].revision, 2u);
+  const auto& g = map.lane_graph;
+  EXPECT_LT((summon.assignments[0].itinerary.back().pose.translation() - g.nodes()[*g.nodeIndex("pick")].position).norm(),
+            1e-9);
+  ASSERT_EQ(summon.commands.size(), 1u);
+  EXPECT_EQ(summon.commands[0].kind, CommandKind::kRetrieve);
+  // Still in the place: still occupied.
+  CarStatus leaving = parkedAt(map, "car-1", place);
+  leaving.mission = MissionState::kDriving;
+  service.onCarStatus(leaving, 4);
+  EXPECT_EQ(service.state().place(place)->state, PlaceState::kOccupied);
+  leaving.state.state.y += 6.0;  // in the aisle
+  const Effects left = service.onCarStatus(leaving, 5);
+  EXPECT_EQ(service.state().place(place)->state, PlaceState::kFree);
+  ASSERT_EQ(left.places.size(), 1u);
+}
+
+TEST(ParkingService, OperationStopAndResumeCommandEveryCar) {
+  const Premises& map = loadMap("small.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  const Effects stop = service.onOperator({1, "desk", 1, OperatorAction::kOperationStop, "", "", "fire alarm"}, 1);
+  ASSERT_EQ(stop.commands.size(), 1u);
+  EXPECT_EQ(stop.commands[0].car_id, kAllCars);
+  EXPECT_EQ(stop.commands[0].kind, CommandKind::kStop);
+  EXPECT_EQ(service.onRequest(request("car-1", 1), 2).assignments.at(0).refusal_reason, RefusalReason::kOperationStopped);
+  const Effects resume = service.onOperator({3, "desk", 2, OperatorAction::kOperationResume, "", "", ""}, 3);
+  EXPECT_EQ(resume.commands.at(0).kind, CommandKind::kRun);
+  EXPECT_EQ(service.onRequest(request("car-1", 2), 4).assignments.at(0).kind, AssignmentKind::kPlace);
+}
+
+TEST(ParkingService, AnUnknownVehicleInAReservedPlaceMovesTheCarElsewhere) {
+  const Premises& map = loadMap("small.textproto");
+  MemoryJournal journal;
+  ServerConfig config;
+  config.standing_vehicle_s = 5.0;
+  ParkingService service(map, config, journal);
+  const std::string place = service.onRequest(request("car-1", 1), 0).assignments.at(0).place_id;
+  const Vec2 spot = map.findPlace(place)->pose.translation();
+  Effects fx;
+  for (int t = 0; t <= 6; ++t) fx.merge(service.onVehicleDetections({spot}, fromSeconds(t)));
+  EXPECT_EQ(service.state().place(place)->state, PlaceState::kOccupied);
+  EXPECT_EQ(service.state().place(place)->car_id, kUnknownVehicle);
+  ASSERT_EQ(fx.assignments.size(), 1u);
+  EXPECT_NE(fx.assignments[0].place_id, place);
+  EXPECT_EQ(fx.assignments[0].revision, 2u) << "a replacement assignment";
+  EXPECT_EQ(service.state().place(fx.assignments[0].place_id)->car_id, "car-1");
+}
+
+TEST(ParkingService, IllegalTransitionsAreRejected) {
+  const Premises& map = loadMap("small.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  service.onRequest(request("car-1", 1), 1);
+  const std::string place = *service.state().placeOf("car-1");
+  // Out of service while reserved: refused, nothing written.
+  journal.sync();
+  const auto before = journal.durable.size();
+  service.onOperator({2, "desk", 1, OperatorAction::kPlaceOutOfService, place, "", ""}, 2);
+  journal.sync();
+  EXPECT_EQ(journal.durable.size(), before);
+  EXPECT_EQ(service.counters().at("illegal_transition"), 1u);
+  EXPECT_FALSE(service.state().transition(place, PlaceEvent::kOccupy, "car-2").has_value());
+}
+
+// Thousands of random steps: requests, retries, stale retries, parking
+// reports, summons and departures, operator actions, restarts from the
+// journal. Invariants: no place is held by two cars, no car holds two places,
+// every new request is answered once, a retry gets the same answer, and a
+// restart restores the same state.
+TEST(ParkingService, RandomStepsKeepTheInvariants) {
+  const Premises& map = loadMap("default.textproto");
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    std::mt19937_64 rng(seed);
+    MemoryJournal journal;
+    auto service = std::make_unique<ParkingService>(map, ServerConfig{}, journal);
+    std::map<std::string, std::uint64_t> next_id;
+    std::map<std::string, Assignment> answers;  // last answer per car
+    const auto pick = [&](int n) { return static_cast<int>(rng() % n); };
+    TimeNs t = 0;
+    for (int step = 0; step < 3000; ++step) {
+      t += fromSeconds(0.1);
+      const std::string car = fmt::format("car-{}", pick(80));
+      const int action = pick(100);
+      Effects fx;
+      if (action < 40) {
+        const std::uint64_t id = ++next_id[car];
+        fx = service->onRequest(request(car, id), t);
+        ASSERT_EQ(fx.assignments.size(), 1u) << "every new request is answered once";
+        EXPECT_EQ(fx.assignments[0].request_id, id);
+        answers[car] = fx.assignments[0];
+      } else if (action < 50 && answers.contains(car)) {
+        fx = service->onRequest(request(car, answers[car].request_id), t);
+        ASSERT_EQ(fx.assignments.size(), 1u);
+        EXPECT_EQ(fx.assignments[0].place_id, answers[car].place_id);
+        EXPECT_EQ(fx.assignments[0].revision, answers[car].revision);
+        EXPECT_EQ(fx.assignments[0].kind, answers[car].kind);
+      } else if (action < 53 && next_id[car] > 1) {
+        fx = service->onRequest(request(car, next_id[car] - 1), t);
+        EXPECT_TRUE(fx.assignments.empty()) << "a stale retry gets no new answer";
+      } else if (action < 70) {
+        if (const auto held = service->state().placeOf(car)) fx = service->onCarStatus(parkedAt(map, car, *held), t);
+      } else if (action < 78) {
+        fx = service->onOperator({t, "desk", 1, OperatorAction::kSummon, "", car, ""}, t);
+      } else if (action < 86) {
+        if (const auto held = service->state().placeOf(car)) {
+          CarStatus s = parkedAt(map, car, *held);
+          s.mission = MissionState::kDriving;
+          s.state.state.y += 6.0;
+          fx = service->onCarStatus(s, t);
+        }
+      } else if (action < 91) {
+        const std::string place = map.places[pick(static_cast<int>(map.places.size()))].id;
+        fx = service->onOperator({t, "desk", 1, pick(2) ? OperatorAction::kPlaceOutOfService
+                                                        : OperatorAction::kPlaceInService,
+                                  place, "", ""},
+                                 t);
+      } else if (action < 93) {
+        fx = service->onOperator({t, "desk", 1, pick(2) ? OperatorAction::kOperationStop
+                                                        : OperatorAction::kOperationResume,
+                                  "", "", ""},
+                                 t);
+      } else if (action < 96) {
+        // Restart: a new service from what the journal made durable.
+        journal.sync();
+        const auto places_before = service->state().places();
+        RestoredState restored;
+        restored.entries = journal.durable;
+        service = std::make_unique<ParkingService>(map, ServerConfig{}, journal, restored);
+        ASSERT_EQ(service->state().places().size(), places_before.size());
+        for (const auto& [id, hold] : places_before) {
+          ASSERT_EQ(service->state().place(id)->state, hold.state) << id;
+          ASSERT_EQ(service->state().place(id)->car_id, hold.car_id) << id;
+        }
+      }
+      for (const Assignment& a : fx.assignments) answers[a.car_id] = a;
+      journal.sync();
+      // Invariants.
+      std::map<std::string, int> held_by;
+      for (const auto& [id, hold] : service->state().places()) {
+        if ((hold.state == PlaceState::kReserved || hold.state == PlaceState::kOccupied) &&
+            hold.car_id != kUnknownVehicle) {
+          ASSERT_EQ(++held_by[hold.car_id], 1) << hold.car_id << " holds two places at step " << step;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace avp::parking
