@@ -92,3 +92,11 @@ add_executable(avp_parking_tests parking/route_planner_test.cpp parking/journal_
 target_link_libraries(avp_parking_tests PRIVATE avp::parking GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_parking_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
 gtest_discover_tests(avp_parking_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(avp_parking_process_tests parking/parking_server_process_test.cpp)
+target_link_libraries(avp_parking_process_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
+target_compile_definitions(avp_parking_process_tests PRIVATE
+  AVP_PARKING_SERVER="$<TARGET_FILE:parking_server>"
+  AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
+add_dependencies(avp_parking_process_tests parking_server)
+gtest_discover_tests(avp_parking_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds)

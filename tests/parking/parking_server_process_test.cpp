@@ -1,0 +1,296 @@
+// parking_server over DDS with test clients (not the car agent). Domains 150..169.
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "avp/dds/conversion.hpp"
+#include "avp/dds/reader.hpp"
+#include "avp/dds/writer.hpp"
+#include "avp/util/child_process.hpp"
+
+namespace avp::parking {
+namespace {
+
+using namespace std::chrono_literals;
+
+template <typename T>
+std::unique_ptr<T> made(std::expected<std::unique_ptr<T>, std::string> v) {
+  EXPECT_TRUE(v.has_value()) << (v.has_value() ? "" : v.error());
+  return std::move(*v);
+}
+
+template <typename Predicate>
+bool eventually(Predicate p, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!p()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(20ms);
+  }
+  return true;
+}
+
+std::string stateDir(const std::string& name) {
+  const auto dir = std::filesystem::path(::testing::TempDir()) / fmt::format("parking_{}", name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+ChildProcess startServer(int domain, const std::string& state_dir, const std::string& map = "default.textproto") {
+  return ChildProcess({AVP_PARKING_SERVER, "--domain", std::to_string(domain), "--transport", "udp-loopback",
+                       "--state-dir", state_dir, "--map", std::string(AVP_MAPS_DIR) + "/" + map, "--log-level", "warn"});
+}
+
+// One participant speaking for several cars.
+struct Client {
+  explicit Client(int domain) {
+    dds::ParticipantOptions o;
+    o.domain_id = domain;
+    o.transport = dds::TransportProfile::kUdpLoopback;
+    o.name = "test_client";
+    p = std::move(*dds::Participant::create(o));
+    requests = made(dds::Writer<avp_msg::ParkingRequest>::create(*p, dds::topics::kRequest));
+    status = made(dds::Writer<avp_msg::CarStatus>::create(*p, dds::topics::kCarStatus));
+    assignments = made(dds::Reader<avp_msg::Assignment>::create(
+        *p, dds::topics::kAssignment,
+        {.on_sample = dds::validated<avp_msg::Assignment>("assignment", rejected, nullptr,
+                                                          [this](const Assignment& a, const dds::SampleMeta&) {
+                                                            std::lock_guard lock(mutex);
+                                                            answers[a.car_id] = a;
+                                                          })}));
+    places = made(dds::Reader<avp_msg::PlaceStatus>::create(
+        *p, dds::topics::kPlaces,
+        {.on_sample = dds::validated<avp_msg::PlaceStatus>("places", rejected, nullptr,
+                                                           [this](const PlaceStatus& s, const dds::SampleMeta&) {
+                                                             std::lock_guard lock(mutex);
+                                                             place_states[s.place_id] = s;
+                                                           })}));
+    premises = made(dds::Reader<avp_msg::Premises>::create(
+        *p, dds::topics::kPremises,
+        {.on_sample = dds::validated<avp_msg::Premises>("premises", rejected, nullptr,
+                                                        [this](const Premises& m, const dds::SampleMeta&) {
+                                                          std::lock_guard lock(mutex);
+                                                          premises_places = m.places.size();
+                                                        })}));
+    diagnostics = made(dds::Reader<avp_msg::Diagnostics>::create(
+        *p, dds::topics::kDiagnostics,
+        {.on_sample = dds::validated<avp_msg::Diagnostics>("diagnostics", rejected, nullptr,
+                                                           [this](const Diagnostics& d, const dds::SampleMeta&) {
+                                                             std::lock_guard lock(mutex);
+                                                             last_diagnostics = d;
+                                                           })}));
+  }
+
+  void request(const std::string& car, std::uint64_t id) {
+    requests->write(dds::toIdl(ParkingRequest{1, car, id, RequestKind::kPark, VehicleParams{}}));
+  }
+  std::optional<Assignment> answer(const std::string& car) {
+    std::lock_guard lock(mutex);
+    const auto it = answers.find(car);
+    return it == answers.end() ? std::nullopt : std::optional<Assignment>(it->second);
+  }
+  // Requests until answered (a request written before discovery completes is lost).
+  bool requestUntilAnswered(const std::vector<std::string>& cars, std::uint64_t id, std::chrono::seconds timeout) {
+    return eventually([&] {
+      bool all = true;
+      for (const auto& car : cars) {
+        const auto a = answer(car);
+        if (!a || a->request_id != id) {
+          request(car, id);
+          all = false;
+        }
+      }
+      if (!all) std::this_thread::sleep_for(200ms);
+      return all;
+    }, timeout);
+  }
+  std::uint64_t counter(const std::string& name) {
+    std::lock_guard lock(mutex);
+    if (!last_diagnostics) return 0;
+    const auto it = last_diagnostics->counters.find(name);
+    return it == last_diagnostics->counters.end() ? 0 : it->second;
+  }
+
+  std::unique_ptr<dds::Participant> p;
+  RejectionCounters rejected;
+  std::mutex mutex;
+  std::map<std::string, Assignment> answers;
+  std::map<std::string, PlaceStatus> place_states;
+  std::size_t premises_places = 0;
+  std::optional<Diagnostics> last_diagnostics;
+  std::unique_ptr<dds::Writer<avp_msg::ParkingRequest>> requests;
+  std::unique_ptr<dds::Writer<avp_msg::CarStatus>> status;
+  std::unique_ptr<dds::Reader<avp_msg::Assignment>> assignments;
+  std::unique_ptr<dds::Reader<avp_msg::PlaceStatus>> places;
+  std::unique_ptr<dds::Reader<avp_msg::Premises>> premises;
+  std::unique_ptr<dds::Reader<avp_msg::Diagnostics>> diagnostics;
+};
+
+std::vector<std::string> carIds(int first, int count) {
+  std::vector<std::string> ids;
+  for (int i = first; i < first + count; ++i) ids.push_back(fmt::format("car-{:02d}", i));
+  return ids;
+}
+
+TEST(ParkingServerProcess, ThirtyCarsAtOnceGetThirtyDistinctPlaces) {
+  constexpr int kDomain = 150;
+  auto server = startServer(kDomain, stateDir("thirty"));
+  std::vector<std::unique_ptr<Client>> clients;
+  for (int c = 0; c < 3; ++c) clients.push_back(std::make_unique<Client>(kDomain));
+  std::vector<std::thread> threads;
+  std::atomic<int> answered{0};
+  for (int c = 0; c < 3; ++c) {
+    threads.emplace_back([&, c] { answered += clients[c]->requestUntilAnswered(carIds(c * 10, 10), 1, 20s); });
+  }
+  for (auto& t : threads) t.join();
+  ASSERT_EQ(answered.load(), 3);
+  std::set<std::string> places;
+  for (int c = 0; c < 3; ++c) {
+    for (const auto& car : carIds(c * 10, 10)) {
+      const auto a = clients[c]->answer(car);
+      ASSERT_TRUE(a.has_value());
+      EXPECT_EQ(a->kind, AssignmentKind::kPlace) << car;
+      places.insert(a->place_id);
+    }
+  }
+  EXPECT_EQ(places.size(), 30u) << "no place given twice";
+}
+
+TEST(ParkingServerProcess, BeyondCapacityIsFullAndALateCarSeesMapAndPlaces) {
+  constexpr int kDomain = 151;
+  auto server = startServer(kDomain, stateDir("full"), "small.textproto");
+  Client client(kDomain);
+  const auto cars = carIds(1, 6);
+  ASSERT_TRUE(client.requestUntilAnswered(cars, 1, 20s));
+  int given = 0, full = 0;
+  for (const auto& car : cars) {
+    const auto a = client.answer(car);
+    given += a->kind == AssignmentKind::kPlace;
+    full += a->kind == AssignmentKind::kRefusal && a->refusal_reason == RefusalReason::kFull;
+  }
+  EXPECT_EQ(given, 4);
+  EXPECT_EQ(full, 2);
+  // A car that joins now gets the premises and every place's state (TRANSIENT_LOCAL).
+  Client late(kDomain);
+  EXPECT_TRUE(eventually([&] {
+    std::lock_guard lock(late.mutex);
+    return late.premises_places == 4 && late.place_states.size() == 4;
+  }, 10s));
+  std::lock_guard lock(late.mutex);
+  for (const auto& [id, s] : late.place_states) EXPECT_EQ(s.state, PlaceState::kReserved) << id;
+}
+
+TEST(ParkingServerProcess, BadInputIsRejectedAndCountedAndOthersAreStillServed) {
+  constexpr int kDomain = 152;
+  auto server = startServer(kDomain, stateDir("bad"));
+  Client client(kDomain);
+  ASSERT_TRUE(client.requestUntilAnswered({"car-ok"}, 1, 20s));
+  CarStatus s;
+  s.car_id = "car-ok";
+  s.state.state = {10, 8, 0, 0, 0};
+  auto nan = dds::toIdl(s);
+  nan.state().x(std::nan(""));
+  auto unknown_place = dds::toIdl(s);
+  unknown_place.place_id("Z99");
+  auto huge = dds::toIdl(s);
+  huge.trajectory().resize(avp_msg::MAX_TRAJECTORY_STATES + 100);
+  auto bad_request = dds::toIdl(ParkingRequest{1, "car-x", 1, RequestKind::kPark, VehicleParams{}});
+  bad_request.header().protocol_version(99);
+  auto outside = dds::toIdl(s);
+  outside.state().x(1000.0);
+  EXPECT_TRUE(eventually([&] {
+    client.status->write(nan);
+    client.status->write(unknown_place);
+    client.status->write(huge);
+    client.status->write(outside);
+    client.requests->write(bad_request);
+    std::this_thread::sleep_for(200ms);
+    return client.counter("rejected.non_finite") > 0 && client.counter("rejected.unknown_id") > 0 &&
+           client.counter("rejected.oversized") > 0 && client.counter("rejected.unknown_version") > 0 &&
+           client.counter("rejected.out_of_map") > 0;
+  }, 15s)) << "the server's diagnostics did not count every kind of bad input";
+  // And it still serves the others.
+  ASSERT_TRUE(client.requestUntilAnswered({"car-after"}, 1, 10s));
+  EXPECT_EQ(client.answer("car-after")->kind, AssignmentKind::kPlace);
+  EXPECT_FALSE(client.answer("car-x").has_value()) << "the bad request got no answer";
+}
+
+TEST(ParkingServerProcess, ACarWhoseStatusStopsIsMarkedUnresponsive) {
+  constexpr int kDomain = 153;
+  auto server = startServer(kDomain, stateDir("silent"));
+  Client client(kDomain);
+  ASSERT_TRUE(client.requestUntilAnswered({"car-1"}, 1, 20s));
+  CarStatus s;
+  s.car_id = "car-1";
+  s.state.state = {5, 8.55, 0, 0, 0};
+  s.mission = MissionState::kDriving;
+  for (int i = 0; i < 10; ++i) {
+    client.status->write(dds::toIdl(s));
+    std::this_thread::sleep_for(100ms);
+  }
+  // Silence: after the 2 s lease the server says so in its diagnostics.
+  EXPECT_TRUE(eventually([&] {
+    std::lock_guard lock(client.mutex);
+    return client.last_diagnostics && client.last_diagnostics->health == Health::kDegraded &&
+           client.last_diagnostics->counters.contains("cars_unresponsive");
+  }, 10s));
+  EXPECT_GT(client.counter("deadline_missed.car_status"), 0u);
+  // Its place stays held.
+  std::lock_guard lock(client.mutex);
+  EXPECT_EQ(client.place_states.at(client.answers.at("car-1").place_id).state, PlaceState::kReserved);
+}
+
+TEST(ParkingServerProcess, KilledMidStreamAndRestartedItKeepsEveryAcknowledgedAssignment) {
+  constexpr int kDomain = 154;
+  const std::string dir = stateDir("kill");
+  std::map<std::string, Assignment> acknowledged;
+  {
+    auto server = startServer(kDomain, dir);
+    Client client(kDomain);
+    ASSERT_TRUE(client.requestUntilAnswered(carIds(0, 5), 1, 20s));
+    // A stream of requests, and SIGKILL in the middle of it.
+    for (const auto& car : carIds(5, 20)) client.request(car, 1);
+    std::this_thread::sleep_for(30ms);
+    server.signal(SIGKILL);
+    server.wait(5s);
+    std::this_thread::sleep_for(200ms);
+    std::lock_guard lock(client.mutex);
+    acknowledged = client.answers;
+  }
+  ASSERT_GE(acknowledged.size(), 5u);
+  auto server = startServer(kDomain, dir);
+  Client after(kDomain);
+  // The restarted server republishes its state: every answer seen before the kill is there, unchanged.
+  EXPECT_TRUE(eventually([&] {
+    std::lock_guard lock(after.mutex);
+    return after.answers.size() >= acknowledged.size();
+  }, 15s));
+  std::lock_guard lock(after.mutex);
+  for (const auto& [car, a] : acknowledged) {
+    ASSERT_TRUE(after.answers.contains(car)) << car << " was acknowledged before the kill but is gone";
+    EXPECT_EQ(after.answers.at(car).place_id, a.place_id) << car;
+    EXPECT_EQ(after.answers.at(car).revision, a.revision) << car;
+    EXPECT_EQ(after.place_states.at(a.place_id).car_id, car);
+  }
+}
+
+TEST(ParkingServerProcess, ACorruptJournalStopsTheStartWithAClearMessage) {
+  const std::string dir = stateDir("corrupt");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream out(std::filesystem::path(dir) / "journal.log", std::ios::binary);
+    const char garbage[] = "\x10\x00\x00\x00\x01\x02\x03\x04this is not a journal record at all";
+    out.write(garbage, sizeof garbage - 1);
+  }
+  auto server = startServer(155, dir);
+  EXPECT_EQ(server.wait(10s), 3);
+}
+
+}  // namespace
+}  // namespace avp::parking
