@@ -13,3 +13,10 @@ target_compile_definitions(conversion_bench PRIVATE AVP_DEFAULT_MAP="${AVP_SOURC
 add_executable(world_bench world_bench.cpp)
 target_link_libraries(world_bench PRIVATE avp::sim avp::warnings)
 target_compile_definitions(world_bench PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
+
+add_executable(parking_bench parking_bench.cpp)
+target_link_libraries(parking_bench PRIVATE avp::parking avp::dds avp::warnings)
+target_compile_definitions(parking_bench PRIVATE
+  AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto"
+  AVP_PARKING_SERVER="$<TARGET_FILE:parking_server>")
+add_dependencies(parking_bench parking_server)

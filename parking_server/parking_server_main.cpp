@@ -168,6 +168,7 @@ class ServerNode {
     d.counters["deadline_missed.car_status"] = deadline_misses_.load();
     d.counters["liveliness_lost.car_status"] = liveliness_losses_.load();
     d.counters["journal.syncs"] = journal_.syncs();
+    d.counters["journal.sync_p99_us"] = static_cast<std::uint64_t>(journal_.syncP99().count() / 1000);
     int silent = 0;
     for (const auto& [car, seen] : last_status_) silent += service_.unresponsive(car);
     d.health = silent > 0 ? Health::kDegraded : Health::kOk;

@@ -1,5 +1,6 @@
 #include "avp/parking/journal.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -164,8 +165,22 @@ void FileJournal::sync() {
   }
   if (::fdatasync(fd_) != 0) throw std::runtime_error(fmt::format("journal sync failed: {}", std::strerror(errno)));
   buffer_.clear();
-  ++syncs_;
   last_sync_ = std::chrono::steady_clock::now() - start;
+  constexpr std::size_t kRing = 1024;
+  if (recent_syncs_.size() < kRing) {
+    recent_syncs_.push_back(last_sync_);
+  } else {
+    recent_syncs_[syncs_ % kRing] = last_sync_;
+  }
+  ++syncs_;
+}
+
+std::chrono::nanoseconds FileJournal::syncP99() const {
+  if (recent_syncs_.empty()) return std::chrono::nanoseconds(0);
+  std::vector<std::chrono::nanoseconds> sorted = recent_syncs_;
+  const std::size_t k = (sorted.size() - 1) * 99 / 100;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
+  return sorted[k];
 }
 
 std::expected<void, std::string> FileJournal::writeSnapshot(const proto::Snapshot& snapshot) {

@@ -1,5 +1,7 @@
 #include "avp/parking/place_allocator.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include <fmt/format.h>
@@ -17,34 +19,41 @@ bool fits(const Place& place, const VehicleParams& vehicle) {
 }
 
 PlaceAllocator::PlaceAllocator(const Premises& premises, const RoutePlanner& planner, AllocationPolicy policy)
-    : premises_(premises), planner_(planner), policy_(policy) {}
+    : premises_(premises), planner_(planner), policy_(policy) {
+  for (const Place& place : premises_.places) {
+    double exit_distance = std::numeric_limits<double>::infinity();
+    for (const auto& exit : premises_.exits) {
+      exit_distance = std::min(exit_distance, (exit.position - place.pose.translation()).norm());
+    }
+    by_id_.push_back({&place, premises_.lane_graph.nodeIndex(place.approach_node).value_or(0), exit_distance});
+  }
+  std::sort(by_id_.begin(), by_id_.end(), [](const Candidate& a, const Candidate& b) { return a.place->id < b.place->id; });
+}
 
 std::optional<Allocation> PlaceAllocator::allocate(const ParkingState& state, const VehicleParams& vehicle,
                                                    std::size_t from_node, const TrafficLoad* traffic) const {
-  std::optional<Allocation> best;
+  // One pass gives the route cost to every approach node; the chosen place
+  // alone is then routed. Places are visited in id order, alongside the
+  // state's (also id-ordered) map, and only a strictly better score replaces
+  // the best so far: ties go to the smaller id.
+  const std::vector<double> cost = planner_.costsFrom(from_node, traffic);
+  const Candidate* best = nullptr;
   double best_score = std::numeric_limits<double>::infinity();
-  for (const Place& place : premises_.places) {
-    const PlaceHold* hold = state.place(place.id);
-    if (hold == nullptr || hold->state != PlaceState::kFree || !fits(place, vehicle)) continue;
-    const auto node = premises_.lane_graph.nodeIndex(place.approach_node);
-    if (!node) continue;
-    double score = 0.0;
-    if (policy_ == AllocationPolicy::kNearestExit) {
-      score = std::numeric_limits<double>::infinity();
-      for (const auto& exit : premises_.exits) score = std::min(score, (exit.position - place.pose.translation()).norm());
-      if (score > best_score + 1e-9) continue;  // cheap test before routing
-    }
-    auto route = planner_.plan(from_node, *node, traffic);
-    if (!route) continue;
-    if (policy_ == AllocationPolicy::kLowestRouteCost) score = route->cost_s;
-    // Ties (within a millimetre or a millisecond) go to the smaller id: places are in map order, not id order.
-    const bool better = score < best_score - 1e-6 || (score <= best_score + 1e-6 && best && place.id < best->place->id);
-    if (!best || better) {
-      best_score = std::min(best_score, score);
-      best = Allocation{&place, std::move(*route)};
+  auto hold = state.places().begin();
+  for (const Candidate& c : by_id_) {
+    while (hold != state.places().end() && hold->first < c.place->id) ++hold;
+    if (hold == state.places().end() || hold->first != c.place->id) continue;
+    if (hold->second.state != PlaceState::kFree || !fits(*c.place, vehicle) || !std::isfinite(cost[c.node])) continue;
+    const double score = policy_ == AllocationPolicy::kNearestExit ? c.exit_distance : cost[c.node];
+    if (score < best_score - 1e-6) {
+      best = &c;
+      best_score = score;
     }
   }
-  return best;
+  if (best == nullptr) return std::nullopt;
+  auto route = planner_.plan(from_node, best->node, traffic);
+  if (!route) return std::nullopt;
+  return Allocation{best->place, std::move(*route)};
 }
 
 }  // namespace avp::parking

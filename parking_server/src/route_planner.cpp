@@ -10,18 +10,16 @@
 namespace avp::parking {
 
 void TrafficLoad::add(const Route& route) {
-  for (std::size_t e : route.edges) ++cars_[e];
+  for (std::size_t e : route.edges) {
+    if (e >= cars_.size()) cars_.resize(e + 1, 0);
+    ++cars_[e];
+  }
 }
 
 void TrafficLoad::remove(const Route& route) {
   for (std::size_t e : route.edges) {
-    if (auto it = cars_.find(e); it != cars_.end() && --it->second <= 0) cars_.erase(it);
+    if (e < cars_.size() && cars_[e] > 0) --cars_[e];
   }
-}
-
-int TrafficLoad::carsOn(std::size_t edge) const {
-  const auto it = cars_.find(edge);
-  return it == cars_.end() ? 0 : it->second;
 }
 
 RoutePlanner::RoutePlanner(const LaneGraph& graph, double traffic_penalty_s)
@@ -30,23 +28,55 @@ RoutePlanner::RoutePlanner(const LaneGraph& graph, double traffic_penalty_s)
   if (max_speed_ <= 0.0) max_speed_ = 1.0;
 }
 
+double RoutePlanner::edgeCost(std::size_t e, const TrafficLoad* traffic) const {
+  const auto& edge = graph_.edges()[e];
+  const double load = traffic != nullptr ? traffic->carsOn(e) : 0;
+  return edge.length / edge.speed_limit_mps + traffic_penalty_s_ * load;
+}
+
+std::vector<double> RoutePlanner::costsFrom(std::size_t from, const TrafficLoad* traffic) const {
+  const auto& edges = graph_.edges();
+  std::vector<double> node_cost(graph_.nodes().size(), std::numeric_limits<double>::infinity());
+  if (from >= node_cost.size()) return node_cost;
+  node_cost[from] = 0.0;
+  std::vector<double> cost(edges.size(), std::numeric_limits<double>::infinity());
+  using Entry = std::pair<double, std::size_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  for (std::size_t e : graph_.outgoing(from)) {
+    cost[e] = edgeCost(e, traffic);
+    open.emplace(cost[e], e);
+  }
+  while (!open.empty()) {
+    const auto [c, e] = open.top();
+    open.pop();
+    if (c > cost[e]) continue;
+    node_cost[edges[e].to] = std::min(node_cost[edges[e].to], c);
+    for (std::size_t next : graph_.outgoing(edges[e].to)) {
+      if (!graph_.turnAllowed(e, next)) continue;
+      const double nc = c + edgeCost(next, traffic);
+      if (nc < cost[next]) {
+        cost[next] = nc;
+        open.emplace(nc, next);
+      }
+    }
+  }
+  return node_cost;
+}
+
 std::expected<Route, std::string> RoutePlanner::plan(std::size_t from, std::size_t to, const TrafficLoad* traffic) const {
   const auto& nodes = graph_.nodes();
   const auto& edges = graph_.edges();
   if (from >= nodes.size() || to >= nodes.size()) return std::unexpected("unknown lane node");
   if (from == to) return Route{{from}, {}, 0.0, 0.0};
   const auto heuristic = [&](std::size_t n) { return (nodes[n].position - nodes[to].position).norm() / max_speed_; };
-  const auto edgeCost = [&](std::size_t e) {
-    const double load = traffic != nullptr ? traffic->carsOn(e) : 0;
-    return edges[e].length / edges[e].speed_limit_mps + traffic_penalty_s_ * load;
-  };
+  const auto cost_of = [&](std::size_t e) { return edgeCost(e, traffic); };
   // Search states are edges: "arrived at edges[e].to by e".
   std::vector<double> cost(edges.size(), std::numeric_limits<double>::infinity());
   std::vector<std::ptrdiff_t> parent(edges.size(), -1);
   using Entry = std::pair<double, std::size_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   for (std::size_t e : graph_.outgoing(from)) {
-    cost[e] = edgeCost(e);
+    cost[e] = cost_of(e);
     open.emplace(cost[e] + heuristic(edges[e].to), e);
   }
   std::ptrdiff_t best = -1;
@@ -60,7 +90,7 @@ std::expected<Route, std::string> RoutePlanner::plan(std::size_t from, std::size
     }
     for (std::size_t next : graph_.outgoing(edges[e].to)) {
       if (!graph_.turnAllowed(e, next)) continue;
-      const double c = cost[e] + edgeCost(next);
+      const double c = cost[e] + cost_of(next);
       if (c < cost[next]) {
         cost[next] = c;
         parent[next] = static_cast<std::ptrdiff_t>(e);

@@ -71,11 +71,13 @@ TEST(RoutePlanner, OptimalAgainstBruteForceOnRandomGraphs) {
         const auto route = planner.plan(from, to);
         if (!std::isfinite(expected)) {
           EXPECT_FALSE(route.has_value());
+          EXPECT_FALSE(std::isfinite(planner.costsFrom(from)[to]));
           ++unreachable;
           continue;
         }
         ASSERT_TRUE(route.has_value()) << route.error();
         EXPECT_NEAR(route->cost_s, expected, 1e-9);
+        EXPECT_NEAR(planner.costsFrom(from)[to], expected, 1e-9) << "one-to-all agrees";
         // The route itself is drivable: consecutive edges, allowed turns.
         for (std::size_t i = 0; i + 1 < route->edges.size(); ++i) {
           EXPECT_TRUE(g.turnAllowed(route->edges[i], route->edges[i + 1]));

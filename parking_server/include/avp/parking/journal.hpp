@@ -49,6 +49,8 @@ class FileJournal final : public Journal {
 
   std::size_t syncs() const { return syncs_; }
   std::chrono::nanoseconds lastSyncDuration() const { return last_sync_; }
+  // The 99th percentile of the last 1024 syncs' durations (write + fdatasync).
+  std::chrono::nanoseconds syncP99() const;
   const std::filesystem::path& directory() const { return dir_; }
 
  private:
@@ -59,6 +61,7 @@ class FileJournal final : public Journal {
   std::string buffer_;
   std::size_t syncs_ = 0;
   std::chrono::nanoseconds last_sync_{0};
+  std::vector<std::chrono::nanoseconds> recent_syncs_;  // ring of the last 1024
 };
 
 // Frames of the on-disk format, exposed for tests.

@@ -36,9 +36,16 @@ class PlaceAllocator {
                                      const TrafficLoad* traffic) const;
 
  private:
+  struct Candidate {
+    const Place* place;
+    std::size_t node;   // its approach node
+    double exit_distance;
+  };
+
   const Premises& premises_;
   const RoutePlanner& planner_;
   AllocationPolicy policy_;
+  std::vector<Candidate> by_id_;  // every place, in id order (the state's order)
 };
 
 }  // namespace avp::parking

@@ -22,10 +22,10 @@ class TrafficLoad {
  public:
   void add(const Route& route);
   void remove(const Route& route);
-  int carsOn(std::size_t edge) const;
+  int carsOn(std::size_t edge) const { return edge < cars_.size() ? cars_[edge] : 0; }
 
  private:
-  std::map<std::size_t, int> cars_;
+  std::vector<int> cars_;  // per edge index: read for every edge the planners relax
 };
 
 // A* over the lane graph. Its states are (node, arrival edge), so that one-way
@@ -39,6 +39,11 @@ class RoutePlanner {
 
   std::expected<Route, std::string> plan(std::size_t from, std::size_t to, const TrafficLoad* traffic = nullptr) const;
 
+  // The cost of the best route from `from` to every node (infinity where
+  // unreachable), in one Dijkstra pass over the same states: what choosing
+  // among many candidate places needs, instead of one A* per candidate.
+  std::vector<double> costsFrom(std::size_t from, const TrafficLoad* traffic = nullptr) const;
+
   // The route as waypoints with heading and speed limit, its corners rounded
   // by circular arcs of at least `min_turn_radius` (sampled every `spacing` m)
   // where the segments are long enough, so that the car can follow it.
@@ -47,6 +52,8 @@ class RoutePlanner {
   const LaneGraph& graph() const { return graph_; }
 
  private:
+  double edgeCost(std::size_t edge, const TrafficLoad* traffic) const;
+
   const LaneGraph& graph_;
   double traffic_penalty_s_;
   double max_speed_;
