@@ -106,16 +106,23 @@ struct DdsFigures {
   std::size_t samples = 0;
 };
 
+template <typename T>
+T orThrow(std::expected<T, std::string> value) {
+  if (!value) throw std::runtime_error(value.error());
+  return std::move(*value);
+}
+
 // One participant with its ten cars.
 struct Fleet {
-  Fleet(int domain, int index) {
+  Fleet(int domain, int index, dds::TransportProfile transport) {
     dds::ParticipantOptions o;
     o.domain_id = domain;
-    o.transport = dds::TransportProfile::kUdpLoopback;
+    o.transport = transport;
     o.name = fmt::format("bench_fleet_{}", index);
-    p = std::move(*dds::Participant::create(o));
-    writer = std::move(*dds::Writer<avp_msg::ParkingRequest>::create(*p, dds::topics::kRequest));
-    reader = std::move(*dds::Reader<avp_msg::Assignment>::create(
+    p = orThrow(dds::Participant::create(o));
+    writer = orThrow(dds::Writer<avp_msg::ParkingRequest>::create(*p, dds::topics::kRequest));
+    // Every fleet receives every car's answer (no content filter: see README, Performance).
+    reader = orThrow(dds::Reader<avp_msg::Assignment>::create(
         *p, dds::topics::kAssignment, {.on_sample = [this](const avp_msg::Assignment& a, const dds::SampleMeta&) {
           const auto now = std::chrono::steady_clock::now();
           std::lock_guard lock(mutex);
@@ -141,12 +148,12 @@ struct Fleet {
   std::map<std::string, std::pair<std::uint64_t, std::chrono::steady_clock::time_point>> answered;
 };
 
-DdsFigures overDds(const std::string& state_dir, int domain, int rounds) {
+DdsFigures overDds(const std::string& state_dir, int domain, int rounds, dds::TransportProfile transport) {
   std::filesystem::remove_all(state_dir);
-  ChildProcess server({AVP_PARKING_SERVER, "--domain", std::to_string(domain), "--transport", "udp-loopback",
+  ChildProcess server({AVP_PARKING_SERVER, "--domain", std::to_string(domain), "--transport", std::string(dds::toString(transport)),
                        "--state-dir", state_dir, "--log-level", "error"});
   std::vector<std::unique_ptr<Fleet>> fleets;
-  for (int f = 0; f < 5; ++f) fleets.push_back(std::make_unique<Fleet>(domain, f));
+  for (int f = 0; f < 5; ++f) fleets.push_back(std::make_unique<Fleet>(domain, f, transport));
   // Warm up until every fleet is answered (discovery), request id 1.
   const auto deadline = std::chrono::steady_clock::now() + 30s;
   for (auto& fleet : fleets) {
@@ -212,7 +219,7 @@ DdsFigures overDds(const std::string& state_dir, int domain, int rounds) {
   return figures;
 }
 
-int run(int argc, char** argv) {
+int runBench(int argc, char** argv) {
   CommandLine cli("parking_bench", "The parking server's cost: allocation + routing in-process, and assignments over DDS.");
   cli.addFlag("json", "print one JSON object");
   cli.addOption("state-dir", "DIR", "where the benchmarked server keeps its journal (not tmpfs)", "parking-bench-state");
@@ -241,15 +248,31 @@ int run(int argc, char** argv) {
       fmt::print(stderr, "parking_bench: {} is on tmpfs, where fsync costs nothing; give --state-dir on a real disk\n", dir);
       return 2;
     }
-    const DdsFigures d = overDds(dir, static_cast<int>(cli.integer("domain").value_or(201)),
-                                 static_cast<int>(cli.integer("rounds").value_or(20)));
-    json += fmt::format(R"(, "assign_p50_us": {:.0f}, "assign_p99_us": {:.0f}, "fsync_p99_us": {:.0f}, "state_fs": "{}", "samples": {})",
-                        d.p50, d.p99, d.fsync_p99, fs, d.samples);
-    text += fmt::format("over DDS (50 cars at once, {} samples): assign p50 {:.0f} us, p99 {:.0f} us; fsync p99 {:.0f} us on {}\n",
-                        d.samples, d.p50, d.p99, d.fsync_p99, fs);
+    const int domain = static_cast<int>(cli.integer("domain").value_or(201));
+    const int rounds = static_cast<int>(cli.integer("rounds").value_or(20));
+    // The default transport (shared memory between the processes of a host),
+    // then UDP on loopback as between hosts.
+    const DdsFigures d = overDds(dir, domain, rounds, dds::TransportProfile::kDefault);
+    const DdsFigures u = overDds(dir, domain + 1, rounds, dds::TransportProfile::kUdpLoopback);
+    json += fmt::format(R"(, "assign_p50_us": {:.0f}, "assign_p99_us": {:.0f}, "fsync_p99_us": {:.0f}, "state_fs": "{}", "samples": {}, )"
+                        R"("udp_loopback": {{"assign_p50_us": {:.0f}, "assign_p99_us": {:.0f}, "fsync_p99_us": {:.0f}}})",
+                        d.p50, d.p99, d.fsync_p99, fs, d.samples, u.p50, u.p99, u.fsync_p99);
+    text += fmt::format("over DDS, default transport (50 cars at once, {} samples): assign p50 {:.0f} us, p99 {:.0f} us; "
+                        "fsync p99 {:.0f} us on {}\n", d.samples, d.p50, d.p99, d.fsync_p99, fs);
+    text += fmt::format("over DDS, udp-loopback: assign p50 {:.0f} us, p99 {:.0f} us; fsync p99 {:.0f} us\n", u.p50, u.p99,
+                        u.fsync_p99);
   }
   fmt::print("{}", cli.flag("json") ? json + "}\n" : text);
   return 0;
+}
+
+int run(int argc, char** argv) {
+  try {
+    return runBench(argc, argv);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "parking_bench: {}\n", e.what());
+    return 1;
+  }
 }
 
 }  // namespace

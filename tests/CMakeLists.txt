@@ -100,3 +100,9 @@ target_compile_definitions(avp_parking_process_tests PRIVATE
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
 add_dependencies(avp_parking_process_tests parking_server)
 gtest_discover_tests(avp_parking_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds)
+if(TARGET parking_bench)
+  add_test(NAME bench.parking_bench_reports
+    COMMAND parking_bench --json --rounds 2 --domain 165 --state-dir ${CMAKE_CURRENT_BINARY_DIR}/parking-bench-state)
+  set_tests_properties(bench.parking_bench_reports PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"requests_per_s_2000_places\": [0-9]+.*\"assign_p99_us\": [0-9]+.*\"state_fs\"" TIMEOUT 180 LABELS dds)
+endif()

@@ -8,6 +8,7 @@ namespace {
 
 // Enough instances for every place of the largest map the IDL allows.
 constexpr std::int32_t kMaxInstances = 4096;
+const eprosima::fastrtps::Duration_t kHeartbeatPeriod(0, 100'000'000);
 
 eprosima::fastrtps::Duration_t toDuration(std::chrono::nanoseconds ns) {
   if (ns.count() <= 0) return eprosima::fastrtps::c_TimeInfinite;
@@ -40,6 +41,10 @@ void apply(const TopicQos& spec, Qos& qos) {
 fdds::DataWriterQos writerQos(const TopicQos& spec) {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   apply(spec, qos);
+  // A lost datagram is repaired after the reader's NACK, which waits for a
+  // heartbeat: Fast DDS's default period of 3 s puts 3 s into the tail of a
+  // burst (measured: assignment p99 2.9 s with 50 simultaneous requests).
+  qos.reliable_writer_qos().times.heartbeatPeriod = kHeartbeatPeriod;
   return qos;
 }
 

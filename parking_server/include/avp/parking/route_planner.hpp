@@ -47,7 +47,7 @@ class RoutePlanner {
   // The route as waypoints with heading and speed limit, its corners rounded
   // by circular arcs of at least `min_turn_radius` (sampled every `spacing` m)
   // where the segments are long enough, so that the car can follow it.
-  std::vector<Waypoint> itinerary(const Route& route, double min_turn_radius, double spacing = 0.5) const;
+  std::vector<Waypoint> itinerary(const Route& route, double min_turn_radius, double spacing = 1.0) const;
 
   const LaneGraph& graph() const { return graph_; }
 
