@@ -31,7 +31,13 @@ T need(std::expected<T, std::string> value) {
 struct VehicleSightings {
   std::vector<Vec2> positions;
 };
-using Message = std::variant<ParkingRequest, OperatorRequest, CarStatus, VehicleSightings, ClockTick>;
+// A request that failed validation, from a car we can name.
+struct InvalidRequest {
+  std::string car_id;
+  std::uint64_t request_id;
+  std::string reason;
+};
+using Message = std::variant<ParkingRequest, OperatorRequest, CarStatus, VehicleSightings, ClockTick, InvalidRequest>;
 
 class ServerNode {
  public:
@@ -46,7 +52,20 @@ class ServerNode {
     commands_ = need(dds::Writer<avp_msg::CarCommand>::create(participant, dds::topics::kCommand));
     diagnostics_ = need(dds::Writer<avp_msg::Diagnostics>::create(participant, dds::topics::kDiagnostics));
     acks_ = need(dds::Writer<avp_msg::TickAck>::create(participant, dds::topics::kSimTickAck));
-    requests_ = reader<avp_msg::ParkingRequest, ParkingRequest>(participant, dds::topics::kRequest);
+    // Requests: a rejected one that names a plausible car id gets a refusal.
+    auto on_valid = dds::validated<avp_msg::ParkingRequest>(
+        dds::topics::kRequest.name, rejected_, &context_,
+        [this](const ParkingRequest& r, const dds::SampleMeta&) { push(r); });
+    requests_ = need(dds::Reader<avp_msg::ParkingRequest>::create(
+        participant, dds::topics::kRequest,
+        {.on_sample = [this, on_valid](const avp_msg::ParkingRequest& m, const dds::SampleMeta& meta) {
+          const auto value = dds::fromIdl(m, context_);
+          if (!value && !m.car_id().empty() && m.car_id().size() <= avp_msg::MAX_ID_LENGTH &&
+              m.car_id() != kAllCars) {
+            push(InvalidRequest{m.car_id(), m.request_id(), value.error().describe()});
+          }
+          on_valid(m, meta);  // counts and logs the rejection, or passes the request on
+        }}));
     operators_ = reader<avp_msg::OperatorRequest, OperatorRequest>(participant, dds::topics::kOperator);
     status_ = need(dds::Reader<avp_msg::CarStatus>::create(
         participant, dds::topics::kCarStatus,
@@ -124,8 +143,11 @@ class ServerNode {
       if (auto* o = std::get_if<OperatorRequest>(&m)) commit.add(service_.onOperator(*o, now()));
       if (auto* s = std::get_if<CarStatus>(&m)) {
         last_status_[s->car_id] = std::chrono::steady_clock::now();
-        service_.onCarBack(s->car_id);
+        commit.add(service_.onCarBack(s->car_id, now()));
         commit.add(service_.onCarStatus(*s, now()));
+      }
+      if (auto* bad = std::get_if<InvalidRequest>(&m)) {
+        commit.add(service_.onInvalidRequest(bad->car_id, bad->request_id, bad->reason, now()));
       }
       if (auto* v = std::get_if<VehicleSightings>(&m)) commit.add(service_.onVehicleDetections(v->positions, now()));
       if (auto* t = std::get_if<ClockTick>(&m)) ticks.push_back(*t);
@@ -151,9 +173,11 @@ class ServerNode {
 
   void checkSilentCars() {
     const auto limit = std::chrono::steady_clock::now() - dds::kCarStatusLease;
+    GroupCommit commit(journal_, [this](const Effects& fx) { publish(fx); });
     for (const auto& [car, seen] : last_status_) {
-      if (seen < limit) service_.onCarSilent(car);
+      if (seen < limit) commit.add(service_.onCarSilent(car, now()));
     }
+    commit.commit();
   }
 
   void publishDiagnostics() {

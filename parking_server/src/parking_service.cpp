@@ -49,8 +49,14 @@ bool ParkingService::placeEvent(const std::string& place_id, PlaceEvent event, c
   write(std::move(entry));
   const PlaceHold* after = state_.place(place_id);
   spdlog::info("place {} -> {}{}", place_id, static_cast<int>(after->state), after->car_id.empty() ? "" : " " + after->car_id);
-  fx.places.push_back(toStatus(place_id, *after, now));
+  fx.places.push_back(statusOf(place_id, now));
   return true;
+}
+
+PlaceStatus ParkingService::statusOf(const std::string& place_id, TimeNs now) const {
+  PlaceStatus s = toStatus(place_id, *state_.place(place_id), now);
+  s.car_unresponsive = !s.car_id.empty() && unresponsive_.contains(s.car_id);
+  return s;
 }
 
 void ParkingService::publishAssignment(Assignment a, Effects& fx) {
@@ -301,22 +307,39 @@ Effects ParkingService::onVehicleDetections(const std::vector<Vec2>& positions, 
   return fx;
 }
 
-void ParkingService::onCarSilent(const std::string& car_id) {
+Effects ParkingService::onCarSilent(const std::string& car_id, TimeNs now) {
+  Effects fx;
   if (unresponsive_.insert(car_id).second) {
     count("cars_unresponsive");
     const auto held = state_.placeOf(car_id);
     spdlog::warn("{} is unresponsive (no status within its deadline / lease){}", car_id,
                  held ? "; its place " + *held + " stays held" : "");
+    if (held) fx.places.push_back(statusOf(*held, now));
   }
+  return fx;
 }
 
-void ParkingService::onCarBack(const std::string& car_id) {
-  if (unresponsive_.erase(car_id) > 0) spdlog::info("{} is responsive again", car_id);
+Effects ParkingService::onCarBack(const std::string& car_id, TimeNs now) {
+  Effects fx;
+  if (unresponsive_.erase(car_id) > 0) {
+    spdlog::info("{} is responsive again", car_id);
+    if (const auto held = state_.placeOf(car_id)) fx.places.push_back(statusOf(*held, now));
+  }
+  return fx;
+}
+
+Effects ParkingService::onInvalidRequest(const std::string& car_id, std::uint64_t request_id, const std::string& reason,
+                                         TimeNs now) {
+  Effects fx;
+  if (state_.assignment(car_id) != nullptr) return fx;
+  ParkingRequest r{now, car_id, request_id, RequestKind::kPark, {}};
+  refuse(r, RefusalReason::kInvalidRequest, reason, now, fx);
+  return fx;
 }
 
 Effects ParkingService::currentState(TimeNs now) const {
   Effects fx;
-  for (const auto& [id, hold] : state_.places()) fx.places.push_back(toStatus(id, hold, now));
+  for (const auto& [id, hold] : state_.places()) fx.places.push_back(statusOf(id, now));
   for (const auto& [car, a] : state_.assignments()) fx.assignments.push_back(a);
   for (const auto& [car, c] : state_.commands()) fx.commands.push_back(c);
   return fx;

@@ -218,7 +218,18 @@ TEST(ParkingServerProcess, BadInputIsRejectedAndCountedAndOthersAreStillServed) 
   // And it still serves the others.
   ASSERT_TRUE(client.requestUntilAnswered({"car-after"}, 1, 10s));
   EXPECT_EQ(client.answer("car-after")->kind, AssignmentKind::kPlace);
-  EXPECT_FALSE(client.answer("car-x").has_value()) << "the bad request got no answer";
+  // The bad request names a car without an answer: it is told why.
+  ASSERT_TRUE(eventually([&] { return client.answer("car-x").has_value(); }, 5s));
+  EXPECT_EQ(client.answer("car-x")->refusal_reason, RefusalReason::kInvalidRequest);
+  EXPECT_NE(client.answer("car-x")->refusal_text.find("unknown_version"), std::string::npos);
+  // A bad request in the name of a car that has an answer does not replace it.
+  const Assignment before = *client.answer("car-ok");
+  auto forged = dds::toIdl(ParkingRequest{1, "car-ok", 7, RequestKind::kPark, VehicleParams{}});
+  forged.vehicle().width(std::nan(""));
+  client.requests->write(forged);
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(client.answer("car-ok")->revision, before.revision);
+  EXPECT_EQ(client.answer("car-ok")->place_id, before.place_id);
 }
 
 TEST(ParkingServerProcess, ACarWhoseStatusStopsIsMarkedUnresponsive) {
@@ -241,9 +252,11 @@ TEST(ParkingServerProcess, ACarWhoseStatusStopsIsMarkedUnresponsive) {
            client.last_diagnostics->counters.contains("cars_unresponsive");
   }, 10s));
   EXPECT_GT(client.counter("deadline_missed.car_status"), 0u);
-  // Its place stays held.
+  // Its place stays held, and the places topic says its holder is silent.
   std::lock_guard lock(client.mutex);
-  EXPECT_EQ(client.place_states.at(client.answers.at("car-1").place_id).state, PlaceState::kReserved);
+  const PlaceStatus& place = client.place_states.at(client.answers.at("car-1").place_id);
+  EXPECT_EQ(place.state, PlaceState::kReserved);
+  EXPECT_TRUE(place.car_unresponsive);
 }
 
 TEST(ParkingServerProcess, KilledMidStreamAndRestartedItKeepsEveryAcknowledgedAssignment) {

@@ -160,6 +160,26 @@ TEST(ParkingService, AnUnknownVehicleInAReservedPlaceMovesTheCarElsewhere) {
   EXPECT_EQ(service.state().place(fx.assignments[0].place_id)->car_id, "car-1");
 }
 
+TEST(ParkingService, SilentCarsAreFlaggedOnTheirPlaceAndInvalidRequestsRefusedOnlyWithoutAnAnswer) {
+  const Premises& map = loadMap("small.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  service.onRequest(request("car-1", 1), 1);
+  const Effects silent = service.onCarSilent("car-1", 2);
+  ASSERT_EQ(silent.places.size(), 1u);
+  EXPECT_TRUE(silent.places[0].car_unresponsive);
+  EXPECT_EQ(silent.places[0].state, PlaceState::kReserved);
+  EXPECT_TRUE(service.onCarSilent("car-1", 3).empty()) << "said once";
+  EXPECT_FALSE(service.onCarBack("car-1", 4).places.at(0).car_unresponsive);
+  // car-1 has an answer: a forged bad request in its name changes nothing.
+  EXPECT_TRUE(service.onInvalidRequest("car-1", 9, "bad", 5).empty());
+  const Effects refused = service.onInvalidRequest("car-2", 1, "non_finite: ...", 6);
+  ASSERT_EQ(refused.assignments.size(), 1u);
+  EXPECT_EQ(refused.assignments[0].refusal_reason, RefusalReason::kInvalidRequest);
+  // Its next, valid, request is served.
+  EXPECT_EQ(service.onRequest(request("car-2", 2), 7).assignments.at(0).kind, AssignmentKind::kPlace);
+}
+
 TEST(ParkingService, IllegalTransitionsAreRejected) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;

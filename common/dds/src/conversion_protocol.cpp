@@ -45,6 +45,7 @@ avp_msg::PlaceStatus toIdl(const PlaceStatus& m) {
   out.place_id(m.place_id);
   out.state(enumCast<avp_msg::PlaceState>(m.state));
   out.car_id(m.car_id);
+  out.car_unresponsive(m.car_unresponsive);
   return out;
 }
 
@@ -57,7 +58,8 @@ Validated<PlaceStatus> fromIdl(const avp_msg::PlaceStatus& m, const ValidationCo
   const bool held = m.state() == avp_msg::PLACE_STATE_RESERVED || m.state() == avp_msg::PLACE_STATE_OCCUPIED;
   if (check.ok() && held && m.car_id().empty()) check.fail(RejectReason::kMissingId, "car_id is empty for a held place");
   if (!check.ok()) return std::unexpected(check.rejection());
-  return PlaceStatus{m.header().stamp_ns(), m.place_id(), enumCast<PlaceState>(m.state()), m.car_id()};
+  return PlaceStatus{m.header().stamp_ns(), m.place_id(), enumCast<PlaceState>(m.state()), m.car_id(),
+                     m.car_unresponsive()};
 }
 
 // ---------------------------------------------------------------- ParkingRequest

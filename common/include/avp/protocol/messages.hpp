@@ -36,6 +36,7 @@ struct PlaceStatus {
   std::string place_id;
   PlaceState state = PlaceState::kFree;
   std::string car_id;  // RESERVED / OCCUPIED
+  bool car_unresponsive = false;  // the holder has gone silent; the place stays held
 };
 
 enum class RequestKind { kPark, kRetrieve };

@@ -43,8 +43,13 @@ class ParkingService {
   Effects onCarStatus(const CarStatus& status, TimeNs now);
   // Car-class detections of the infrastructure (premises frame).
   Effects onVehicleDetections(const std::vector<Vec2>& positions, TimeNs now);
-  void onCarSilent(const std::string& car_id);
-  void onCarBack(const std::string& car_id);
+  // A car whose status stopped, or came back: its place (if any) is
+  // republished with the flag; nothing else changes (the car is still there).
+  Effects onCarSilent(const std::string& car_id, TimeNs now);
+  Effects onCarBack(const std::string& car_id, TimeNs now);
+  // A request that failed validation but names a car: a refusal, unless the
+  // car already has an answer (an unauthenticated sample must not replace it).
+  Effects onInvalidRequest(const std::string& car_id, std::uint64_t request_id, const std::string& reason, TimeNs now);
 
   // Everything the readers should see, e.g. after a restart.
   Effects currentState(TimeNs now) const;
@@ -70,6 +75,7 @@ class ParkingService {
   void retrieve(const std::string& car_id, TimeNs now, Effects& fx);
   void command(const std::string& car_id, CommandKind kind, std::string reason, TimeNs now, Effects& fx);
   std::size_t nearestNode(const Vec2& p) const;
+  PlaceStatus statusOf(const std::string& place_id, TimeNs now) const;
   void count(const std::string& name) { ++counters_[name]; }
 
   const Premises& premises_;
