@@ -243,8 +243,10 @@ Effects ParkingService::onCarStatus(const CarStatus& s, TimeNs now) {
       spdlog::warn("{} reports parking in {} but was given {}", s.car_id, s.place_id, *held);
       count("wrong_place");
       placeEvent(*held, PlaceEvent::kRelease, s.car_id, now, fx);
+      occupiedBy(s.place_id, s.car_id, now, fx);
+    } else {
+      placeEvent(s.place_id, PlaceEvent::kOccupy, s.car_id, now, fx);
     }
-    placeEvent(s.place_id, PlaceEvent::kOccupy, s.car_id, now, fx);
     if (car.route) {
       traffic_.remove(*car.route);
       car.route.reset();
@@ -288,23 +290,29 @@ Effects ParkingService::onVehicleDetections(const std::vector<Vec2>& positions, 
         continue;
       }
     }
-    const std::string displaced = hold->state == PlaceState::kReserved ? hold->car_id : "";
-    spdlog::warn("an unknown vehicle stands in place {}{}", place_id,
-                 displaced.empty() ? "" : " (reserved for " + displaced + ")");
+    spdlog::warn("an unknown vehicle stands in place {}", place_id);
     count("unknown_vehicle");
-    if (!displaced.empty()) placeEvent(place_id, PlaceEvent::kRelease, displaced, now, fx);
-    placeEvent(place_id, PlaceEvent::kOccupy, std::string(kUnknownVehicle), now, fx);
-    if (!displaced.empty()) {
-      // The car driving there gets another place, from where it is now.
-      const Assignment* last = state_.assignment(displaced);
-      const auto& info = cars_[displaced];
-      const std::size_t from = info.position ? nearestNode(*info.position)
-                                             : *premises_.lane_graph.nodeIndex(premises_.drop_off.lane_node);
-      count("reallocations");
-      allocate(displaced, last != nullptr ? last->request_id : 0, from, now, fx);
-    }
+    occupiedBy(place_id, std::string(kUnknownVehicle), now, fx);
   }
   return fx;
+}
+
+void ParkingService::occupiedBy(const std::string& place_id, const std::string& occupant, TimeNs now, Effects& fx) {
+  const PlaceHold* hold = state_.place(place_id);
+  if (hold == nullptr) return;
+  const std::string displaced =
+      hold->state == PlaceState::kReserved && hold->car_id != occupant ? hold->car_id : std::string();
+  if (!displaced.empty()) placeEvent(place_id, PlaceEvent::kRelease, displaced, now, fx);
+  placeEvent(place_id, PlaceEvent::kOccupy, occupant, now, fx);
+  if (displaced.empty()) return;
+  // The car that was driving there gets another place, from where it is now.
+  spdlog::warn("place {} was reserved for {}: it gets another", place_id, displaced);
+  const Assignment* last = state_.assignment(displaced);
+  const auto& info = cars_[displaced];
+  const std::size_t from =
+      info.position ? nearestNode(*info.position) : *premises_.lane_graph.nodeIndex(premises_.drop_off.lane_node);
+  count("reallocations");
+  allocate(displaced, last != nullptr ? last->request_id : 0, from, now, fx);
 }
 
 Effects ParkingService::onCarSilent(const std::string& car_id, TimeNs now) {

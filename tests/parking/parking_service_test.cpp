@@ -180,6 +180,24 @@ TEST(ParkingService, SilentCarsAreFlaggedOnTheirPlaceAndInvalidRequestsRefusedOn
   EXPECT_EQ(service.onRequest(request("car-2", 2), 7).assignments.at(0).kind, AssignmentKind::kPlace);
 }
 
+TEST(ParkingService, ACarInTheWrongPlaceTakesItAndTheCarItWasForGetsAnother) {
+  const Premises& map = loadMap("small.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  const std::string a = service.onRequest(request("car-a", 1), 1).assignments.at(0).place_id;
+  const std::string b = service.onRequest(request("car-b", 1), 2).assignments.at(0).place_id;
+  ASSERT_NE(a, b);
+  // car-a parks in car-b's place.
+  const Effects fx = service.onCarStatus(parkedAt(map, "car-a", b), 3);
+  EXPECT_EQ(service.state().place(b)->state, PlaceState::kOccupied);
+  EXPECT_EQ(service.state().place(b)->car_id, "car-a");
+  EXPECT_EQ(service.counters().at("wrong_place"), 1u);
+  ASSERT_EQ(fx.assignments.size(), 1u) << "car-b is moved";
+  EXPECT_EQ(fx.assignments[0].car_id, "car-b");
+  EXPECT_NE(fx.assignments[0].place_id, b);
+  EXPECT_EQ(service.state().place(fx.assignments[0].place_id)->car_id, "car-b");
+}
+
 TEST(ParkingService, IllegalTransitionsAreRejected) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;

@@ -73,6 +73,9 @@ class ParkingService {
   void refuse(const ParkingRequest& r, RefusalReason reason, std::string text, TimeNs now, Effects& fx);
   void allocate(const std::string& car_id, std::uint64_t request_id, std::size_t from_node, TimeNs now, Effects& fx);
   void retrieve(const std::string& car_id, TimeNs now, Effects& fx);
+  // `occupant` (a car id or "unknown") stands in `place_id`: it becomes
+  // OCCUPIED by it, and a car the place was reserved for gets another.
+  void occupiedBy(const std::string& place_id, const std::string& occupant, TimeNs now, Effects& fx);
   void command(const std::string& car_id, CommandKind kind, std::string reason, TimeNs now, Effects& fx);
   std::size_t nearestNode(const Vec2& p) const;
   PlaceStatus statusOf(const std::string& place_id, TimeNs now) const;
