@@ -226,10 +226,7 @@ int runBench(int argc, char** argv) {
   cli.addOption("rounds", "N", "rounds of 50 simultaneous requests over DDS", "20");
   cli.addOption("domain", "ID", "DDS domain id", "201");
   cli.addFlag("no-dds", "only the in-process figures");
-  if (auto ok = cli.parse(argc, argv); !ok || cli.helpRequested()) {
-    fmt::print("{}", ok ? cli.help() : ok.error() + "\n");
-    return ok ? 0 : 64;
-  }
+  if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   (void)setupLogging("parking_bench", "error");
   const auto premises = loadPremisesFile(AVP_DEFAULT_MAP);
   if (!premises) return 2;

@@ -80,10 +80,7 @@ int run(int argc, char** argv) {
   cli.addOption("sim-seconds", "S", "simulated seconds per run", "30");
   cli.addOption("runs", "N", "runs of the real-time factor (median)", "3");
   cli.addOption("map", "FILE", "premises", AVP_DEFAULT_MAP);
-  if (auto ok = cli.parse(argc, argv); !ok || cli.helpRequested()) {
-    fmt::print("{}", ok ? cli.help() : ok.error() + "\n");
-    return ok ? 0 : 64;
-  }
+  if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   (void)setupLogging("world_bench", "error");
   auto premises = loadPremisesFile(*cli.value("map"));
   if (!premises) {

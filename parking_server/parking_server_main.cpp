@@ -240,14 +240,7 @@ int run(int argc, char** argv) {
   cli.addOption("clock", "MODE", "real, or lockstep (acknowledge the simulator's ticks)", "real");
   cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
   dds::addParticipantOptions(cli);
-  if (auto ok = cli.parse(argc, argv); !ok) {
-    fmt::print(stderr, "parking_server: {}\n", ok.error());
-    return 64;
-  }
-  if (cli.helpRequested()) {
-    fmt::print("{}", cli.help());
-    return 0;
-  }
+  if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   if (auto ok = setupLogging("parking_server", cli.value("log-level").value_or("")); !ok) {
     fmt::print(stderr, "parking_server: {}\n", ok.error());
     return 64;

@@ -336,14 +336,7 @@ int run(int argc, char** argv) {
   cli.addOption("record", "FILE", "write ground truth, scans, detections and collisions (length-delimited protobuf)");
   cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
   dds::addParticipantOptions(cli);
-  if (auto ok = cli.parse(argc, argv); !ok) {
-    fmt::print(stderr, "avp_world: {}\n", ok.error());
-    return 64;
-  }
-  if (cli.helpRequested()) {
-    fmt::print("{}", cli.help());
-    return 0;
-  }
+  if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   if (auto ok = setupLogging("avp_world", cli.value("log-level").value_or("")); !ok) {
     fmt::print(stderr, "avp_world: {}\n", ok.error());
     return 64;

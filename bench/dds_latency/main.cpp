@@ -241,14 +241,7 @@ int run(int argc, char** argv) {
   cli.addOption("load-cars", "N", "keyed cars of the background load", "50");
   cli.addOption("load-rate", "HZ", "status rate of each background car", "10");
   cli.addOption("role", "ROLE", "internal: driver, echo or load", "driver");
-  if (auto ok = cli.parse(argc, argv); !ok) {
-    fmt::print(stderr, "dds_latency: {}\n", ok.error());
-    return 64;
-  }
-  if (cli.helpRequested()) {
-    fmt::print("{}", cli.help());
-    return 0;
-  }
+  if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   (void)setupLogging("dds_latency", "warn");
   dds::ShutdownSignal::install();
   Options o;

@@ -49,10 +49,7 @@ int main(int argc, char** argv) {
   cli.addOption("count", "N", "places: number of keys", "10");
   cli.addOption("rate", "HZ", "heartbeat: samples per second", "20");
   addParticipantOptions(cli);
-  if (auto ok = cli.parse(argc, argv); !ok) {
-    fmt::print(stderr, "{}\n", ok.error());
-    return 64;
-  }
+  if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   (void)setupLogging("avp_dds_test_peer");
   ShutdownSignal::install();
   auto participant = unwrap(Participant::create(unwrap(participantOptionsFrom(cli, "test_peer"))));

@@ -11,14 +11,7 @@ int main(int argc, char** argv) {
   avp::CommandLine cli("avp_mapcheck", "Checks a premises map (.textproto) and prints a summary of a valid one.");
   cli.addPositional("FILE", "the map to check, e.g. deploy/maps/default.textproto");
   cli.addFlag("quiet", "print only the verdict");
-  if (auto ok = cli.parse(argc, argv); !ok) {
-    fmt::print(stderr, "avp_mapcheck: {}\n", ok.error());
-    return 64;
-  }
-  if (cli.helpRequested()) {
-    fmt::print("{}", cli.help());
-    return 0;
-  }
+  if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   const std::string file = *cli.positional("FILE");
   auto premises = avp::loadPremisesFile(file);
   if (!premises) {

@@ -78,6 +78,18 @@ std::expected<void, std::string> CommandLine::parse(int argc, const char* const*
   return {};
 }
 
+std::optional<int> CommandLine::parseForMain(int argc, const char* const* argv) {
+  if (auto ok = parse(argc, argv); !ok) {
+    fmt::print(stderr, "{}: {}\n", program_, ok.error());
+    return 64;
+  }
+  if (helpRequested()) {
+    fmt::print("{}", help());
+    return 0;
+  }
+  return std::nullopt;
+}
+
 std::string CommandLine::help() const {
   std::string usage = fmt::format("usage: {} [options]", program_);
   for (const auto& p : positionals_) usage += p.required ? " " + p.name : " [" + p.name + "]";

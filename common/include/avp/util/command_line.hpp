@@ -23,6 +23,9 @@ class CommandLine {
   void addPositional(const std::string& name, const std::string& help, bool required = true);
 
   std::expected<void, std::string> parse(int argc, const char* const* argv);
+  // For a main: parses, and returns the exit status when the program should
+  // stop here — 0 after printing --help, 64 after printing a usage error.
+  std::optional<int> parseForMain(int argc, const char* const* argv);
 
   bool helpRequested() const { return help_requested_; }
   std::string help() const;
