@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libfastcdr-dev libfastrtps-dev fastddsgen fastdds-tools
   libeigen3-dev
-  libompl-dev libboost-filesystem-dev libboost-system-dev
+  libompl-dev libboost-filesystem-dev libboost-system-dev libboost-dev
   libfcl-dev
   libprotobuf-dev protobuf-compiler
   libspdlog-dev libfmt-dev
