@@ -293,6 +293,24 @@ TEST(ParkingServerProcess, KilledMidStreamAndRestartedItKeepsEveryAcknowledgedAs
   }
 }
 
+TEST(ParkingServerProcess, HasNoReaderOnTheGroundTruth) {
+  // Through discovery: a ground-truth writer here is matched by this test's
+  // own partition reader, and by no reader of the parking server.
+  constexpr int kDomain = 156;
+  auto server = startServer(kDomain, stateDir("truth"));
+  Client client(kDomain);
+  ASSERT_TRUE(client.requestUntilAnswered({"car-1"}, 1, 20s)) << "the server is up and discovered";
+  auto truth_writer = made(dds::Writer<avp_msg::GroundTruth>::create(*client.p, dds::topics::kSimGroundTruth));
+  auto truth_reader = made(dds::Reader<avp_msg::GroundTruth>::create(
+      *client.p, dds::topics::kSimGroundTruth, {.on_sample = [](const avp_msg::GroundTruth&, const dds::SampleMeta&) {}}));
+  // The server's readers of the same participant set (sim/detections) match a writer of ours, so discovery has run.
+  auto detections = made(dds::Writer<avp_msg::Detections>::create(*client.p, dds::topics::kSimDetections));
+  ASSERT_TRUE(detections->waitForReaders(1, 10s));
+  ASSERT_TRUE(truth_writer->waitForReaders(1, 10s));
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(truth_writer->matchedReaders(), 1) << "only the test's own partition reader";
+}
+
 TEST(ParkingServerProcess, ACorruptJournalStopsTheStartWithAClearMessage) {
   const std::string dir = stateDir("corrupt");
   std::filesystem::create_directories(dir);
