@@ -53,19 +53,16 @@ class ServerNode {
     diagnostics_ = need(dds::Writer<avp_msg::Diagnostics>::create(participant, dds::topics::kDiagnostics));
     acks_ = need(dds::Writer<avp_msg::TickAck>::create(participant, dds::topics::kSimTickAck));
     // Requests: a rejected one that names a plausible car id gets a refusal.
-    auto on_valid = dds::validated<avp_msg::ParkingRequest>(
-        dds::topics::kRequest.name, rejected_, &context_,
-        [this](const ParkingRequest& r, const dds::SampleMeta&) { push(r); });
     requests_ = need(dds::Reader<avp_msg::ParkingRequest>::create(
         participant, dds::topics::kRequest,
-        {.on_sample = [this, on_valid](const avp_msg::ParkingRequest& m, const dds::SampleMeta& meta) {
-          const auto value = dds::fromIdl(m, context_);
-          if (!value && !m.car_id().empty() && m.car_id().size() <= avp_msg::MAX_ID_LENGTH &&
-              m.car_id() != kAllCars) {
-            push(InvalidRequest{m.car_id(), m.request_id(), value.error().describe()});
-          }
-          on_valid(m, meta);  // counts and logs the rejection, or passes the request on
-        }}));
+        {.on_sample = dds::validated<avp_msg::ParkingRequest>(
+             dds::topics::kRequest.name, rejected_, &context_,
+             [this](const ParkingRequest& r, const dds::SampleMeta&) { push(r); },
+             [this](const avp_msg::ParkingRequest& m, const Rejection& why) {
+               if (!m.car_id().empty() && m.car_id().size() <= avp_msg::MAX_ID_LENGTH && m.car_id() != kAllCars) {
+                 push(InvalidRequest{m.car_id(), m.request_id(), why.describe()});
+               }
+             })}));
     operators_ = reader<avp_msg::OperatorRequest, OperatorRequest>(participant, dds::topics::kOperator);
     status_ = need(dds::Reader<avp_msg::CarStatus>::create(
         participant, dds::topics::kCarStatus,

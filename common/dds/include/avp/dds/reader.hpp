@@ -111,17 +111,25 @@ class Reader {
 };
 
 // Wraps a callback on domain values: each sample goes through fromIdl(); a
-// rejected one is counted by reason and logged, and never reaches `on_valid`.
+// rejected one is counted by reason and logged (then handed to `on_rejected`,
+// if given, e.g. to tell its sender), and never reaches `on_valid`.
 // `context` is read at each sample, so it may gain the premises later.
-template <typename Idl, typename OnValid>
+struct IgnoreRejection {
+  template <typename Idl>
+  void operator()(const Idl&, const Rejection&) const {}
+};
+
+template <typename Idl, typename OnValid, typename OnRejected = IgnoreRejection>
 std::function<void(const Idl&, const SampleMeta&)> validated(std::string_view topic, RejectionCounters& counters,
-                                                             const ValidationContext* context, OnValid on_valid) {
-  return [topic = std::string(topic), &counters, context, on_valid = std::move(on_valid)](const Idl& sample,
-                                                                                        const SampleMeta& meta) {
+                                                             const ValidationContext* context, OnValid on_valid,
+                                                             OnRejected on_rejected = {}) {
+  return [topic = std::string(topic), &counters, context, on_valid = std::move(on_valid),
+          on_rejected = std::move(on_rejected)](const Idl& sample, const SampleMeta& meta) {
     auto value = fromIdl(sample, context != nullptr ? *context : ValidationContext{});
     if (!value) {
       counters.count(value.error().reason);
       spdlog::warn("rejected a sample on {}: {}", topic, value.error().describe());
+      on_rejected(sample, value.error());
       return;
     }
     on_valid(*value, meta);
