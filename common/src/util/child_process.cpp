@@ -4,10 +4,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include <spawn.h>
+#include <sys/prctl.h>
+#include <unistd.h>
 #include <sys/wait.h>
-
-extern char** environ;
 
 namespace avp {
 
@@ -15,10 +14,17 @@ ChildProcess::ChildProcess(std::vector<std::string> argv) {
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);
-  // posix_spawnp: a bare program name is looked up on PATH.
-  if (posix_spawnp(&pid_, args[0], nullptr, nullptr, args.data(), environ) != 0) {
-    pid_ = -1;
-    throw std::runtime_error("cannot start " + argv[0]);
+  const pid_t parent = ::getpid();
+  pid_ = ::fork();
+  if (pid_ < 0) throw std::runtime_error("cannot start " + argv[0] + ": fork failed");
+  if (pid_ == 0) {
+    // The child goes when its parent does, even if the parent crashes before
+    // its destructors run: an orphaned server would answer the next test on
+    // the same domain and hold the caller's output pipe open.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(127);  // the parent died before prctl took effect
+    ::execvp(args[0], args.data());  // a bare program name is looked up on PATH
+    ::_exit(127);
   }
 }
 

@@ -9,7 +9,11 @@
 namespace avp {
 
 // A process started by a test, a benchmark or a launcher: SIGTERM then, if it
-// lingers, SIGKILL on destruction, so that nothing is left behind.
+// lingers, SIGKILL on destruction, so that nothing is left behind; and SIGTERM
+// from the kernel if this process dies first (PR_SET_PDEATHSIG; note that
+// the signal follows the *thread* that started the child, so start children
+// from a thread that lives as long as they should). A program that cannot be
+// executed exits 127.
 class ChildProcess {
  public:
   explicit ChildProcess(std::vector<std::string> argv);
