@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include "avp/util/expected.hpp"
 #include "avp/dds/conversion.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/writer.hpp"
@@ -106,11 +107,6 @@ struct DdsFigures {
   std::size_t samples = 0;
 };
 
-template <typename T>
-T orThrow(std::expected<T, std::string> value) {
-  if (!value) throw std::runtime_error(value.error());
-  return std::move(*value);
-}
 
 // One participant with its ten cars.
 struct Fleet {
@@ -119,10 +115,10 @@ struct Fleet {
     o.domain_id = domain;
     o.transport = transport;
     o.name = fmt::format("bench_fleet_{}", index);
-    p = orThrow(dds::Participant::create(o));
-    writer = orThrow(dds::Writer<avp_msg::ParkingRequest>::create(*p, dds::topics::kRequest));
+    p = valueOrThrow(dds::Participant::create(o));
+    writer = valueOrThrow(dds::Writer<avp_msg::ParkingRequest>::create(*p, dds::topics::kRequest));
     // Every fleet receives every car's answer (no content filter: see README, Performance).
-    reader = orThrow(dds::Reader<avp_msg::Assignment>::create(
+    reader = valueOrThrow(dds::Reader<avp_msg::Assignment>::create(
         *p, dds::topics::kAssignment, {.on_sample = [this](const avp_msg::Assignment& a, const dds::SampleMeta&) {
           const auto now = std::chrono::steady_clock::now();
           std::lock_guard lock(mutex);

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "avp/util/expected.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/shutdown.hpp"
 #include "avp/dds/writer.hpp"
@@ -22,11 +23,6 @@ namespace {
 
 using namespace std::chrono_literals;
 
-template <typename T>
-T need(std::expected<T, std::string> value) {
-  if (!value) throw std::runtime_error(value.error());
-  return std::move(*value);
-}
 
 struct VehicleSightings {
   std::vector<Vec2> positions;
@@ -46,14 +42,14 @@ class ServerNode {
       : premises_(premises), service_(service), journal_(journal), clock_mode_(clock), snapshot_every_(snapshot_every),
         process_id_(std::move(process_id)) {
     context_.premises = &premises;
-    premises_writer_ = need(dds::Writer<avp_msg::Premises>::create(participant, dds::topics::kPremises));
-    places_ = need(dds::Writer<avp_msg::PlaceStatus>::create(participant, dds::topics::kPlaces));
-    assignments_ = need(dds::Writer<avp_msg::Assignment>::create(participant, dds::topics::kAssignment));
-    commands_ = need(dds::Writer<avp_msg::CarCommand>::create(participant, dds::topics::kCommand));
-    diagnostics_ = need(dds::Writer<avp_msg::Diagnostics>::create(participant, dds::topics::kDiagnostics));
-    acks_ = need(dds::Writer<avp_msg::TickAck>::create(participant, dds::topics::kSimTickAck));
+    premises_writer_ = valueOrThrow(dds::Writer<avp_msg::Premises>::create(participant, dds::topics::kPremises));
+    places_ = valueOrThrow(dds::Writer<avp_msg::PlaceStatus>::create(participant, dds::topics::kPlaces));
+    assignments_ = valueOrThrow(dds::Writer<avp_msg::Assignment>::create(participant, dds::topics::kAssignment));
+    commands_ = valueOrThrow(dds::Writer<avp_msg::CarCommand>::create(participant, dds::topics::kCommand));
+    diagnostics_ = valueOrThrow(dds::Writer<avp_msg::Diagnostics>::create(participant, dds::topics::kDiagnostics));
+    acks_ = valueOrThrow(dds::Writer<avp_msg::TickAck>::create(participant, dds::topics::kSimTickAck));
     // Requests: a rejected one that names a plausible car id gets a refusal.
-    requests_ = need(dds::Reader<avp_msg::ParkingRequest>::create(
+    requests_ = valueOrThrow(dds::Reader<avp_msg::ParkingRequest>::create(
         participant, dds::topics::kRequest,
         {.on_sample = dds::validated<avp_msg::ParkingRequest>(
              dds::topics::kRequest.name, rejected_, &context_,
@@ -64,7 +60,7 @@ class ServerNode {
                }
              })}));
     operators_ = reader<avp_msg::OperatorRequest, OperatorRequest>(participant, dds::topics::kOperator);
-    status_ = need(dds::Reader<avp_msg::CarStatus>::create(
+    status_ = valueOrThrow(dds::Reader<avp_msg::CarStatus>::create(
         participant, dds::topics::kCarStatus,
         {.on_sample = dds::validated<avp_msg::CarStatus>(dds::topics::kCarStatus.name, rejected_, &context_,
                                                          [this](const CarStatus& s, const dds::SampleMeta&) { push(s); }),
@@ -72,7 +68,7 @@ class ServerNode {
          .on_liveliness_changed = [this](const dds::LivelinessChange& c) {
            if (c.alive_change < 0 || c.not_alive_change > 0) ++liveliness_losses_;
          }}));
-    detections_ = need(dds::Reader<avp_msg::Detections>::create(
+    detections_ = valueOrThrow(dds::Reader<avp_msg::Detections>::create(
         participant, dds::topics::kSimDetections,
         {.on_sample = dds::validated<avp_msg::Detections>(
              dds::topics::kSimDetections.name, rejected_, &context_, [this](const Detections& d, const dds::SampleMeta&) {
@@ -114,7 +110,7 @@ class ServerNode {
  private:
   template <typename Idl, typename Domain>
   std::unique_ptr<dds::Reader<Idl>> reader(dds::Participant& participant, const dds::TopicSpec& spec) {
-    return need(dds::Reader<Idl>::create(
+    return valueOrThrow(dds::Reader<Idl>::create(
         participant, spec,
         {.on_sample = dds::validated<Idl>(spec.name, rejected_, &context_,
                                           [this](const Domain& m, const dds::SampleMeta&) { push(m); })}));
@@ -250,10 +246,10 @@ int run(int argc, char** argv) {
       return 2;
     }
     ServerConfig config;
-    config.policy = need(parseAllocationPolicy(*cli.value("policy")));
-    config.traffic_penalty_s = need(cli.number("traffic-penalty"));
-    const auto snapshot_every = need(cli.integer("snapshot-every"));
-    const ClockMode clock = need(parseClockMode(*cli.value("clock")));
+    config.policy = valueOrThrow(parseAllocationPolicy(*cli.value("policy")));
+    config.traffic_penalty_s = valueOrThrow(cli.number("traffic-penalty"));
+    const auto snapshot_every = valueOrThrow(cli.integer("snapshot-every"));
+    const ClockMode clock = valueOrThrow(parseClockMode(*cli.value("clock")));
     RestoredState restored;
     auto journal = FileJournal::open(*cli.value("state-dir"), &restored);
     if (!journal) {
@@ -263,7 +259,7 @@ int run(int argc, char** argv) {
     ParkingService service(*premises, config, **journal, restored);
     spdlog::info("state restored from {}: {} journal entries after the snapshot{}", (*journal)->directory().string(),
                  restored.entries.size(), restored.torn_tail_dropped ? " (a torn last record was dropped)" : "");
-    auto participant = need(dds::Participant::create(need(dds::participantOptionsFrom(cli, "parking_server"))));
+    auto participant = valueOrThrow(dds::Participant::create(valueOrThrow(dds::participantOptionsFrom(cli, "parking_server"))));
     ServerNode node(*premises, service, **journal, *participant, clock, static_cast<std::size_t>(std::max(1LL, snapshot_every)),
                     "parking_server");
     return node.run();

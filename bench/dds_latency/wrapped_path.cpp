@@ -1,3 +1,4 @@
+#include "avp/util/expected.hpp"
 #include "wrapped_path.hpp"
 
 #include <stdexcept>
@@ -12,11 +13,6 @@ namespace {
 constexpr dds::TopicSpec kPing{kWrappedPing, "avp_msg::CarStatus", dds::topics::kCarStatus.qos};
 constexpr dds::TopicSpec kPong{kWrappedPong, "avp_msg::CarStatus", dds::topics::kCarStatus.qos};
 
-template <typename T>
-std::unique_ptr<T> orThrow(std::expected<std::unique_ptr<T>, std::string> value) {
-  if (!value) throw std::runtime_error(value.error());
-  return std::move(*value);
-}
 
 CarStatus makeStatus(std::int64_t seq) {
   CarStatus s;
@@ -31,13 +27,13 @@ CarStatus makeStatus(std::int64_t seq) {
 class WrappedPinger final : public PingPath {
  public:
   explicit WrappedPinger(dds::Participant& participant) {
-    reader_ = orThrow(dds::Reader<avp_msg::CarStatus>::create(
+    reader_ = valueOrThrow(dds::Reader<avp_msg::CarStatus>::create(
         participant, kPong,
         {.on_sample = dds::validated<avp_msg::CarStatus>(kPong.name, rejected_, nullptr,
                                                          [this](const CarStatus& s, const dds::SampleMeta&) {
                                                            mailbox_.deliver(s.stamp);
                                                          })}));
-    writer_ = orThrow(dds::Writer<avp_msg::CarStatus>::create(participant, kPing));
+    writer_ = valueOrThrow(dds::Writer<avp_msg::CarStatus>::create(participant, kPing));
   }
 
   std::optional<double> roundTrip(std::int64_t seq) override {
@@ -68,9 +64,9 @@ std::unique_ptr<PingPath> makeWrappedPinger(dds::Participant& participant) {
 
 std::shared_ptr<void> startWrappedEcho(dds::Participant& participant) {
   auto echo = std::make_shared<WrappedEcho>();
-  echo->writer = orThrow(dds::Writer<avp_msg::CarStatus>::create(participant, kPong));
+  echo->writer = valueOrThrow(dds::Writer<avp_msg::CarStatus>::create(participant, kPong));
   auto* writer = echo->writer.get();
-  echo->reader = orThrow(dds::Reader<avp_msg::CarStatus>::create(
+  echo->reader = valueOrThrow(dds::Reader<avp_msg::CarStatus>::create(
       participant, kPing,
       {.on_sample = dds::validated<avp_msg::CarStatus>(
            kPing.name, echo->rejected, nullptr,
