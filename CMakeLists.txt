@@ -61,6 +61,7 @@ add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(simulator)
 add_subdirectory(parking_server)
+add_subdirectory(car_agent)
 add_subdirectory(tools)
 
 if(AVP_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)

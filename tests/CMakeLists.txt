@@ -106,3 +106,8 @@ if(TARGET parking_bench)
   set_tests_properties(bench.parking_bench_reports PROPERTIES
     PASS_REGULAR_EXPRESSION "\"requests_per_s_2000_places\": [0-9]+.*\"assign_p99_us\": [0-9]+.*\"state_fs\"" TIMEOUT 180 LABELS dds)
 endif()
+
+# ---------------------------------------------------------------- car agent
+add_executable(avp_car_tests car/bof_test.cpp)
+target_link_libraries(avp_car_tests PRIVATE avp::car avp::sim GTest::gtest_main avp::warnings)
+gtest_discover_tests(avp_car_tests DISCOVERY_TIMEOUT 60)

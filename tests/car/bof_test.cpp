@@ -1,0 +1,171 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "avp/car/bayesian_occupancy_filter.hpp"
+#include "avp/sim/laser_scanner.hpp"
+
+namespace avp::car {
+namespace {
+
+int sliceOf(const BayesianOccupancyFilter& bof, const Vec2& v) {
+  for (int s = 0; s < bof.slices(); ++s) {
+    if ((bof.sliceVelocity(s) - v).norm() < 1e-9) return s;
+  }
+  return -1;
+}
+
+BofConfig quiet() {
+  BofConfig c;
+  c.prior_occupied = 0.0;  // nothing enters: mass can only move or leave
+  c.decay_rate = 0.0;
+  return c;
+}
+
+TEST(Bof, SlicesAreOddAndCentredOnZero) {
+  const BayesianOccupancyFilter bof(BofConfig{});
+  EXPECT_EQ(bof.slices(), 121);
+  EXPECT_TRUE(bof.sliceVelocity(60).isZero());
+  EXPECT_TRUE(bof.sliceVelocity(0).isApprox(Vec2(-2.0, -2.0)));
+  EXPECT_TRUE(bof.sliceVelocity(120).isApprox(Vec2(2.0, 2.0)));
+  EXPECT_NEAR(BayesianOccupancyFilter(BofConfig{}).totalOccupiedMass(), 0.1 * 80 * 80, 1e-6);
+}
+
+TEST(Bof, PredictionConservesMassInsideTheGrid) {
+  BofConfig c = quiet();
+  c.epsilon = 0.5;  // velocities spread, mass stays
+  BayesianOccupancyFilter bof(c);
+  const int fast = sliceOf(bof, {0.8, 0.0});
+  for (int x = 30; x < 34; ++x) bof.setCell(x, 40, 0.9, fast);
+  const double before = bof.totalOccupiedMass();
+  double centre_before = 0.0;
+  for (int x = 30; x < 34; ++x) centre_before += x * bof.occupancy(x, 40) / before;
+  for (int k = 0; k < 20; ++k) bof.predict(0.1);
+  EXPECT_NEAR(bof.totalOccupiedMass(), before, 1e-9);
+  // Most of the mass kept its velocity and moved 0.8 m/s x 2 s = 3.2 cells.
+  double centre = 0.0, row = 0.0;
+  for (int x = 0; x < 80; ++x) {
+    centre += x * bof.occupancy(x, 40);
+    row += bof.occupancy(x, 40);
+  }
+  EXPECT_NEAR(centre / row - centre_before, 3.2, 0.6);
+}
+
+TEST(Bof, MassLeavesAtTheBorderAndOnlyThere) {
+  BayesianOccupancyFilter bof(quiet());
+  BofConfig c = quiet();
+  c.epsilon = 0.0;
+  BayesianOccupancyFilter sharp(c);
+  const int right = sliceOf(sharp, {2.0, 0.0});  // 4 cells per second
+  sharp.setCell(78, 10, 0.8, right);
+  sharp.setCell(40, 10, 0.8, right);
+  sharp.predict(0.25);  // one cell
+  EXPECT_NEAR(sharp.totalOccupiedMass(), 1.6, 1e-12);
+  EXPECT_NEAR(sharp.occupancy(79, 10), 0.8, 1e-12);
+  sharp.predict(0.25);  // the first leaves
+  EXPECT_NEAR(sharp.totalOccupiedMass(), 0.8, 1e-12);
+  EXPECT_NEAR(sharp.occupancy(42, 10), 0.8, 1e-12);
+}
+
+TEST(Bof, SlowObjectsAreNotFrozen) {
+  BofConfig c = quiet();
+  c.epsilon = 0.0;
+  BayesianOccupancyFilter bof(c);
+  const int slow = sliceOf(bof, {0.4, 0.0});  // 0.08 of a cell per 10 Hz frame
+  bof.setCell(40, 40, 1.0, slow);
+  for (int k = 0; k < 6; ++k) bof.predict(0.1);
+  EXPECT_NEAR(bof.occupancy(40, 40), 1.0, 1e-12) << "0.48 of a cell: not yet";
+  bof.predict(0.1);
+  EXPECT_NEAR(bof.occupancy(41, 40), 1.0, 1e-12) << "0.56 of a cell: shifted";
+  for (int k = 0; k < 50; ++k) bof.predict(0.1);  // 5.7 s at 0.4 m/s = 2.28 m = 4.56 cells
+  EXPECT_NEAR(bof.occupancy(45, 40), 1.0, 1e-12);
+}
+
+TEST(Bof, DecayPullsTowardThePrior) {
+  BofConfig c;
+  c.prior_occupied = 0.2;
+  c.decay_rate = 0.5;
+  c.slices_x = c.slices_y = 1;  // one (zero) velocity: nothing moves, only the decay acts
+  BayesianOccupancyFilter bof(c);
+  bof.setCell(40, 40, 1.0, 0);
+  bof.setCell(41, 40, 0.0, 0);
+  bof.predict(1.0);
+  const double k = 1.0 - std::exp(-0.5);
+  EXPECT_NEAR(bof.occupancy(40, 40), 1.0 + k * (0.2 - 1.0), 1e-12);
+  EXPECT_NEAR(bof.occupancy(41, 40), k * 0.2, 1e-12);
+}
+
+TEST(Bof, LaserClearsBeforeTheHitAndFillsAtIt) {
+  BofConfig c;
+  c.range_sigma = 0.05;
+  BayesianOccupancyFilter bof(c, Vec2(-20, -20));
+  LaserObservation scan;
+  scan.sensor = Pose2(0, 0, 0);
+  scan.angle_min = -0.1;
+  scan.angle_increment = 0.01;
+  scan.range_max = 30.0;
+  scan.ranges.assign(21, 10.2f);  // a wall about 10 m ahead
+  for (int k = 0; k < 3; ++k) bof.updateLaser(scan);
+  // Bayes by hand: odds(occ) = 0.1/0.9, times (0.1/0.95)^3 before, (0.9/0.05)^3 at the hit.
+  const double prior_odds = 0.1 / 0.9;
+  const double free_odds = prior_odds * std::pow(0.1 / 0.95, 3);
+  const double hit_odds = prior_odds * std::pow(0.9 / 0.05, 3);
+  EXPECT_NEAR(bof.occupancyAt({5.0, 0.0}), free_odds / (1 + free_odds), 1e-9);
+  EXPECT_NEAR(bof.occupancyAt({10.2, 0.0}), hit_odds / (1 + hit_odds), 1e-9);
+  EXPECT_NEAR(bof.occupancyAt({12.0, 0.0}), 0.1, 1e-12) << "behind the hit: no information";
+  EXPECT_NEAR(bof.occupancyAt({5.0, 5.0}), 0.1, 1e-12) << "out of the field of view";
+}
+
+TEST(Bof, ScrollingKeepsTheWorldInPlace) {
+  BofConfig c = quiet();
+  BayesianOccupancyFilter bof(c, Vec2(0, 0));
+  bof.setCell(10, 10, 0.7, 60);
+  const Vec2 where = bof.cellCentre(10, 10);
+  bof.scrollTo(Vec2(2.0, -1.0));  // 4 cells right, 2 down
+  EXPECT_TRUE(bof.origin().isApprox(Vec2(2.0, -1.0)));
+  EXPECT_NEAR(bof.occupancyAt(where), 0.7, 1e-12);
+  EXPECT_NEAR(bof.occupancy(6, 12), 0.7, 1e-12);
+}
+
+TEST(Bof, RecoversTheVelocityOfAMovingTarget) {
+  // A pedestrian walking at (0.8, 0) m/s seen by a laser at 10 Hz: after 10
+  // frames its velocity distribution peaks at the slice of 0.8 m/s.
+  BofConfig c;
+  c.epsilon = 1.0;
+  BayesianOccupancyFilter bof(c, Vec2(-10, -10));
+  sim::LaserConfig lc;
+  lc.range_sigma = 0.0;
+  const sim::LaserScanner laser(lc);
+  Vec2 target(2.0, 3.0);
+  Vec2 mode;
+  for (int frame = 0; frame <= 10; ++frame) {
+    if (frame > 0) {
+      bof.predict(0.1);
+      target.x() += 0.08;
+    }
+    sim::Scene scene;
+    scene.circles.push_back({"ped", target, 0.25, Vec2(0.8, 0)});
+    const Pose2 sensor(0, 0, 0.8);
+    LaserObservation scan{sensor, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
+    for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
+    bof.updateLaser(scan);
+  }
+  // The cell of highest occupancy near the target, and its velocity.
+  int best_x = 0, best_y = 0;
+  double best = 0.0;
+  for (int y = 0; y < c.cells_y; ++y) {
+    for (int x = 0; x < c.cells_x; ++x) {
+      if ((bof.cellCentre(x, y) - target).norm() < 1.0 && bof.occupancy(x, y) > best) {
+        best = bof.occupancy(x, y);
+        best_x = x;
+        best_y = y;
+      }
+    }
+  }
+  ASSERT_GT(best, 0.5);
+  mode = bof.velocityMode(best_x, best_y);
+  EXPECT_TRUE(mode.isApprox(Vec2(0.8, 0.0))) << "mode " << mode.transpose();
+}
+
+}  // namespace
+}  // namespace avp::car
