@@ -130,8 +130,7 @@ TEST(Bof, ScrollingKeepsTheWorldInPlace) {
 TEST(Bof, RecoversTheVelocityOfAMovingTarget) {
   // A pedestrian walking at (0.8, 0) m/s seen by a laser at 10 Hz: after 10
   // frames its velocity distribution peaks at the slice of 0.8 m/s.
-  BofConfig c;
-  c.epsilon = 1.0;
+  const BofConfig c;  // the defaults
   BayesianOccupancyFilter bof(c, Vec2(-10, -10));
   sim::LaserConfig lc;
   lc.range_sigma = 0.0;
@@ -165,6 +164,60 @@ TEST(Bof, RecoversTheVelocityOfAMovingTarget) {
   ASSERT_GT(best, 0.5);
   mode = bof.velocityMode(best_x, best_y);
   EXPECT_TRUE(mode.isApprox(Vec2(0.8, 0.0))) << "mode " << mode.transpose();
+}
+
+// The paper's occlusion scenario: a pedestrian walking at 1.2 m/s passes
+// behind a parked car (its 1.8 m width across the line of sight, 20 m away)
+// and is hidden for about 1.9 s. For the first 1.5 s hidden, the filter's
+// prediction must keep a high-occupancy area where the pedestrian is.
+TEST(Bof, KeepsAHiddenPedestrianInMemory) {
+  BofConfig c;
+  c.epsilon = 0.2;
+  BayesianOccupancyFilter bof(c, Vec2(-5, -20));
+  sim::LaserConfig lc;
+  lc.range_sigma = 0.0;
+  const sim::LaserScanner laser(lc);
+  const Pose2 sensor(0, 0, 0);
+  const sim::SceneBox parked{"parked", sim::ShapeKind::kCar, OrientedBox(Pose2(22.25, 0.0, 0.0), 4.5, 1.8), Vec2::Zero()};
+  sim::Scene car_only;
+  car_only.boxes.push_back(parked);
+  const auto shadow = laser.castExact(car_only, sensor, "self");
+  const auto beam = [&](const Vec2& p) {
+    const int i = static_cast<int>(std::lround((std::atan2(p.y(), p.x()) - laser.angleMin()) / laser.angleIncrement()));
+    return std::clamp(i, 0, lc.beams - 1);
+  };
+  const auto hiddenByCar = [&](const Vec2& p) { return shadow[beam(p)] < p.norm() - 0.3; };
+  Vec2 ped(25.0, -5.0);
+  int judged = 0;
+  for (int frame = 0; frame < 80 && judged < 15; ++frame) {
+    if (frame > 0) {
+      bof.predict(0.1);
+      ped.y() += 0.12;
+    }
+    sim::Scene scene = car_only;
+    scene.circles.push_back({"ped", ped, 0.25, Vec2(0, 1.2)});
+    LaserObservation scan{sensor, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
+    for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
+    bof.updateLaser(scan);
+    if (!hiddenByCar(ped)) continue;
+    ++judged;
+    double near = 0.0, far_sum = 0.0;
+    int far_count = 0;
+    for (int y = 0; y < c.cells_y; ++y) {
+      for (int x = 0; x < c.cells_x; ++x) {
+        const Vec2 p = bof.cellCentre(x, y);
+        const double d = (p - ped).norm();
+        if (d < 1.0) near = std::max(near, bof.occupancy(x, y));
+        if (hiddenByCar(p) && d > 2.0 && p.x() > 24.5) {  // in the shadow, beyond the car
+          far_sum += bof.occupancy(x, y);
+          ++far_count;
+        }
+      }
+    }
+    ASSERT_GT(far_count, 0);
+    EXPECT_GE(near - far_sum / far_count, 0.2) << "frame " << frame << ", pedestrian at " << ped.transpose();
+  }
+  EXPECT_EQ(judged, 15) << "the pedestrian must be hidden for 1.5 s";
 }
 
 }  // namespace

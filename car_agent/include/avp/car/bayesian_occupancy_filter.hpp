@@ -13,7 +13,10 @@ struct BofConfig {
   int slices_x = 11;                // velocity slices in x (odd: one is zero)
   int slices_y = 11;
   double velocity_resolution = 0.4; // m/s per slice
-  double epsilon = 0.5;             // 1/s: rate at which objects change velocity
+  // 1/s: rate at which objects change velocity. Walkers keep theirs for
+  // seconds; 0.3 keeps a pedestrian hidden for 1.5 s in memory (0.5 did not:
+  // see the occlusion test) while a new velocity still emerges in 10 frames.
+  double epsilon = 0.3;
   double decay_rate = 0.02;         // 1/s: occupancy drift toward the prior
   double prior_occupied = 0.1;      // P(occupied) of a cell nothing is known about (and entering the grid)
   // Laser model: an occupied cell on a beam returns it with p_detection; an
