@@ -20,3 +20,6 @@ target_compile_definitions(parking_bench PRIVATE
   AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto"
   AVP_PARKING_SERVER="$<TARGET_FILE:parking_server>")
 add_dependencies(parking_bench parking_server)
+
+add_executable(bof_bench bof_bench.cpp)
+target_link_libraries(bof_bench PRIVATE avp::car avp::sim benchmark::benchmark avp::warnings)

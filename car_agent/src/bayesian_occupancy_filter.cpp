@@ -48,37 +48,64 @@ void BayesianOccupancyFilter::spreadVelocities(double dt) {
   const double share = std::clamp(config_.epsilon * dt, 0.0, 1.0);
   if (share == 0.0) return;
   const int sx = config_.slices_x, sy = config_.slices_y, n = cells();
-  std::vector<double> next(occupied_.size(), 0.0);
+  spread_.assign(occupied_.size(), 0.0);
   for (int s = 0; s < slices(); ++s) {
     const int kx = s % sx, ky = s / sx;
     const int neighbours[4][2] = {{kx - 1, ky}, {kx + 1, ky}, {kx, ky - 1}, {kx, ky + 1}};
     const double* from = occupied_.data() + static_cast<std::size_t>(s) * n;
-    double* keep = next.data() + static_cast<std::size_t>(s) * n;
+    double* keep = spread_.data() + static_cast<std::size_t>(s) * n;
+    int staying = 0;
     for (const auto& nb : neighbours) {
-      const bool inside = nb[0] >= 0 && nb[0] < sx && nb[1] >= 0 && nb[1] < sy;
-      double* to = inside ? next.data() + static_cast<std::size_t>(nb[1] * sx + nb[0]) * n : keep;
+      if (nb[0] < 0 || nb[0] >= sx || nb[1] < 0 || nb[1] >= sy) {
+        ++staying;
+        continue;
+      }
+      double* to = spread_.data() + static_cast<std::size_t>(nb[1] * sx + nb[0]) * n;
       for (int c = 0; c < n; ++c) to[c] += 0.25 * share * from[c];
     }
-    for (int c = 0; c < n; ++c) keep[c] += (1.0 - share) * from[c];
+    const double stay = 1.0 - share + 0.25 * share * staying;
+    for (int c = 0; c < n; ++c) keep[c] += stay * from[c];
   }
-  occupied_.swap(next);
+  occupied_.swap(spread_);
+}
+
+void BayesianOccupancyFilter::occupancySums() {
+  const int n = cells();
+  sums_.assign(static_cast<std::size_t>(n), 0.0);
+  for (int s = 0; s < slices(); ++s) {
+    const double* image = occupied_.data() + static_cast<std::size_t>(s) * n;
+    for (int c = 0; c < n; ++c) sums_[c] += image[c];
+  }
+}
+
+void BayesianOccupancyFilter::scaleCells(const std::vector<double>& scale, const std::vector<double>& add) {
+  const int n = cells();
+  for (int s = 0; s < slices(); ++s) {
+    double* image = occupied_.data() + static_cast<std::size_t>(s) * n;
+    for (int c = 0; c < n; ++c) image[c] = image[c] * scale[c] + add[c];
+  }
 }
 
 void BayesianOccupancyFilter::decayTowardPrior(double dt) {
   const double k = 1.0 - std::exp(-config_.decay_rate * dt);
-  if (k == 0.0) return;
-  const int n = cells(), ns = slices();
+  // Also caps each cell at 1: several slices may bring mass into one cell,
+  // and a cell cannot be more than surely occupied.
+  occupancySums();
+  const int n = cells();
+  const double ns = slices();
+  scale_.assign(static_cast<std::size_t>(n), 1.0);
+  add_.assign(static_cast<std::size_t>(n), 0.0);
   for (int c = 0; c < n; ++c) {
-    double p = 0.0;
-    for (int s = 0; s < ns; ++s) p += occupied_[static_cast<std::size_t>(s) * n + c];
-    const double target = p + k * (config_.prior_occupied - p);
+    const double p = sums_[c];
+    const double target = std::min(1.0, p + k * (config_.prior_occupied - p));
     if (p > 1e-12) {
-      const double scale = target / p;
-      for (int s = 0; s < ns; ++s) occupied_[static_cast<std::size_t>(s) * n + c] *= scale;
+      scale_[c] = target / p;
     } else {
-      for (int s = 0; s < ns; ++s) occupied_[static_cast<std::size_t>(s) * n + c] = target / ns;
+      scale_[c] = 0.0;
+      add_[c] = target / ns;
     }
   }
+  scaleCells(scale_, add_);
 }
 
 void BayesianOccupancyFilter::predict(double dt) {
@@ -97,20 +124,10 @@ void BayesianOccupancyFilter::predict(double dt) {
   }
   spreadVelocities(dt);
   decayTowardPrior(dt);
-  // Several slices may bring mass into one cell: a cell cannot be more than
-  // surely occupied.
-  const int n = cells(), ns = slices();
-  for (int c = 0; c < n; ++c) {
-    double p = 0.0;
-    for (int s = 0; s < ns; ++s) p += occupied_[static_cast<std::size_t>(s) * n + c];
-    if (p > 1.0) {
-      for (int s = 0; s < ns; ++s) occupied_[static_cast<std::size_t>(s) * n + c] /= p;
-    }
-  }
 }
 
 void BayesianOccupancyFilter::updateLaser(const LaserObservation& scan) {
-  const int nx = config_.cells_x, ny = config_.cells_y, n = cells(), ns = slices();
+  const int nx = config_.cells_x, ny = config_.cells_y, n = cells();
   // Per cell, what this scan says: 0 nothing, 1 seen through (empty), 2 a hit.
   std::vector<std::uint8_t> seen(static_cast<std::size_t>(n), 0);
   const double step = 0.5 * config_.resolution;
@@ -138,16 +155,17 @@ void BayesianOccupancyFilter::updateLaser(const LaserObservation& scan) {
   }
   const double occ_hit = config_.p_detection, emp_hit = config_.p_false_alarm;
   const double occ_free = 1.0 - config_.p_detection, emp_free = 1.0 - config_.p_false_alarm;
+  occupancySums();
+  scale_.assign(static_cast<std::size_t>(n), 1.0);
+  add_.assign(static_cast<std::size_t>(n), 0.0);
   for (int c = 0; c < n; ++c) {
     if (seen[c] == 0) continue;
     const double l_occ = seen[c] == 2 ? occ_hit : occ_free;
     const double l_emp = seen[c] == 2 ? emp_hit : emp_free;
-    double occ = 0.0;
-    for (int s = 0; s < ns; ++s) occ += occupied_[static_cast<std::size_t>(s) * n + c];
-    const double norm = l_occ * occ + l_emp * std::max(0.0, 1.0 - occ);
-    const double scale = l_occ / norm;
-    for (int s = 0; s < ns; ++s) occupied_[static_cast<std::size_t>(s) * n + c] *= scale;
+    const double occ = sums_[c];
+    scale_[c] = l_occ / (l_occ * occ + l_emp * std::max(0.0, 1.0 - occ));
   }
+  scaleCells(scale_, add_);
 }
 
 void BayesianOccupancyFilter::scrollTo(const Vec2& origin) {

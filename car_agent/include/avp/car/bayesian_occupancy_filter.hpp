@@ -88,13 +88,18 @@ class BayesianOccupancyFilter {
   void shiftSlice(int slice, int dx, int dy);
   void spreadVelocities(double dt);
   void decayTowardPrior(double dt);
+  // sums_[cell] = P(occupied) of each cell, summed slice by slice (contiguous).
+  void occupancySums();
+  // Every slice of cell c: mass * scale[c] + add[c].
+  void scaleCells(const std::vector<double>& scale, const std::vector<double>& add);
 
   BofConfig config_;
   Vec2 origin_;
   std::vector<double> occupied_;  // [slice][y][x]
   std::vector<double> offset_x_;  // per slice, in cells, within (-0.5, 0.5]
   std::vector<double> offset_y_;
-  std::vector<double> scratch_;
+  // Work buffers, kept to avoid an allocation per cycle.
+  std::vector<double> scratch_, spread_, sums_, scale_, add_;
 };
 
 }  // namespace avp::car
