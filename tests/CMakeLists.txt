@@ -108,7 +108,7 @@ if(TARGET parking_bench)
 endif()
 
 # ---------------------------------------------------------------- car agent
-add_executable(avp_car_tests car/bof_test.cpp)
+add_executable(avp_car_tests car/bof_test.cpp car/bof_outputs_test.cpp)
 target_link_libraries(avp_car_tests PRIVATE avp::car avp::sim GTest::gtest_main avp::warnings)
 gtest_discover_tests(avp_car_tests DISCOVERY_TIMEOUT 60)
 if(TARGET bof_bench)
