@@ -108,8 +108,9 @@ if(TARGET parking_bench)
 endif()
 
 # ---------------------------------------------------------------- car agent
-add_executable(avp_car_tests car/bof_test.cpp car/bof_outputs_test.cpp)
+add_executable(avp_car_tests car/bof_test.cpp car/bof_outputs_test.cpp car/bof_reference.cpp)
 target_link_libraries(avp_car_tests PRIVATE avp::car avp::sim GTest::gtest_main avp::warnings)
+target_include_directories(avp_car_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/car)
 gtest_discover_tests(avp_car_tests DISCOVERY_TIMEOUT 60)
 if(TARGET bof_bench)
   add_test(NAME bench.bof_bench_runs COMMAND bof_bench --benchmark_min_time=0.01 --benchmark_filter=BM_BofCycle/66000)

@@ -222,3 +222,54 @@ TEST(Bof, KeepsAHiddenPedestrianInMemory) {
 
 }  // namespace
 }  // namespace avp::car
+
+#include <random>
+
+#include "bof_reference.hpp"
+
+namespace avp::car {
+namespace {
+
+TEST(Bof, MatchesTheScalarReferenceOnRandomGridsAndScans) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  BofConfig c;
+  c.cells_x = 30;
+  c.cells_y = 24;
+  c.slices_x = 5;
+  c.slices_y = 7;
+  c.decay_rate = 0.1;
+  BayesianOccupancyFilter bof(c, Vec2(-7, -6));
+  // Random masses, each cell summing to less than one.
+  for (int y = 0; y < c.cells_y; ++y) {
+    for (int x = 0; x < c.cells_x; ++x) {
+      double total = 0.0;
+      std::vector<double> w(bof.slices());
+      for (double& v : w) total += v = u(rng);
+      const double occupied = u(rng);
+      for (int s = 0; s < bof.slices(); ++s) bof.mass(s, x, y) = occupied * w[s] / total;
+    }
+  }
+  test::ReferenceBof reference(bof);
+  for (int cycle = 0; cycle < 15; ++cycle) {
+    LaserObservation scan{Pose2(u(rng) * 4 - 2, u(rng) * 4 - 2, u(rng) * 6.28), -1.5, 0.02, 12.0, {}};
+    for (int b = 0; b < 151; ++b) scan.ranges.push_back(static_cast<float>(u(rng) < 0.2 ? 12.0 : 1.0 + 10.0 * u(rng)));
+    const double dt = 0.05 + 0.1 * u(rng);
+    bof.predict(dt);
+    reference.predict(dt);
+    bof.updateLaser(scan);
+    reference.updateLaser(scan);
+  }
+  double worst = 0.0;
+  for (int y = 0; y < c.cells_y; ++y)
+    for (int x = 0; x < c.cells_x; ++x)
+      for (int kx = 0; kx < c.slices_x; ++kx)
+        for (int ky = 0; ky < c.slices_y; ++ky) {
+          worst = std::max(worst, std::abs(bof.mass(ky * c.slices_x + kx, x, y) - reference.mass(x, y, kx, ky)));
+        }
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_GT(bof.totalOccupiedMass(), 1.0) << "the comparison is not of two empty grids";
+}
+
+}  // namespace
+}  // namespace avp::car
