@@ -94,29 +94,27 @@ void updateTracked(BayesianOccupancyFilter& bof, const TrackedObservation& z) {
   const double reach = 3.0 * z.position_sigma + 0.5 * c.resolution;
   // Background: what the observation says of a cell that holds nothing of it.
   const double background = 1.0 - z.existence;
+  // The velocity factor depends on the slice only.
+  std::vector<double> velocity_factor(static_cast<std::size_t>(bof.slices()));
+  for (int s = 0; s < bof.slices(); ++s) {
+    const double dv2 = (bof.sliceVelocity(s) - z.velocity).squaredNorm();
+    velocity_factor[s] = std::exp(-0.5 * dv2 / (z.velocity_sigma * z.velocity_sigma));
+  }
+  std::vector<double> likelihood(velocity_factor.size());
   for (int iy = 0; iy < c.cells_y; ++iy) {
     for (int ix = 0; ix < c.cells_x; ++ix) {
-      const Vec2 p = bof.cellCentre(ix, iy);
-      const double dp2 = (p - z.position).squaredNorm();
+      const double dp2 = (bof.cellCentre(ix, iy) - z.position).squaredNorm();
       if (dp2 > reach * reach) continue;
       const double g_position = std::exp(-0.5 * dp2 / (z.position_sigma * z.position_sigma));
       double occupied = 0.0, weighted = 0.0;
       for (int s = 0; s < bof.slices(); ++s) {
-        const double dv2 = (bof.sliceVelocity(s) - z.velocity).squaredNorm();
-        const double likelihood =
-            background + z.existence * g_position * std::exp(-0.5 * dv2 / (z.velocity_sigma * z.velocity_sigma));
+        likelihood[s] = background + z.existence * g_position * velocity_factor[s];
         occupied += bof.mass(s, ix, iy);
-        weighted += bof.mass(s, ix, iy) * likelihood;
+        weighted += bof.mass(s, ix, iy) * likelihood[s];
       }
-      const double empty = std::max(0.0, 1.0 - occupied);
-      const double norm = weighted + empty * background;
+      const double norm = weighted + std::max(0.0, 1.0 - occupied) * background;
       if (norm <= 0.0) continue;
-      for (int s = 0; s < bof.slices(); ++s) {
-        const double dv2 = (bof.sliceVelocity(s) - z.velocity).squaredNorm();
-        const double likelihood =
-            background + z.existence * g_position * std::exp(-0.5 * dv2 / (z.velocity_sigma * z.velocity_sigma));
-        bof.mass(s, ix, iy) *= likelihood / norm;
-      }
+      for (int s = 0; s < bof.slices(); ++s) bof.mass(s, ix, iy) *= likelihood[s] / norm;
     }
   }
 }
