@@ -23,3 +23,8 @@ add_dependencies(parking_bench parking_server)
 
 add_executable(bof_bench bof_bench.cpp)
 target_link_libraries(bof_bench PRIVATE avp::car avp::sim benchmark::benchmark avp::warnings)
+
+# Shared helpers of the benchmark programs.
+foreach(b dds_latency world_bench parking_bench)
+  target_include_directories(${b} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+endforeach()

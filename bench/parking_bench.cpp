@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include "percentile.hpp"
 #include "avp/util/expected.hpp"
 #include "avp/dds/conversion.hpp"
 #include "avp/dds/reader.hpp"
@@ -25,6 +26,8 @@
 namespace avp::parking {
 namespace {
 
+using bench::percentile;
+
 using namespace std::chrono_literals;
 
 class NullJournal final : public Journal {
@@ -32,12 +35,6 @@ class NullJournal final : public Journal {
   void append(const proto::JournalEntry&) override {}
   void sync() override {}
 };
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
-}
 
 // `aisles` two-way aisles of `columns` places on each side, joined at both ends.
 Premises gridCarPark(int aisles, int columns) {

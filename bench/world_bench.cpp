@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "percentile.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/world.hpp"
 #include "avp/util/command_line.hpp"
@@ -15,11 +16,6 @@
 
 namespace avp::sim {
 namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 // Cars along the aisles, driving slowly with a command renewed every tick.
 std::vector<VehicleState> carPoses(const Premises& premises, int count) {
@@ -52,7 +48,7 @@ double scanMicroseconds(const Premises& premises) {
     samples.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
                       kRepeats);
   }
-  return median(samples);
+  return bench::percentile(samples, 0.5);
 }
 
 double realtimeFactor(const Premises& premises, int cars, int pedestrians, double sim_s, std::uint64_t seed) {
@@ -94,7 +90,7 @@ int run(int argc, char** argv) {
   const double scan = scanMicroseconds(*premises);
   std::vector<double> factors;
   for (int r = 0; r < runs; ++r) factors.push_back(realtimeFactor(*premises, cars, pedestrians, sim_s, r + 1));
-  const double factor = median(factors);
+  const double factor = bench::percentile(factors, 0.5);
   if (cli.flag("json")) {
     fmt::print(R"({{"scan_us": {:.1f}, "realtime_factor": {:.1f}, "cars": {}, "pedestrians": {}, "sim_s": {}, "runs": {}}})"
                "\n",

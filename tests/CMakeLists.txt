@@ -51,6 +51,7 @@ gtest_discover_tests(avp_dds_unit_tests DISCOVERY_TIMEOUT 60)
 # these tests: every test has its own, so that parallel runs never meet.
 add_executable(avp_dds_process_tests dds/dds_process_test.cpp)
 target_link_libraries(avp_dds_process_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
+target_include_directories(avp_dds_process_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(avp_dds_process_tests PRIVATE AVP_DDS_TEST_PEER="$<TARGET_FILE:avp_dds_test_peer>")
 add_dependencies(avp_dds_process_tests avp_dds_test_peer)
 gtest_discover_tests(avp_dds_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS dds)
@@ -95,6 +96,7 @@ gtest_discover_tests(avp_parking_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(avp_parking_process_tests parking/parking_server_process_test.cpp)
 target_link_libraries(avp_parking_process_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
+target_include_directories(avp_parking_process_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(avp_parking_process_tests PRIVATE
   AVP_PARKING_SERVER="$<TARGET_FILE:parking_server>"
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")

@@ -15,6 +15,7 @@
 
 #include <fmt/format.h>
 
+#include "percentile.hpp"
 #include "avp/dds/conversion.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/shutdown.hpp"
@@ -42,15 +43,6 @@ struct Options {
   double load_rate_hz = 10.0;
   bool json = false;
 };
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double rank = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(rank);
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
 
 struct PathResult {
   std::vector<double> all;

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "eventually.hpp"
 #include "avp/dds/conversion.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/writer.hpp"
@@ -19,6 +20,7 @@ namespace avp::dds {
 namespace {
 
 using namespace std::chrono_literals;
+using avp::test::eventually;
 
 ChildProcess startPeer(const std::string& mode, int domain, const std::string& transport = "udp-loopback",
                              std::vector<std::string> extra = {}) {
@@ -35,16 +37,6 @@ std::unique_ptr<Participant> makeParticipant(int domain, TransportProfile transp
   auto participant = Participant::create(options);
   EXPECT_TRUE(participant.has_value()) << participant.error();
   return std::move(*participant);
-}
-
-template <typename Predicate>
-bool eventually(Predicate predicate, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!predicate()) {
-    if (std::chrono::steady_clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(10ms);
-  }
-  return true;
 }
 
 class KeyedRoundTrip : public ::testing::TestWithParam<std::pair<int, TransportProfile>> {};

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "eventually.hpp"
 #include "avp/dds/conversion.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/writer.hpp"
@@ -19,21 +20,12 @@ namespace avp::parking {
 namespace {
 
 using namespace std::chrono_literals;
+using avp::test::eventually;
 
 template <typename T>
 std::unique_ptr<T> made(std::expected<std::unique_ptr<T>, std::string> v) {
   EXPECT_TRUE(v.has_value()) << (v.has_value() ? "" : v.error());
   return std::move(*v);
-}
-
-template <typename Predicate>
-bool eventually(Predicate p, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!p()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(20ms);
-  }
-  return true;
 }
 
 std::string stateDir(const std::string& name) {

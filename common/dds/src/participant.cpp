@@ -188,24 +188,32 @@ std::expected<fdds::Topic*, std::string> Participant::topic(const TopicSpec& spe
   return topic;
 }
 
+namespace {
+
+// A publisher or subscriber per partition, made on first use: the two differ
+// only in their QoS type and factory call.
+template <typename Entity, typename Qos, typename Create>
+Entity* entityFor(std::map<std::string, Entity*, std::less<>>& made, std::string_view partition, Qos qos,
+                  Create create) {
+  if (const auto it = made.find(partition); it != made.end()) return it->second;
+  if (!partition.empty()) qos.partition().push_back(std::string(partition).c_str());
+  Entity* entity = create(qos);
+  made.emplace(std::string(partition), entity);
+  return entity;
+}
+
+}  // namespace
+
 fdds::Publisher* Participant::publisher(std::string_view partition) {
   std::lock_guard lock(mutex_);
-  if (const auto it = publishers_.find(partition); it != publishers_.end()) return it->second;
-  fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
-  if (!partition.empty()) qos.partition().push_back(std::string(partition).c_str());
-  auto* publisher = participant_->create_publisher(qos);
-  publishers_.emplace(std::string(partition), publisher);
-  return publisher;
+  return entityFor(publishers_, partition, fdds::PUBLISHER_QOS_DEFAULT,
+                   [&](const fdds::PublisherQos& qos) { return participant_->create_publisher(qos); });
 }
 
 fdds::Subscriber* Participant::subscriber(std::string_view partition) {
   std::lock_guard lock(mutex_);
-  if (const auto it = subscribers_.find(partition); it != subscribers_.end()) return it->second;
-  fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
-  if (!partition.empty()) qos.partition().push_back(std::string(partition).c_str());
-  auto* subscriber = participant_->create_subscriber(qos);
-  subscribers_.emplace(std::string(partition), subscriber);
-  return subscriber;
+  return entityFor(subscribers_, partition, fdds::SUBSCRIBER_QOS_DEFAULT,
+                   [&](const fdds::SubscriberQos& qos) { return participant_->create_subscriber(qos); });
 }
 
 }  // namespace avp::dds
