@@ -34,6 +34,7 @@ find_package(Protobuf 3.21 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)
 
 # OMPL 1.5 exports no target, and its config lists ODE and Boost libraries that
 # our code does not call; wrap just libompl and its headers in one target.

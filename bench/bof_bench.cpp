@@ -3,7 +3,8 @@
 //   build/bench/bof_bench --benchmark_format=json
 // Cases BM_BofCycle/<elements>: 20 x 20 positions x 11 x 15 slices (about the
 // paper's 64,000: 20 x 20 x 10 x 16, with odd slice counts), 100 x 100 x 11 x 9
-// and 200 x 200 x 11 x 9.
+// and 200 x 200 x 11 x 9; BM_BofCycleThreaded the same on two threads (wall
+// time).
 #include <benchmark/benchmark.h>
 
 #include "avp/car/bayesian_occupancy_filter.hpp"
@@ -29,8 +30,9 @@ avp::car::BofConfig configFor(int elements) {
   return c;
 }
 
-void BM_BofCycle(benchmark::State& state) {
-  const avp::car::BofConfig c = configFor(static_cast<int>(state.range(0)));
+void runCycles(benchmark::State& state, int threads) {
+  avp::car::BofConfig c = configFor(static_cast<int>(state.range(0)));
+  c.threads = threads;
   const double half = 0.5 * c.cells_x * c.resolution;
   avp::car::BayesianOccupancyFilter bof(c, avp::Vec2(-half, -half));
   avp::sim::LaserConfig lc;
@@ -45,14 +47,20 @@ void BM_BofCycle(benchmark::State& state) {
   for (auto _ : state) {
     bof.predict(0.1);
     bof.updateLaser(scan);
-    benchmark::DoNotOptimize(bof.mass(0, 0, 0));
+    benchmark::DoNotOptimize(bof.occupancy(0, 0));
   }
   const double cells = static_cast<double>(bof.cells()) * bof.slices();
   state.counters["cells"] = cells;
   state.counters["ns_per_cell"] = benchmark::Counter(
       cells * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+
+void BM_BofCycle(benchmark::State& state) { runCycles(state, 1); }
+// The element passes on two OpenMP threads (the beam walk stays on one).
+void BM_BofCycleThreaded(benchmark::State& state) { runCycles(state, 2); }
+
 BENCHMARK(BM_BofCycle)->Arg(66'000)->Arg(990'000)->Arg(3'960'000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BofCycleThreaded)->Arg(66'000)->Arg(990'000)->Arg(3'960'000)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 }  // namespace
 

@@ -2,12 +2,57 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace avp::car {
 
+namespace {
+
+// The element loops, compiled for AVX2 as well as the baseline and picked at
+// load time: the binaries stay portable and use the wide units where there.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define AVP_VECTOR_CLONES [[gnu::target_clones("avx2", "default")]]
+#else
+#define AVP_VECTOR_CLONES
+#endif
+
+AVP_VECTOR_CLONES void scaleInto(float* __restrict out, const float* __restrict in, const float* __restrict scale,
+                                 const float* __restrict add, int count) {
+  for (int i = 0; i < count; ++i) out[i] = in[i] * scale[i] + add[i];
+}
+
+AVP_VECTOR_CLONES void scaleInPlace(float* __restrict x, const float* __restrict scale, const float* __restrict add,
+                                    int count) {
+  for (int i = 0; i < count; ++i) x[i] = x[i] * scale[i] + add[i];
+}
+
+// One slice of the velocity-change step over a range of cells: what stays
+// plus a quarter share from each neighbouring slice (a missing neighbour is
+// a zero image, its share stays), and the cell's occupancy accumulated.
+AVP_VECTOR_CLONES void spreadInto(float* __restrict out, const float* __restrict in, const float* __restrict left,
+                                  const float* __restrict right, const float* __restrict down,
+                                  const float* __restrict up, float* __restrict occupancy, float stay, float quarter,
+                                  int count) {
+  for (int i = 0; i < count; ++i) {
+    out[i] = stay * in[i] + quarter * ((left[i] + right[i]) + (down[i] + up[i]));
+    occupancy[i] += in[i];
+  }
+}
+
+}  // namespace
+
 BayesianOccupancyFilter::BayesianOccupancyFilter(const BofConfig& config, const Vec2& origin)
     : config_(config), origin_(origin) {
-  occupied_.assign(static_cast<std::size_t>(slices()) * cells(), config_.prior_occupied / slices());
+  const auto n = static_cast<std::size_t>(cells());
+  occupied_.assign(static_cast<std::size_t>(slices()) * n, static_cast<float>(config_.prior_occupied / slices()));
+  work_.resize(occupied_.size());
+  occupancy_.assign(n, static_cast<float>(config_.prior_occupied));
+  scale_.assign(n, 1.0f);
+  add_.assign(n, 0.0f);
   offset_x_.assign(slices(), 0.0);
   offset_y_.assign(slices(), 0.0);
 }
@@ -22,150 +67,282 @@ Vec2 BayesianOccupancyFilter::cellCentre(int ix, int iy) const {
   return origin_ + config_.resolution * Vec2(ix + 0.5, iy + 0.5);
 }
 
+bool BayesianOccupancyFilter::cellOf(const Vec2& world, int& ix, int& iy) const {
+  const double fx = std::floor((world.x() - origin_.x()) / config_.resolution);
+  const double fy = std::floor((world.y() - origin_.y()) / config_.resolution);
+  if (!(fx >= 0 && fy >= 0 && fx < config_.cells_x && fy < config_.cells_y)) return false;  // NaN too
+  ix = static_cast<int>(fx);
+  iy = static_cast<int>(fy);
+  return true;
+}
+
 void BayesianOccupancyFilter::setCell(int ix, int iy, double p, int slice) {
-  for (int s = 0; s < slices(); ++s) mass(s, ix, iy) = s == slice ? p : 0.0;
+  settle();
+  for (int s = 0; s < slices(); ++s) occupied_[index(s, ix, iy)] = s == slice ? static_cast<float>(p) : 0.0f;
+  occupancy_[cellIndex(ix, iy)] = static_cast<float>(p);
 }
 
-void BayesianOccupancyFilter::shiftSlice(int slice, int dx, int dy) {
-  const int nx = config_.cells_x, ny = config_.cells_y;
-  double* image = occupied_.data() + index(slice, 0, 0);
-  const double entry = config_.prior_occupied / slices();
-  scratch_.assign(static_cast<std::size_t>(nx) * ny, entry);
-  for (int y = 0; y < ny; ++y) {
-    const int ty = y + dy;
-    if (ty < 0 || ty >= ny) continue;  // leaves the grid
-    for (int x = 0; x < nx; ++x) {
-      const int tx = x + dx;
-      if (tx >= 0 && tx < nx) scratch_[ty * nx + tx] = image[y * nx + x];
-    }
+void BayesianOccupancyFilter::settle() const {
+  if (!pending_) return;
+  const int n = cells(), ns = slices();
+#pragma omp parallel for num_threads(config_.threads) if (config_.threads > 1) schedule(static)
+  for (int s = 0; s < ns; ++s) scaleInPlace(occupied_.data() + static_cast<std::size_t>(s) * n, scale_.data(), add_.data(), n);
+  pending_ = false;
+}
+
+void BayesianOccupancyFilter::massesChanged() { recomputeOccupancy(); }
+
+void BayesianOccupancyFilter::recomputeOccupancy() {
+  settle();
+  const int n = cells();
+  std::fill(occupancy_.begin(), occupancy_.end(), 0.0f);
+  for (int s = 0; s < slices(); ++s) {
+    const float* image = occupied_.data() + static_cast<std::size_t>(s) * n;
+    for (int c = 0; c < n; ++c) occupancy_[c] += image[c];
   }
-  std::copy(scratch_.begin(), scratch_.end(), image);
 }
 
-void BayesianOccupancyFilter::spreadVelocities(double dt) {
+void BayesianOccupancyFilter::gatherShifted(int slice, int dx, int dy, int row0, int row1, float* out) const {
+  const int nx = config_.cells_x, ny = config_.cells_y, n = cells();
+  const float entry = static_cast<float>(config_.prior_occupied / slices());
+  const float* from = occupied_.data() + static_cast<std::size_t>(slice) * n;
+  // Target cell t (row-major, counted from row0) takes source t - shift. One
+  // contiguous run over the rows whose source rows exist; then the columns
+  // whose source wrapped into the neighbouring row, and the rows without a
+  // source, get the entry prior.
+  const long begin = static_cast<long>(row0) * nx, count = static_cast<long>(row1 - row0) * nx;
+  const int y0 = std::clamp(dy, row0, row1), y1 = std::clamp(ny + dy, row0, row1);
+  const long shift = static_cast<long>(dy) * nx + dx;
+  const long t0 = std::max(static_cast<long>(y0) * nx, shift), t1 = std::min(static_cast<long>(y1) * nx, n + shift);
+  if (t1 <= t0 || std::abs(dx) >= nx) {
+    std::fill(out, out + count, entry);
+    return;
+  }
+  std::fill(out, out + (t0 - begin), entry);
+  std::fill(out + (t1 - begin), out + count, entry);
+  const long source = t0 - shift;
+  if (pending_) {
+    scaleInto(out + (t0 - begin), from + source, scale_.data() + source, add_.data() + source, static_cast<int>(t1 - t0));
+  } else {
+    std::copy(from + source, from + source + (t1 - t0), out + (t0 - begin));
+  }
+  const int x0 = std::clamp(dx, 0, nx), x1 = std::clamp(nx + dx, 0, nx);  // columns with a source
+  for (int y = y0; y < y1; ++y) {
+    float* row = out + (static_cast<long>(y) * nx - begin);
+    std::fill(row, row + x0, entry);
+    std::fill(row + x1, row + nx, entry);
+  }
+}
+
+void BayesianOccupancyFilter::shiftAndSpread(const std::vector<int>& dx, const std::vector<int>& dy, double dt) {
   // A share epsilon dt of each slice's mass goes equally to its (up to four)
   // neighbouring slices; mass that would leave the velocity grid stays.
-  const double share = std::clamp(config_.epsilon * dt, 0.0, 1.0);
-  if (share == 0.0) return;
-  const int sx = config_.slices_x, sy = config_.slices_y, n = cells();
-  spread_.assign(occupied_.size(), 0.0);
-  for (int s = 0; s < slices(); ++s) {
-    const int kx = s % sx, ky = s / sx;
-    const int neighbours[4][2] = {{kx - 1, ky}, {kx + 1, ky}, {kx, ky - 1}, {kx, ky + 1}};
-    const double* from = occupied_.data() + static_cast<std::size_t>(s) * n;
-    double* keep = spread_.data() + static_cast<std::size_t>(s) * n;
-    int staying = 0;
-    for (const auto& nb : neighbours) {
-      if (nb[0] < 0 || nb[0] >= sx || nb[1] < 0 || nb[1] >= sy) {
-        ++staying;
-        continue;
+  const float share = static_cast<float>(std::clamp(config_.epsilon * dt, 0.0, 1.0));
+  const int nx = config_.cells_x, ny = config_.cells_y, sx = config_.slices_x, sy = config_.slices_y;
+  const int n = cells(), ns = slices();
+  // Bands of whole rows, each through every slice: the shifted band of every
+  // slice is gathered into a buffer that stays in cache, and spread from
+  // there into the output. One pass over memory, and no two threads write
+  // one cell.
+  const int rows = std::clamp(2048 / nx, 1, ny);
+  const int bands = (ny + rows - 1) / rows;
+  const int threads = std::max(1, config_.threads);
+  const auto band_cells = static_cast<std::size_t>(rows) * nx;
+  if (band_.size() < static_cast<std::size_t>(threads) * ns * band_cells) {
+    band_.resize(static_cast<std::size_t>(threads) * ns * band_cells);
+  }
+  if (zeros_.size() < band_cells) zeros_.assign(band_cells, 0.0f);
+  std::fill(occupancy_.begin(), occupancy_.end(), 0.0f);
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
+  for (int band = 0; band < bands; ++band) {
+#ifdef _OPENMP
+    const int me = omp_get_thread_num();
+#else
+    const int me = 0;
+#endif
+    float* gathered = band_.data() + static_cast<std::size_t>(me) * ns * band_cells;
+    const int row0 = band * rows, row1 = std::min(ny, row0 + rows);
+    const int count = (row1 - row0) * nx;
+    const std::size_t c0 = static_cast<std::size_t>(row0) * nx;
+    for (int s = 0; s < ns; ++s) gatherShifted(s, dx[s], dy[s], row0, row1, gathered + s * band_cells);
+    for (int s = 0; s < ns; ++s) {
+      const int kx = s % sx, ky = s / sx;
+      auto image = [&](int nkx, int nky) -> const float* {
+        if (nkx < 0 || nkx >= sx || nky < 0 || nky >= sy) return nullptr;
+        return gathered + static_cast<std::size_t>(nky * sx + nkx) * band_cells;
+      };
+      const float* nb[4] = {image(kx - 1, ky), image(kx + 1, ky), image(kx, ky - 1), image(kx, ky + 1)};
+      int missing = 0;
+      for (const float*& p : nb) {
+        if (p == nullptr) {
+          p = zeros_.data();
+          ++missing;
+        }
       }
-      double* to = spread_.data() + static_cast<std::size_t>(nb[1] * sx + nb[0]) * n;
-      for (int c = 0; c < n; ++c) to[c] += 0.25 * share * from[c];
+      const float stay = 1.0f - share + 0.25f * share * static_cast<float>(missing);
+      spreadInto(work_.data() + static_cast<std::size_t>(s) * n + c0, gathered + s * band_cells, nb[0], nb[1], nb[2],
+                 nb[3], occupancy_.data() + c0, stay, 0.25f * share, count);
     }
-    const double stay = 1.0 - share + 0.25 * share * staying;
-    for (int c = 0; c < n; ++c) keep[c] += stay * from[c];
   }
-  occupied_.swap(spread_);
-}
-
-void BayesianOccupancyFilter::occupancySums() {
-  const int n = cells();
-  sums_.assign(static_cast<std::size_t>(n), 0.0);
-  for (int s = 0; s < slices(); ++s) {
-    const double* image = occupied_.data() + static_cast<std::size_t>(s) * n;
-    for (int c = 0; c < n; ++c) sums_[c] += image[c];
-  }
-}
-
-void BayesianOccupancyFilter::scaleCells(const std::vector<double>& scale, const std::vector<double>& add) {
-  const int n = cells();
-  for (int s = 0; s < slices(); ++s) {
-    double* image = occupied_.data() + static_cast<std::size_t>(s) * n;
-    for (int c = 0; c < n; ++c) image[c] = image[c] * scale[c] + add[c];
-  }
+  occupied_.swap(work_);
+  pending_ = false;
 }
 
 void BayesianOccupancyFilter::decayTowardPrior(double dt) {
-  const double k = 1.0 - std::exp(-config_.decay_rate * dt);
+  const float k = static_cast<float>(1.0 - std::exp(-config_.decay_rate * dt));
+  const float prior = static_cast<float>(config_.prior_occupied);
+  const float ns = static_cast<float>(slices());
   // Also caps each cell at 1: several slices may bring mass into one cell,
   // and a cell cannot be more than surely occupied.
-  occupancySums();
-  const int n = cells();
-  const double ns = slices();
-  scale_.assign(static_cast<std::size_t>(n), 1.0);
-  add_.assign(static_cast<std::size_t>(n), 0.0);
-  for (int c = 0; c < n; ++c) {
-    const double p = sums_[c];
-    const double target = std::min(1.0, p + k * (config_.prior_occupied - p));
-    if (p > 1e-12) {
+  for (int c = 0; c < cells(); ++c) {
+    const float p = occupancy_[c];
+    const float target = std::min(1.0f, p + k * (prior - p));
+    if (p > 1e-12f) {
       scale_[c] = target / p;
+      add_[c] = 0.0f;
     } else {
-      scale_[c] = 0.0;
+      scale_[c] = 0.0f;
       add_[c] = target / ns;
     }
+    occupancy_[c] = target;
   }
-  scaleCells(scale_, add_);
+  pending_ = true;
 }
 
 void BayesianOccupancyFilter::predict(double dt) {
+  std::vector<int> dx(slices()), dy(slices());
   for (int s = 0; s < slices(); ++s) {
     const Vec2 v = sliceVelocity(s);
     offset_x_[s] += v.x() * dt / config_.resolution;
     offset_y_[s] += v.y() * dt / config_.resolution;
     // Whole cells once the offset passes half a cell.
-    const int dx = static_cast<int>(std::round(offset_x_[s]));
-    const int dy = static_cast<int>(std::round(offset_y_[s]));
-    if (dx != 0 || dy != 0) {
-      shiftSlice(s, dx, dy);
-      offset_x_[s] -= dx;
-      offset_y_[s] -= dy;
-    }
+    dx[s] = static_cast<int>(std::round(offset_x_[s]));
+    dy[s] = static_cast<int>(std::round(offset_y_[s]));
+    offset_x_[s] -= dx[s];
+    offset_y_[s] -= dy[s];
   }
-  spreadVelocities(dt);
+  shiftAndSpread(dx, dy, dt);
   decayTowardPrior(dt);
 }
 
-void BayesianOccupancyFilter::updateLaser(const LaserObservation& scan) {
-  const int nx = config_.cells_x, ny = config_.cells_y, n = cells();
-  // Per cell, what this scan says: 0 nothing, 1 seen through (empty), 2 a hit.
-  std::vector<std::uint8_t> seen(static_cast<std::size_t>(n), 0);
-  const double step = 0.5 * config_.resolution;
-  const double hit_half_width = std::max(2.0 * config_.range_sigma, 0.5 * config_.resolution);
-  const Vec2 from = scan.sensor.translation();
-  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
-    const double angle = scan.sensor.heading() + scan.angle_min + scan.angle_increment * static_cast<double>(i);
-    const Vec2 dir(std::cos(angle), std::sin(angle));
-    const double r = scan.ranges[i];
-    const bool hit = r < scan.range_max;
-    const double free_until = hit ? r - hit_half_width : scan.range_max;
-    const double end = hit ? r + hit_half_width : scan.range_max;
-    for (double d = 0.0; d <= end; d += step) {
-      const Vec2 p = from + d * dir;
-      const int ix = static_cast<int>(std::floor((p.x() - origin_.x()) / config_.resolution));
-      const int iy = static_cast<int>(std::floor((p.y() - origin_.y()) / config_.resolution));
-      if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
-      auto& mark = seen[static_cast<std::size_t>(iy) * nx + ix];
-      if (d >= free_until && hit) {
-        mark = 2;
-      } else if (mark == 0) {
-        mark = 1;
-      }
-    }
+void BayesianOccupancyFilter::weightCell(int ix, int iy, double l_occ, double l_emp) {
+  const std::size_t c = cellIndex(ix, iy);
+  const double p = occupancy_[c];
+  const double norm = l_occ * p + l_emp * std::max(0.0, 1.0 - p);
+  if (!(norm > 0.0)) return;  // a likelihood that rules out everything says nothing usable
+  if (!pending_) {
+    std::fill(scale_.begin(), scale_.end(), 1.0f);
+    std::fill(add_.begin(), add_.end(), 0.0f);
+    pending_ = true;
   }
+  const auto factor = static_cast<float>(l_occ / norm);
+  scale_[c] *= factor;
+  add_[c] *= factor;
+  occupancy_[c] = static_cast<float>(p * l_occ / norm);
+}
+
+void BayesianOccupancyFilter::weightCellBySlice(int ix, int iy, std::span<const double> l_occ, double l_emp) {
+  settle();
+  double occupied = 0.0, weighted = 0.0;
+  for (int s = 0; s < slices(); ++s) {
+    const double m = occupied_[index(s, ix, iy)];
+    occupied += m;
+    weighted += m * l_occ[s];
+  }
+  const double norm = weighted + std::max(0.0, 1.0 - occupied) * l_emp;
+  if (!(norm > 0.0)) return;
+  double total = 0.0;
+  for (int s = 0; s < slices(); ++s) {
+    float& m = occupied_[index(s, ix, iy)];
+    m = static_cast<float>(m * l_occ[s] / norm);
+    total += m;
+  }
+  occupancy_[cellIndex(ix, iy)] = static_cast<float>(total);
+}
+
+void BayesianOccupancyFilter::markBeams(const LaserObservation& scan) {
+  const int n[2] = {config_.cells_x, config_.cells_y};
+  const double res = config_.resolution;
+  seen_.assign(static_cast<std::size_t>(cells()), 0);
+  // Occupied near the hit: the cell holding it and any the beam crosses within
+  // two range sigmas of it.
+  const double half_width = 2.0 * config_.range_sigma;
+  // The beam in grid units (cells): o + t d, t in cells along the beam. The
+  // directions by rotation from the first one (one sincos per scan).
+  const Vec2 o = (scan.sensor.translation() - origin_) / res;
+  const double first = scan.sensor.heading() + scan.angle_min;
+  const Vec2 turn(std::cos(scan.angle_increment), std::sin(scan.angle_increment));
+  Vec2 d(std::cos(first), std::sin(first));
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i, d = Vec2(d.x() * turn.x() - d.y() * turn.y(),
+                                                                   d.x() * turn.y() + d.y() * turn.x())) {
+    const double r = scan.ranges[i];
+    if (!(r > 0.0)) continue;  // NaN or nonsense: the beam says nothing
+    const bool hit = r < scan.range_max;
+    const double hit_from = hit ? (r - half_width) / res : std::numeric_limits<double>::infinity();
+    const double end = hit ? (r + half_width) / res : scan.range_max / res;
+    // Clip [0, end] to the grid (slab method).
+    double t0 = 0.0, t1 = end;
+    bool misses = false;
+    for (int a = 0; a < 2 && !misses; ++a) {
+      if (std::abs(d[a]) < 1e-12) {
+        misses = o[a] < 0.0 || o[a] >= n[a];
+        continue;
+      }
+      double ta = -o[a] / d[a], tb = (n[a] - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      misses = t0 >= t1;
+    }
+    if (misses) continue;
+    // A cell is free if the beam's stretch in it starts before the hit
+    // region, hit if it reaches the region: so the cells of [t0, hit_from]
+    // are free and those of [hit_from, t1] hit (the cell holding hit_from is
+    // in both; hit wins). Each part is walked column by column along the
+    // beam's major axis m, where the minor coordinate changes by at most one
+    // cell: the cells at a column's entry and exit are all it crosses. No
+    // step waits on the one before, and nothing but the loop branches.
+    const int m = std::abs(d.x()) >= std::abs(d.y()) ? 0 : 1, k = 1 - m;
+    const double ratio = d[k] / d[m];
+    const long stride_m = m == 0 ? 1 : n[0], stride_k = m == 0 ? n[0] : 1;
+    std::uint8_t* seen = seen_.data();
+    // Inside the clipped beam coordinates are >= 0 up to rounding, where
+    // truncation is the floor (and std::floor a library call on baseline x86-64).
+    auto walk = [&](double ta, double tb, std::uint8_t value) {
+      if (!(tb > ta)) return;
+      const double ua = o[m] + ta * d[m], ub = o[m] + tb * d[m];
+      const int ca = std::clamp(static_cast<int>(ua), 0, n[m] - 1), cb = std::clamp(static_cast<int>(ub), 0, n[m] - 1);
+      const int step = cb >= ca ? 1 : -1;
+      auto minor = [&](double u) {
+        return std::clamp(static_cast<int>(o[k] + (u - o[m]) * ratio), 0, n[k] - 1);
+      };
+      int q = minor(ua);
+      for (int c = ca;; c += step) {
+        const bool last = c == cb;
+        const int q_exit = minor(last ? ub : (step > 0 ? c + 1 : c));
+        std::uint8_t* column = seen + c * stride_m;
+        column[q * stride_k] = std::max(column[q * stride_k], value);
+        column[q_exit * stride_k] = std::max(column[q_exit * stride_k], value);
+        if (last) break;
+        q = q_exit;
+      }
+    };
+    walk(t0, std::min(t1, hit_from), 1);
+    walk(std::max(t0, hit_from), t1, 2);
+  }
+}
+
+void BayesianOccupancyFilter::updateLaser(const LaserObservation& scan) {
+  markBeams(scan);
   const double occ_hit = config_.p_detection, emp_hit = config_.p_false_alarm;
   const double occ_free = 1.0 - config_.p_detection, emp_free = 1.0 - config_.p_false_alarm;
-  occupancySums();
-  scale_.assign(static_cast<std::size_t>(n), 1.0);
-  add_.assign(static_cast<std::size_t>(n), 0.0);
-  for (int c = 0; c < n; ++c) {
-    if (seen[c] == 0) continue;
-    const double l_occ = seen[c] == 2 ? occ_hit : occ_free;
-    const double l_emp = seen[c] == 2 ? emp_hit : emp_free;
-    const double occ = sums_[c];
-    scale_[c] = l_occ / (l_occ * occ + l_emp * std::max(0.0, 1.0 - occ));
+  for (int iy = 0; iy < config_.cells_y; ++iy) {
+    for (int ix = 0; ix < config_.cells_x; ++ix) {
+      const std::uint8_t s = seen_[cellIndex(ix, iy)];
+      if (s == 2) weightCell(ix, iy, occ_hit, emp_hit);
+      if (s == 1) weightCell(ix, iy, occ_free, emp_free);
+    }
   }
-  scaleCells(scale_, add_);
 }
 
 void BayesianOccupancyFilter::scrollTo(const Vec2& origin) {
@@ -173,20 +350,18 @@ void BayesianOccupancyFilter::scrollTo(const Vec2& origin) {
   const int dy = static_cast<int>(std::round((origin.y() - origin_.y()) / config_.resolution));
   if (dx == 0 && dy == 0) return;
   // The world stands still while the grid moves: contents shift the other way.
-  for (int s = 0; s < slices(); ++s) shiftSlice(s, -dx, -dy);
+  for (int s = 0; s < slices(); ++s) {
+    gatherShifted(s, -dx, -dy, 0, config_.cells_y, work_.data() + static_cast<std::size_t>(s) * cells());
+  }
+  occupied_.swap(work_);
+  pending_ = false;
   origin_ += config_.resolution * Vec2(dx, dy);
-}
-
-double BayesianOccupancyFilter::occupancy(int ix, int iy) const {
-  double p = 0.0;
-  for (int s = 0; s < slices(); ++s) p += mass(s, ix, iy);
-  return p;
+  recomputeOccupancy();
 }
 
 double BayesianOccupancyFilter::occupancyAt(const Vec2& world) const {
-  const int ix = static_cast<int>(std::floor((world.x() - origin_.x()) / config_.resolution));
-  const int iy = static_cast<int>(std::floor((world.y() - origin_.y()) / config_.resolution));
-  if (ix < 0 || iy < 0 || ix >= config_.cells_x || iy >= config_.cells_y) return config_.prior_occupied;
+  int ix = 0, iy = 0;
+  if (!cellOf(world, ix, iy)) return config_.prior_occupied;
   return occupancy(ix, iy);
 }
 
@@ -206,8 +381,9 @@ Vec2 BayesianOccupancyFilter::velocityMode(int ix, int iy) const {
 }
 
 double BayesianOccupancyFilter::totalOccupiedMass() const {
+  settle();
   double total = 0.0;
-  for (double m : occupied_) total += m;
+  for (float m : occupied_) total += m;
   return total;
 }
 

@@ -106,15 +106,8 @@ void updateTracked(BayesianOccupancyFilter& bof, const TrackedObservation& z) {
       const double dp2 = (bof.cellCentre(ix, iy) - z.position).squaredNorm();
       if (dp2 > reach * reach) continue;
       const double g_position = std::exp(-0.5 * dp2 / (z.position_sigma * z.position_sigma));
-      double occupied = 0.0, weighted = 0.0;
-      for (int s = 0; s < bof.slices(); ++s) {
-        likelihood[s] = background + z.existence * g_position * velocity_factor[s];
-        occupied += bof.mass(s, ix, iy);
-        weighted += bof.mass(s, ix, iy) * likelihood[s];
-      }
-      const double norm = weighted + std::max(0.0, 1.0 - occupied) * background;
-      if (norm <= 0.0) continue;
-      for (int s = 0; s < bof.slices(); ++s) bof.mass(s, ix, iy) *= likelihood[s] / norm;
+      for (int s = 0; s < bof.slices(); ++s) likelihood[s] = background + z.existence * g_position * velocity_factor[s];
+      bof.weightCellBySlice(ix, iy, likelihood, background);
     }
   }
 }

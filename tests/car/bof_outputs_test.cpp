@@ -30,7 +30,7 @@ TEST(Danger, AnApproachingTargetIsDangerousWithinTheHorizonOnly) {
   bof.setCell(ix, iy, 0.8, sliceOf(bof, {-1.2, 0.0}));
   const DangerMap soon = dangerMap(bof, kCar, Vec2::Zero(), 5.0);
   const std::size_t i = static_cast<std::size_t>(iy) * 80 + ix;
-  EXPECT_NEAR(soon.probability[i], 0.8, 1e-12);
+  EXPECT_NEAR(soon.probability[i], 0.8, 1e-6);
   // The cell centre (6.25, 0.25) reaches the footprint grown by half a cell
   // (x <= 2.5) after (6.25 - 2.5) / 1.2 s.
   EXPECT_NEAR(soon.time_to_collision[i], (6.25 - 2.5) / 1.2, 1e-9);
@@ -76,9 +76,9 @@ TEST(TrackedObservation, WeighsTheVelocitySlicesOfTheCellsAtTheTrack) {
   EXPECT_GT(bof.occupancy(20, 20), 0.3);
   EXPECT_TRUE(bof.velocityMode(20, 20).isApprox(Vec2(1.2, -0.4)));
   // Far from it: untouched.
-  EXPECT_NEAR(bof.occupancy(40, 40), 0.3, 1e-12);
+  EXPECT_NEAR(bof.occupancy(40, 40), 0.3, 1e-6);
   // Each cell still sums to one at most.
-  EXPECT_LE(bof.occupancy(20, 20), 1.0 + 1e-12);
+  EXPECT_LE(bof.occupancy(20, 20), 1.0 + 1e-6);
 }
 
 }  // namespace

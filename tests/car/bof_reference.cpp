@@ -77,21 +77,38 @@ void ReferenceBof::predict(double dt) {
 }
 
 void ReferenceBof::updateLaser(const LaserObservation& scan) {
+  // Every beam against every cell: the stretch [a, b] of the beam inside the
+  // cell by the slab method (the filter walks the cells instead).
   std::vector<int> seen(static_cast<std::size_t>(c_.cells_x) * c_.cells_y, 0);
-  const double step = 0.5 * c_.resolution;
-  const double half = std::max(2.0 * c_.range_sigma, 0.5 * c_.resolution);
+  const double half = 2.0 * c_.range_sigma;
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
     const double a = scan.sensor.heading() + scan.angle_min + scan.angle_increment * static_cast<double>(i);
     const double r = scan.ranges[i];
+    if (!(r > 0.0)) continue;
     const bool hit = r < scan.range_max;
-    for (double d = 0.0; d <= (hit ? r + half : scan.range_max); d += step) {
-      const double px = scan.sensor.x() + d * std::cos(a), py = scan.sensor.y() + d * std::sin(a);
-      const int x = static_cast<int>(std::floor((px - origin_.x()) / c_.resolution));
-      const int y = static_cast<int>(std::floor((py - origin_.y()) / c_.resolution));
-      if (x < 0 || y < 0 || x >= c_.cells_x || y >= c_.cells_y) continue;
-      int& s = seen[static_cast<std::size_t>(y) * c_.cells_x + x];
-      if (hit && d >= r - half) s = 2;
-      else if (s == 0) s = 1;
+    const double end = hit ? r + half : scan.range_max;
+    const double free_until = hit ? r - half : scan.range_max;
+    const double d[2] = {std::cos(a), std::sin(a)};
+    const double o[2] = {scan.sensor.x(), scan.sensor.y()};
+    for (int x = 0; x < c_.cells_x; ++x) {
+      for (int y = 0; y < c_.cells_y; ++y) {
+        const double lo[2] = {origin_.x() + x * c_.resolution, origin_.y() + y * c_.resolution};
+        double t0 = 0.0, t1 = end;
+        for (int k = 0; k < 2; ++k) {
+          if (std::abs(d[k]) < 1e-12) {
+            if (o[k] < lo[k] || o[k] >= lo[k] + c_.resolution) t1 = -1.0;
+            continue;
+          }
+          double ta = (lo[k] - o[k]) / d[k], tb = (lo[k] + c_.resolution - o[k]) / d[k];
+          if (ta > tb) std::swap(ta, tb);
+          t0 = std::max(t0, ta);
+          t1 = std::min(t1, tb);
+        }
+        if (t1 <= t0) continue;
+        int& s = seen[static_cast<std::size_t>(y) * c_.cells_x + x];
+        if (hit && t1 >= r - half) s = 2;
+        else if (t0 < free_until && s == 0) s = 1;
+      }
     }
   }
   for (int x = 0; x < c_.cells_x; ++x) {

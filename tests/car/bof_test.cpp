@@ -15,6 +15,9 @@ int sliceOf(const BayesianOccupancyFilter& bof, const Vec2& v) {
   return -1;
 }
 
+// Masses are floats: relative precision about 1e-7 per operation.
+constexpr double kMass = 1e-6;
+
 BofConfig quiet() {
   BofConfig c;
   c.prior_occupied = 0.0;  // nothing enters: mass can only move or leave
@@ -28,7 +31,7 @@ TEST(Bof, SlicesAreOddAndCentredOnZero) {
   EXPECT_TRUE(bof.sliceVelocity(60).isZero());
   EXPECT_TRUE(bof.sliceVelocity(0).isApprox(Vec2(-2.0, -2.0)));
   EXPECT_TRUE(bof.sliceVelocity(120).isApprox(Vec2(2.0, 2.0)));
-  EXPECT_NEAR(BayesianOccupancyFilter(BofConfig{}).totalOccupiedMass(), 0.1 * 80 * 80, 1e-6);
+  EXPECT_NEAR(BayesianOccupancyFilter(BofConfig{}).totalOccupiedMass(), 0.1 * 80 * 80, 640 * kMass);
 }
 
 TEST(Bof, PredictionConservesMassInsideTheGrid) {
@@ -41,7 +44,7 @@ TEST(Bof, PredictionConservesMassInsideTheGrid) {
   double centre_before = 0.0;
   for (int x = 30; x < 34; ++x) centre_before += x * bof.occupancy(x, 40) / before;
   for (int k = 0; k < 20; ++k) bof.predict(0.1);
-  EXPECT_NEAR(bof.totalOccupiedMass(), before, 1e-9);
+  EXPECT_NEAR(bof.totalOccupiedMass(), before, before * kMass);
   // Most of the mass kept its velocity and moved 0.8 m/s x 2 s = 3.2 cells.
   double centre = 0.0, row = 0.0;
   for (int x = 0; x < 80; ++x) {
@@ -60,11 +63,11 @@ TEST(Bof, MassLeavesAtTheBorderAndOnlyThere) {
   sharp.setCell(78, 10, 0.8, right);
   sharp.setCell(40, 10, 0.8, right);
   sharp.predict(0.25);  // one cell
-  EXPECT_NEAR(sharp.totalOccupiedMass(), 1.6, 1e-12);
-  EXPECT_NEAR(sharp.occupancy(79, 10), 0.8, 1e-12);
+  EXPECT_NEAR(sharp.totalOccupiedMass(), 1.6, kMass);
+  EXPECT_NEAR(sharp.occupancy(79, 10), 0.8, kMass);
   sharp.predict(0.25);  // the first leaves
-  EXPECT_NEAR(sharp.totalOccupiedMass(), 0.8, 1e-12);
-  EXPECT_NEAR(sharp.occupancy(42, 10), 0.8, 1e-12);
+  EXPECT_NEAR(sharp.totalOccupiedMass(), 0.8, kMass);
+  EXPECT_NEAR(sharp.occupancy(42, 10), 0.8, kMass);
 }
 
 TEST(Bof, SlowObjectsAreNotFrozen) {
@@ -74,11 +77,11 @@ TEST(Bof, SlowObjectsAreNotFrozen) {
   const int slow = sliceOf(bof, {0.4, 0.0});  // 0.08 of a cell per 10 Hz frame
   bof.setCell(40, 40, 1.0, slow);
   for (int k = 0; k < 6; ++k) bof.predict(0.1);
-  EXPECT_NEAR(bof.occupancy(40, 40), 1.0, 1e-12) << "0.48 of a cell: not yet";
+  EXPECT_NEAR(bof.occupancy(40, 40), 1.0, kMass) << "0.48 of a cell: not yet";
   bof.predict(0.1);
-  EXPECT_NEAR(bof.occupancy(41, 40), 1.0, 1e-12) << "0.56 of a cell: shifted";
+  EXPECT_NEAR(bof.occupancy(41, 40), 1.0, kMass) << "0.56 of a cell: shifted";
   for (int k = 0; k < 50; ++k) bof.predict(0.1);  // 5.7 s at 0.4 m/s = 2.28 m = 4.56 cells
-  EXPECT_NEAR(bof.occupancy(45, 40), 1.0, 1e-12);
+  EXPECT_NEAR(bof.occupancy(45, 40), 1.0, kMass);
 }
 
 TEST(Bof, DecayPullsTowardThePrior) {
@@ -91,8 +94,8 @@ TEST(Bof, DecayPullsTowardThePrior) {
   bof.setCell(41, 40, 0.0, 0);
   bof.predict(1.0);
   const double k = 1.0 - std::exp(-0.5);
-  EXPECT_NEAR(bof.occupancy(40, 40), 1.0 + k * (0.2 - 1.0), 1e-12);
-  EXPECT_NEAR(bof.occupancy(41, 40), k * 0.2, 1e-12);
+  EXPECT_NEAR(bof.occupancy(40, 40), 1.0 + k * (0.2 - 1.0), kMass);
+  EXPECT_NEAR(bof.occupancy(41, 40), k * 0.2, kMass);
 }
 
 TEST(Bof, LaserClearsBeforeTheHitAndFillsAtIt) {
@@ -110,10 +113,10 @@ TEST(Bof, LaserClearsBeforeTheHitAndFillsAtIt) {
   const double prior_odds = 0.1 / 0.9;
   const double free_odds = prior_odds * std::pow(0.1 / 0.95, 3);
   const double hit_odds = prior_odds * std::pow(0.9 / 0.05, 3);
-  EXPECT_NEAR(bof.occupancyAt({5.0, 0.0}), free_odds / (1 + free_odds), 1e-9);
-  EXPECT_NEAR(bof.occupancyAt({10.2, 0.0}), hit_odds / (1 + hit_odds), 1e-9);
-  EXPECT_NEAR(bof.occupancyAt({12.0, 0.0}), 0.1, 1e-12) << "behind the hit: no information";
-  EXPECT_NEAR(bof.occupancyAt({5.0, 5.0}), 0.1, 1e-12) << "out of the field of view";
+  EXPECT_NEAR(bof.occupancyAt({5.0, 0.0}), free_odds / (1 + free_odds), kMass);
+  EXPECT_NEAR(bof.occupancyAt({10.2, 0.0}), hit_odds / (1 + hit_odds), kMass);
+  EXPECT_NEAR(bof.occupancyAt({12.0, 0.0}), 0.1, kMass) << "behind the hit: no information";
+  EXPECT_NEAR(bof.occupancyAt({5.0, 5.0}), 0.1, kMass) << "out of the field of view";
 }
 
 TEST(Bof, ScrollingKeepsTheWorldInPlace) {
@@ -123,8 +126,8 @@ TEST(Bof, ScrollingKeepsTheWorldInPlace) {
   const Vec2 where = bof.cellCentre(10, 10);
   bof.scrollTo(Vec2(2.0, -1.0));  // 4 cells right, 2 down
   EXPECT_TRUE(bof.origin().isApprox(Vec2(2.0, -1.0)));
-  EXPECT_NEAR(bof.occupancyAt(where), 0.7, 1e-12);
-  EXPECT_NEAR(bof.occupancy(6, 12), 0.7, 1e-12);
+  EXPECT_NEAR(bof.occupancyAt(where), 0.7, kMass);
+  EXPECT_NEAR(bof.occupancy(6, 12), 0.7, kMass);
 }
 
 TEST(Bof, RecoversTheVelocityOfAMovingTarget) {
@@ -149,20 +152,21 @@ TEST(Bof, RecoversTheVelocityOfAMovingTarget) {
     for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
     bof.updateLaser(scan);
   }
-  // The cell of highest occupancy near the target, and its velocity.
-  int best_x = 0, best_y = 0;
-  double best = 0.0;
+  // The pedestrian covers several cells: pool the joint masses of the cells
+  // its disc overlaps, then take the mode.
+  std::vector<double> pooled(bof.slices(), 0.0);
+  double occupied = 0.0;
   for (int y = 0; y < c.cells_y; ++y) {
     for (int x = 0; x < c.cells_x; ++x) {
-      if ((bof.cellCentre(x, y) - target).norm() < 1.0 && bof.occupancy(x, y) > best) {
-        best = bof.occupancy(x, y);
-        best_x = x;
-        best_y = y;
-      }
+      const Vec2 gap = ((bof.cellCentre(x, y) - target).cwiseAbs().array() - 0.5 * c.resolution).max(0.0);
+      if (gap.norm() >= 0.25) continue;
+      for (int s = 0; s < bof.slices(); ++s) pooled[s] += bof.mass(s, x, y);
+      occupied += bof.occupancy(x, y);
     }
   }
-  ASSERT_GT(best, 0.5);
-  mode = bof.velocityMode(best_x, best_y);
+  ASSERT_GT(occupied, 1.0) << "the target was not seen";
+  const auto best = std::max_element(pooled.begin(), pooled.end());
+  mode = bof.sliceVelocity(static_cast<int>(best - pooled.begin()));
   EXPECT_TRUE(mode.isApprox(Vec2(0.8, 0.0))) << "mode " << mode.transpose();
 }
 
