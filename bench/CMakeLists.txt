@@ -24,7 +24,11 @@ add_dependencies(parking_bench parking_server)
 add_executable(bof_bench bof_bench.cpp)
 target_link_libraries(bof_bench PRIVATE avp::car avp::sim benchmark::benchmark avp::warnings)
 
+add_executable(wog_bench wog_bench.cpp)
+target_link_libraries(wog_bench PRIVATE avp::car avp::parking avp::sim avp::warnings)
+target_compile_definitions(wog_bench PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
+
 # Shared helpers of the benchmark programs.
-foreach(b dds_latency world_bench parking_bench)
+foreach(b dds_latency world_bench parking_bench wog_bench)
   target_include_directories(${b} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 endforeach()

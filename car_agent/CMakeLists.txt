@@ -1,6 +1,12 @@
-# avp_car: the car agent's algorithms (no DDS inside). So far: the Bayesian
-# Occupancy Filter's core (issue 6, in progress).
-add_library(avp_car STATIC src/bayesian_occupancy_filter.cpp src/bof_outputs.cpp)
+# avp_car: the car agent's algorithms (no DDS inside): the Bayesian Occupancy
+# Filter and its outputs, the wavelet occupancy grid, the laser model.
+add_library(avp_car STATIC
+  src/bayesian_occupancy_filter.cpp
+  src/bof_outputs.cpp
+  src/haar.cpp
+  src/laser_marking.cpp
+  src/log_odds_grid.cpp
+  src/wavelet_occupancy_grid.cpp)
 add_library(avp::car ALIAS avp_car)
 target_include_directories(avp_car PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avp_car PUBLIC avp::common PRIVATE OpenMP::OpenMP_CXX avp::warnings)

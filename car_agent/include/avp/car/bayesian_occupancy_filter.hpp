@@ -4,6 +4,7 @@
 #include <span>
 #include <vector>
 
+#include "avp/car/laser_marking.hpp"
 #include "avp/geometry/pose2.hpp"
 
 namespace avp::car {
@@ -31,15 +32,6 @@ struct BofConfig {
   // by default: a car agent shares its cores with the planner, and idle
   // OpenMP workers spin.
   int threads = 1;
-};
-
-// What a laser scan says, in the world frame.
-struct LaserObservation {
-  Pose2 sensor;                     // world pose of the scanner
-  double angle_min = 0.0;           // rad, in the sensor frame
-  double angle_increment = 0.0;
-  double range_max = 30.0;
-  std::vector<float> ranges;        // >= range_max: nothing seen on that beam
 };
 
 // The Bayesian Occupancy Filter of DESIGN.md section 5.1, in the joint
@@ -129,8 +121,6 @@ class BayesianOccupancyFilter {
   // changes, the per-cell occupancy; the pending factors are applied on the way.
   void shiftAndSpread(const std::vector<int>& dx, const std::vector<int>& dy, double dt);
   void decayTowardPrior(double dt);
-  // Per cell: 0 nothing, 1 seen through, 2 hit.
-  void markBeams(const LaserObservation& scan);
   void recomputeOccupancy();
 
   BofConfig config_;
@@ -147,7 +137,7 @@ class BayesianOccupancyFilter {
   std::vector<float> work_;   // the next elements, swapped in
   std::vector<float> band_;   // per thread: every slice's shifted band of rows
   std::vector<float> zeros_;  // stands in for a missing neighbouring slice
-  std::vector<std::uint8_t> seen_;
+  std::vector<std::uint8_t> seen_;  // BeamMark per cell
 };
 
 }  // namespace avp::car
