@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -45,8 +49,34 @@ AVP_VECTOR_CLONES void spreadInto(float* __restrict out, const float* __restrict
 
 }  // namespace
 
+namespace {
+
+const BofConfig& checked(const BofConfig& c) {
+  const auto fail = [](const std::string& what) { throw std::invalid_argument("occupancy filter: " + what); };
+  if (c.cells_x < 1 || c.cells_y < 1 || static_cast<long>(c.cells_x) * c.cells_y > 16'000'000) {
+    fail(fmt::format("{} x {} cells: each side must be at least 1 and the grid at most 16 M cells", c.cells_x, c.cells_y));
+  }
+  if (c.slices_x < 1 || c.slices_y < 1 || c.slices_x % 2 == 0 || c.slices_y % 2 == 0) {
+    fail(fmt::format("{} x {} velocity slices: counts must be odd, so that zero has a slice", c.slices_x, c.slices_y));
+  }
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  const auto probability = [](double v) { return v >= 0.0 && v <= 1.0; };
+  if (!positive(c.resolution) || !positive(c.velocity_resolution)) fail("resolutions must be positive and finite");
+  if (!(c.epsilon >= 0.0) || !(c.decay_rate >= 0.0) || !std::isfinite(c.epsilon) || !std::isfinite(c.decay_rate)) {
+    fail("epsilon and the decay rate must be finite and >= 0");
+  }
+  if (!probability(c.prior_occupied) || !probability(c.p_detection) || !probability(c.p_false_alarm)) {
+    fail("the prior and the laser's probabilities must be within [0, 1]");
+  }
+  if (!(c.range_sigma >= 0.0) || !std::isfinite(c.range_sigma)) fail("the range sigma must be finite and >= 0");
+  if (c.threads < 1) fail("threads must be at least 1");
+  return c;
+}
+
+}  // namespace
+
 BayesianOccupancyFilter::BayesianOccupancyFilter(const BofConfig& config, const Vec2& origin)
-    : config_(config), origin_(origin) {
+    : config_(checked(config)), origin_(origin) {
   const auto n = static_cast<std::size_t>(cells());
   occupied_.assign(static_cast<std::size_t>(slices()) * n, static_cast<float>(config_.prior_occupied / slices()));
   work_.resize(occupied_.size());

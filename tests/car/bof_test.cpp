@@ -34,6 +34,21 @@ TEST(Bof, SlicesAreOddAndCentredOnZero) {
   EXPECT_NEAR(BayesianOccupancyFilter(BofConfig{}).totalOccupiedMass(), 0.1 * 80 * 80, 640 * kMass);
 }
 
+TEST(Bof, RejectsImpossibleConfigurations) {
+  const auto refused = [](auto change) {
+    BofConfig c;
+    change(c);
+    EXPECT_THROW(BayesianOccupancyFilter{c}, std::invalid_argument);
+  };
+  refused([](BofConfig& c) { c.slices_x = 10; });
+  refused([](BofConfig& c) { c.cells_y = 0; });
+  refused([](BofConfig& c) { c.resolution = std::nan(""); });
+  refused([](BofConfig& c) { c.p_detection = 1.5; });
+  refused([](BofConfig& c) { c.epsilon = -1.0; });
+  refused([](BofConfig& c) { c.threads = 0; });
+  EXPECT_NO_THROW(BayesianOccupancyFilter{BofConfig{}});
+}
+
 TEST(Bof, PredictionConservesMassInsideTheGrid) {
   BofConfig c = quiet();
   c.epsilon = 0.5;  // velocities spread, mass stays
