@@ -102,6 +102,21 @@ GridWindow roomWindow(const WaveletOccupancyGrid& wog) {
           tiles * wog.tileSide()};
 }
 
+// Both maps built from the same scans of the room from seeded random poses.
+struct BothMaps {
+  WaveletOccupancyGrid wog;
+  LogOddsGrid grid;
+  BothMaps(const WogConfig& c, std::uint64_t seed, int scans) : wog(c), grid(roomWindow(wog), c.update) {
+    const Room room;
+    std::mt19937_64 rng(seed);
+    for (int k = 0; k < scans; ++k) {
+      const auto z = room.scan(randomPose(rng));
+      wog.update(z);
+      grid.update(z);
+    }
+  }
+};
+
 double worstDifference(const WaveletOccupancyGrid& wog, const LogOddsGrid& grid) {
   const auto fine = wog.reconstruct(grid.window());
   double worst = 0.0;
@@ -112,15 +127,8 @@ double worstDifference(const WaveletOccupancyGrid& wog, const LogOddsGrid& grid)
 TEST(Wog, WithoutThresholdItIsThePlainGridUpdate) {
   WogConfig c;
   c.threshold = 0.0;
-  WaveletOccupancyGrid wog(c);
-  LogOddsGrid grid(roomWindow(wog), c.update);
-  const Room room;
-  std::mt19937_64 rng(5);
-  for (int k = 0; k < 100; ++k) {
-    const auto z = room.scan(randomPose(rng));
-    wog.update(z);
-    grid.update(z);
-  }
+  const BothMaps maps(c, 5, 100);
+  const auto& [wog, grid] = maps;
   // Floats hold the coefficients: about 1e-7 of the largest tile sums.
   EXPECT_LT(worstDifference(wog, grid), 1e-4);
   double occupied = 0.0;
@@ -130,15 +138,8 @@ TEST(Wog, WithoutThresholdItIsThePlainGridUpdate) {
 
 TEST(Wog, WithTheThresholdItStaysWithinItsErrorAndIsSparse) {
   WogConfig c;  // threshold 0.05
-  WaveletOccupancyGrid wog(c);
-  LogOddsGrid grid(roomWindow(wog), c.update);
-  const Room room;
-  std::mt19937_64 rng(6);
-  for (int k = 0; k < 100; ++k) {
-    const auto z = room.scan(randomPose(rng));
-    wog.update(z);
-    grid.update(z);
-  }
+  const BothMaps maps(c, 6, 100);
+  const auto& [wog, grid] = maps;
   // Each update of a tile moves its cells by less than 3 threshold (see
   // WogConfig); a tile is updated at most once per scan.
   const auto fine = wog.reconstruct(grid.window());
@@ -161,15 +162,9 @@ TEST(Wog, WithTheThresholdItStaysWithinItsErrorAndIsSparse) {
 TEST(Wog, TheMultiScaleFormulaMatchesBruteForce) {
   WogConfig c;
   c.threshold = 0.0;
-  WaveletOccupancyGrid wog(c);
-  LogOddsGrid grid(roomWindow(wog), c.update);
-  const Room room;
-  std::mt19937_64 rng(7);
-  for (int k = 0; k < 30; ++k) {
-    const auto z = room.scan(randomPose(rng));
-    wog.update(z);
-    grid.update(z);
-  }
+  const BothMaps maps(c, 7, 30);
+  const auto& [wog, grid] = maps;
+  std::mt19937_64 rng(9);
   const GridWindow& w = grid.window();
   std::uniform_int_distribution<int> cell(0, w.cells_x - 1);
   int informative = 0;
