@@ -1,12 +1,18 @@
 # avp_car: the car agent's algorithms (no DDS inside): the Bayesian Occupancy
-# Filter and its outputs, the wavelet occupancy grid, the laser model.
+# Filter and its outputs, the wavelet occupancy grid, the laser model; the
+# model of the future, the ICS checker and Partial Motion Planning (OMPL).
 add_library(avp_car STATIC
   src/bayesian_occupancy_filter.cpp
   src/bof_outputs.cpp
   src/haar.cpp
   src/laser_marking.cpp
   src/log_odds_grid.cpp
-  src/wavelet_occupancy_grid.cpp)
+  src/wavelet_occupancy_grid.cpp
+  src/static_obstacle_field.cpp
+  src/future_model.cpp
+  src/trajectory.cpp
+  src/ics_checker.cpp
+  src/partial_motion_planner.cpp)
 add_library(avp::car ALIAS avp_car)
 target_include_directories(avp_car PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(avp_car PUBLIC avp::common PRIVATE OpenMP::OpenMP_CXX avp::warnings)
+target_link_libraries(avp_car PUBLIC avp::common PRIVATE avp::ompl OpenMP::OpenMP_CXX avp::warnings)

@@ -110,7 +110,8 @@ if(TARGET parking_bench)
 endif()
 
 # ---------------------------------------------------------------- car agent
-add_executable(avp_car_tests car/bof_test.cpp car/bof_outputs_test.cpp car/bof_reference.cpp car/wog_test.cpp)
+add_executable(avp_car_tests car/bof_test.cpp car/bof_outputs_test.cpp car/bof_reference.cpp car/wog_test.cpp
+  car/planning_test.cpp car/planning_world.cpp)
 target_link_libraries(avp_car_tests PRIVATE avp::car avp::sim GTest::gtest_main avp::warnings)
 target_include_directories(avp_car_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/car)
 gtest_discover_tests(avp_car_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,89 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "avp/car/static_obstacle_field.hpp"
+#include "avp/vehicle/vehicle_params.hpp"
+
+namespace avp::car {
+
+// Discs covering a rectangle: n discs along its length, each covering a
+// slice of it; what turns every collision check into distances of points.
+struct DiscCover {
+  std::vector<Vec2> centres;  // in the body frame
+  double radius = 0.0;
+  double bound = 0.0;  // radius of a circle around the body origin holding every disc
+
+  // A box of `length` x `width` whose centre is `centre_ahead` in front of
+  // the body origin; `margin` is added to the radius.
+  static DiscCover ofBox(double length, double width, double centre_ahead, int discs, double margin);
+  static DiscCover ofDisc(double radius);
+};
+
+// The car's cover: rear-axle frame, `margin` of safety added.
+DiscCover carCover(const VehicleParams& params, double margin, int discs = 5);
+
+struct TimedPose {
+  double t;  // s, absolute
+  Pose2 pose;
+};
+
+// Something that moves, and where it will be: a path of timed poses
+// (linearly interpolated, standing at its ends), a body of discs, and an
+// uncertainty that grows with time after `since` (the prediction's time).
+struct PredictedObstacle {
+  std::string id;
+  DiscCover body;
+  std::vector<TimedPose> path;  // times strictly increasing
+  double since = 0.0;
+  double spread = 0.0;       // m at `since`
+  double spread_rate = 0.0;  // m/s
+  // Where it is at t, and the speed bound between path samples.
+  Pose2 poseAt(double t) const;
+  double spreadAt(double t) const { return spread + spread_rate * std::max(0.0, t - since); }
+};
+
+// The model of the future of DESIGN.md section 5.4: static obstacles and
+// moving ones with their predictions. One question, asked by the ICS checker
+// and the planner alike: does the car (its disc cover) at this pose at this
+// time touch anything?
+class FutureModel {
+ public:
+  FutureModel(StaticObstacleField field, DiscCover car);
+
+  void setMovingObstacles(std::vector<PredictedObstacle> obstacles);
+  const std::vector<PredictedObstacle>& movingObstacles() const { return moving_; }
+  // Extra static obstacle points (occupied cells from perception), each
+  // with its radius.
+  void setOccupiedPoints(std::vector<Vec2> points, double radius);
+
+  const DiscCover& car() const { return car_; }
+  const StaticObstacleField& field() const { return field_; }
+
+  bool collidesStatic(const Pose2& rear_axle) const;
+  bool collidesMoving(const Pose2& rear_axle, double t) const;
+  bool collides(const Pose2& rear_axle, double t) const { return collidesStatic(rear_axle) || collidesMoving(rear_axle, t); }
+  // The car standing at `rear_axle` from t0 to t1: does anything moving reach
+  // it? Exact for the linear interpolation of the paths (no sampling).
+  bool collidesStanding(const Pose2& rear_axle, double t0, double t1) const;
+  // A lower bound of the gap between the car's cover and everything.
+  double clearance(const Pose2& rear_axle, double t) const;
+
+  // Counters of the checks made, for benchmarks.
+  mutable long static_checks = 0;
+  mutable long moving_checks = 0;
+
+ private:
+  double staticClearance(const Pose2& rear_axle) const;
+  double movingClearance(const Pose2& rear_axle, double t) const;
+
+  StaticObstacleField field_;
+  DiscCover car_;
+  std::vector<PredictedObstacle> moving_;
+  // Occupied points in buckets of 1 m.
+  std::vector<Vec2> points_;
+  double point_radius_ = 0.0;
+};
+
+}  // namespace avp::car

@@ -1,0 +1,82 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "avp/car/ics_checker.hpp"
+
+namespace avp::car {
+
+struct PmpConfig {
+  double cycle_s = 0.1;        // delta_c
+  double edge_s = 0.4;         // epsilon: duration of one constant control on a tree edge
+  double check_step_s = 0.05;  // samples of an edge checked for collision
+  double horizon_s = 5.0;      // T_h: trajectories (and their braking) end within it
+  double goal_bias = 0.15;
+  double window_m = 25.0;      // half side of the square the tree samples around start and goal
+  double max_speed = 2.0;      // m/s: below the car's own bound, for a car park
+  // A budget: nodes added to the tree, or wall time. In lockstep mode only
+  // nodes count (reproducible); 0 means no bound of that kind.
+  long max_nodes = 0;
+  double max_wall_s = 0.1;
+  std::uint32_t seed = 1;      // OMPL's RNG, seeded once per process
+};
+
+// Where the planner is heading this cycle: a point along the itinerary
+// (position only), or the final pose in the place (position and heading).
+struct PlanGoal {
+  Pose2 pose;
+  bool heading_matters = false;
+  double tolerance_m = 1.0;
+  double tolerance_rad = 0.15;
+};
+
+// What a cycle found: the partial motion (from the start state to a node
+// whose state is ICS-free) followed by that node's braking escape.
+struct PartialPlan {
+  Trajectory trajectory;    // the partial motion then the escape, 0.05 s samples
+  double partial_end = 0.0; // time at which the partial motion ends and the escape begins
+  double goal_distance = 0.0;
+  bool reached = false;     // the partial motion ends within the goal's tolerance
+  long nodes = 0;           // nodes added to the tree this cycle
+  double wall_s = 0.0;
+};
+
+// Partial Motion Planning (DESIGN.md section 5.4) on OMPL's control-based
+// planning: the state is (x, y, theta) x (v, xi) x (t), time weighing
+// nothing in the metric; RRT grows the tree with a directed control sampler
+// that tries the nine constant controls {a_max, 0, a_min} x {gamma_max, 0,
+// gamma_min} for one edge, closest end first, and keeps the first whose
+// motion is collision-free and whose end state is ICS-free. Negative speeds
+// (reverse gear) come from the same controls: braking through standstill.
+class PartialMotionPlanner {
+ public:
+  PartialMotionPlanner(const VehicleModel& model, const FutureModel& future, PmpConfig config = {});
+  ~PartialMotionPlanner();
+  PartialMotionPlanner(const PartialMotionPlanner&) = delete;
+  PartialMotionPlanner& operator=(const PartialMotionPlanner&) = delete;
+
+  const PmpConfig& config() const { return config_; }
+  PmpConfig& config() { return config_; }
+
+  // One cycle from `start` at time `t0`: the best partial plan found within
+  // the budget, or nothing when even the start state is an ICS (then only
+  // braking is left: see IcsChecker::escape).
+  std::optional<PartialPlan> plan(const VehicleState& start, double t0, const PlanGoal& goal);
+
+  const IcsChecker& ics() const { return ics_; }
+  double icsMicrosMean() const;
+
+ private:
+  struct Ompl;
+  const VehicleModel& model_;
+  const FutureModel& future_;
+  PmpConfig config_;
+  IcsChecker ics_;
+  std::unique_ptr<Ompl> ompl_;
+};
+
+// The distance of a state to a goal, as the planner measures it.
+double goalDistance(const PlanGoal& goal, const Pose2& pose);
+
+}  // namespace avp::car

@@ -1,0 +1,336 @@
+#include "avp/car/partial_motion_planner.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
+#include <ompl/control/DirectedControlSampler.h>
+#include <ompl/control/PathControl.h>
+#include <ompl/control/SpaceInformation.h>
+#include <ompl/control/planners/rrt/RRT.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+namespace avp::car {
+
+namespace ob = ompl::base;
+namespace oc = ompl::control;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The state (x, y, theta) x (v, xi) x (t), and back.
+void toOmpl(const VehicleState& s, double t, ob::State* out) {
+  auto* c = out->as<ob::CompoundState>();
+  auto* se2 = c->as<ob::SE2StateSpace::StateType>(0);
+  se2->setXY(s.x, s.y);
+  se2->setYaw(std::remainder(s.heading, 2.0 * M_PI));
+  auto* vx = c->as<ob::RealVectorStateSpace::StateType>(1);
+  vx->values[0] = s.speed;
+  vx->values[1] = s.steering;
+  c->as<ob::RealVectorStateSpace::StateType>(2)->values[0] = t;
+}
+
+VehicleState fromOmpl(const ob::State* in, double* t = nullptr) {
+  const auto* c = in->as<ob::CompoundState>();
+  const auto* se2 = c->as<ob::SE2StateSpace::StateType>(0);
+  const auto* vx = c->as<ob::RealVectorStateSpace::StateType>(1);
+  if (t) *t = c->as<ob::RealVectorStateSpace::StateType>(2)->values[0];
+  return {se2->getX(), se2->getY(), se2->getYaw(), vx->values[0], vx->values[1]};
+}
+
+// Where the model takes the car under a constant control, for propagation
+// by OMPL when it interpolates paths.
+class CarPropagator : public oc::StatePropagator {
+ public:
+  CarPropagator(const oc::SpaceInformationPtr& si, const VehicleModel& model) : oc::StatePropagator(si), model_(model) {}
+  void propagate(const ob::State* state, const oc::Control* control, double duration, ob::State* result) const override {
+    double t = 0.0;
+    const VehicleState s = fromOmpl(state, &t);
+    const auto* u = control->as<oc::RealVectorControlSpace::ControlType>();
+    toOmpl(model_.propagate(s, {u->values[0], u->values[1]}, duration, 0.05), t + duration, result);
+  }
+
+ private:
+  const VehicleModel& model_;
+};
+
+struct SamplerStats {
+  long nodes = 0;
+  long attempts = 0;
+  long ics_checks = 0;
+  double ics_us = 0.0;
+};
+
+// The directed control sampler of DESIGN.md section 5.4: the nine constant
+// controls, sorted by how close one edge of each ends to the target, checked
+// lazily, the first valid one kept.
+class NineControlSampler : public oc::DirectedControlSampler {
+ public:
+  NineControlSampler(const oc::SpaceInformation* si, const VehicleModel& model, const FutureModel& future,
+                     const IcsChecker& ics, const PmpConfig& config, SamplerStats& stats)
+      : oc::DirectedControlSampler(si), model_(model), future_(future), ics_(ics), config_(config), stats_(stats) {
+    const VehicleParams& p = model.params();
+    int i = 0;
+    for (double a : {p.max_acceleration, 0.0, -p.max_deceleration}) {
+      for (double g : {0.0, p.max_steering_rate, -p.max_steering_rate}) controls_[i++] = {a, g};
+    }
+  }
+
+  unsigned int sampleTo(oc::Control* control, const ob::State* source, ob::State* dest) override {
+    return sampleTo(control, nullptr, source, dest);
+  }
+
+  unsigned int sampleTo(oc::Control* control, const oc::Control* /*previous*/, const ob::State* source,
+                        ob::State* dest) override {
+    ++stats_.attempts;
+    double t0 = 0.0;
+    const VehicleState s0 = fromOmpl(source, &t0);
+    const VehicleState target = fromOmpl(dest);
+    const double t_end = t0 + config_.edge_s;
+    if (t_end > ics_.horizonEnd()) return 0;
+    // Where each control ends, coarsely, and how close that is to the target.
+    std::array<std::pair<double, int>, 9> order;
+    for (int i = 0; i < 9; ++i) {
+      const VehicleState e = model_.propagate(s0, controls_[i], config_.edge_s, 0.1);
+      const double heading = std::abs(std::remainder(e.heading - target.heading, 2.0 * M_PI));
+      order[i] = {std::hypot(e.x - target.x, e.y - target.y) + 0.5 * heading + 0.2 * std::abs(e.speed - target.speed),
+                  i};
+    }
+    std::sort(order.begin(), order.end());
+    const VehicleParams& p = model_.params();
+    const int steps = std::max(1, static_cast<int>(std::lround(config_.edge_s / config_.check_step_s)));
+    const double h = config_.edge_s / steps;
+    for (const auto& [distance, i] : order) {
+      VehicleState s = s0;
+      bool valid = true;
+      for (int k = 1; k <= steps && valid; ++k) {
+        s = model_.propagate(s, controls_[i], h, h);
+        valid = s.speed <= config_.max_speed + 1e-9 && s.speed >= -p.max_reverse_speed - 1e-9 &&
+                !future_.collides(s.pose(), t0 + k * h);
+      }
+      if (!valid || t_end + model_.brakingTime(s.speed) > ics_.horizonEnd()) continue;
+      const auto start = Clock::now();
+      const bool ics = ics_.isIcs(s, t_end);
+      stats_.ics_us += std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+      ++stats_.ics_checks;
+      if (ics) continue;
+      auto* u = control->as<oc::RealVectorControlSpace::ControlType>();
+      u->values[0] = controls_[i].acceleration;
+      u->values[1] = controls_[i].steering_rate;
+      toOmpl(s, t_end, dest);
+      ++stats_.nodes;
+      return 1;
+    }
+    return 0;
+  }
+
+ private:
+  const VehicleModel& model_;
+  const FutureModel& future_;
+  const IcsChecker& ics_;
+  const PmpConfig& config_;
+  SamplerStats& stats_;
+  std::array<VehicleControl, 9> controls_;
+};
+
+class LocalGoal : public ob::GoalSampleableRegion {
+ public:
+  LocalGoal(const ob::SpaceInformationPtr& si, const PlanGoal& goal, double t_mid, double cruise)
+      : ob::GoalSampleableRegion(si), goal_(goal), t_mid_(t_mid), cruise_(cruise) {
+    setThreshold(goal.tolerance_m);
+  }
+  double distanceGoal(const ob::State* st) const override { return goalDistance(goal_, fromOmpl(st).pose()); }
+  bool isSatisfied(const ob::State* st, double* distance) const override {
+    const Pose2 pose = fromOmpl(st).pose();
+    if (distance) *distance = goalDistance(goal_, pose);
+    return satisfied(pose);
+  }
+  bool isSatisfied(const ob::State* st) const override { return satisfied(fromOmpl(st).pose()); }
+  void sampleGoal(ob::State* st) const override {
+    toOmpl({goal_.pose.x(), goal_.pose.y(), goal_.pose.heading(), goal_.heading_matters ? 0.0 : cruise_, 0.0}, t_mid_,
+           st);
+  }
+  unsigned int maxSampleCount() const override { return 1; }
+
+ private:
+  bool satisfied(const Pose2& pose) const {
+    if ((pose.translation() - goal_.pose.translation()).norm() > goal_.tolerance_m) return false;
+    return !goal_.heading_matters ||
+           std::abs(std::remainder(pose.heading() - goal_.pose.heading(), 2.0 * M_PI)) <= goal_.tolerance_rad;
+  }
+  PlanGoal goal_;
+  double t_mid_;
+  double cruise_;
+};
+
+void seedOmplOnce(std::uint32_t seed) {
+  static std::once_flag once;
+  std::call_once(once, [seed] {
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ompl::RNG::setSeed(seed);
+  });
+}
+
+}  // namespace
+
+double goalDistance(const PlanGoal& goal, const Pose2& pose) {
+  const double d = (pose.translation() - goal.pose.translation()).norm();
+  if (!goal.heading_matters) return d;
+  return d + std::abs(std::remainder(pose.heading() - goal.pose.heading(), 2.0 * M_PI));
+}
+
+struct PartialMotionPlanner::Ompl {
+  std::shared_ptr<ob::CompoundStateSpace> space;
+  std::shared_ptr<ob::RealVectorBounds> se2_bounds;
+  oc::SpaceInformationPtr si;
+  std::shared_ptr<oc::RRT> rrt;
+  SamplerStats stats;
+  long ics_checks_total = 0;
+  double ics_us_total = 0.0;
+};
+
+PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const FutureModel& future, PmpConfig config)
+    : model_(model), future_(future), config_(config), ics_(model, future), ompl_(std::make_unique<Ompl>()) {
+  seedOmplOnce(config_.seed);
+  const VehicleParams& p = model.params();
+  auto& o = *ompl_;
+  o.space = std::make_shared<ob::CompoundStateSpace>();
+  auto se2 = std::make_shared<ob::SE2StateSpace>();
+  ob::RealVectorBounds b2(2);
+  b2.setLow(0.0);
+  b2.setHigh(1.0);
+  se2->setBounds(b2);
+  auto vx = std::make_shared<ob::RealVectorStateSpace>(2);
+  ob::RealVectorBounds bv(2);
+  bv.setLow(0, -p.max_reverse_speed);
+  bv.setHigh(0, std::max(config_.max_speed, 0.1));
+  bv.setLow(1, -p.max_steering_angle);
+  bv.setHigh(1, p.max_steering_angle);
+  vx->setBounds(bv);
+  auto time = std::make_shared<ob::RealVectorStateSpace>(1);
+  ob::RealVectorBounds bt(1);
+  bt.setLow(0.0);
+  bt.setHigh(1.0);
+  time->setBounds(bt);
+  o.space->addSubspace(se2, 1.0);
+  o.space->addSubspace(vx, 0.2);
+  o.space->addSubspace(time, 0.0);  // time weighs nothing: the tree grows in space
+  auto controls = std::make_shared<oc::RealVectorControlSpace>(o.space, 2);
+  ob::RealVectorBounds bc(2);
+  bc.setLow(0, -p.max_deceleration);
+  bc.setHigh(0, p.max_acceleration);
+  bc.setLow(1, -p.max_steering_rate);
+  bc.setHigh(1, p.max_steering_rate);
+  controls->setBounds(bc);
+  o.si = std::make_shared<oc::SpaceInformation>(o.space, controls);
+  // Validity is decided edge by edge in the sampler (motion and ICS); OMPL
+  // only needs to accept the states the sampler hands it.
+  o.si->setStateValidityChecker([](const ob::State*) { return true; });
+  o.si->setStatePropagator(std::make_shared<CarPropagator>(o.si, model_));
+  o.si->setPropagationStepSize(config_.edge_s);
+  o.si->setMinMaxControlDuration(1, 1);
+  o.si->setDirectedControlSamplerAllocator([this](const oc::SpaceInformation* si) {
+    return std::make_shared<NineControlSampler>(si, model_, future_, ics_, config_, ompl_->stats);
+  });
+  o.si->setup();
+  o.rrt = std::make_shared<oc::RRT>(o.si);
+  o.rrt->setGoalBias(config_.goal_bias);
+  o.rrt->setIntermediateStates(false);
+}
+
+PartialMotionPlanner::~PartialMotionPlanner() = default;
+
+double PartialMotionPlanner::icsMicrosMean() const {
+  return ompl_->ics_checks_total > 0 ? ompl_->ics_us_total / static_cast<double>(ompl_->ics_checks_total) : 0.0;
+}
+
+std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start, double t0, const PlanGoal& goal) {
+  const auto wall_start = Clock::now();
+  auto& o = *ompl_;
+  ics_.setHorizonEnd(t0 + config_.horizon_s);
+  if (ics_.isIcs(start, t0)) return std::nullopt;
+
+  // The sampling window: around the start and the goal, within the map.
+  auto* se2 = o.space->getSubspace(0)->as<ob::SE2StateSpace>();
+  const Eigen::AlignedBox2d& map = future_.field().bounds();
+  ob::RealVectorBounds b2(2);
+  for (int a = 0; a < 2; ++a) {
+    const double lo = std::min(start.pose().translation()[a], goal.pose.translation()[a]) - config_.window_m;
+    const double hi = std::max(start.pose().translation()[a], goal.pose.translation()[a]) + config_.window_m;
+    b2.setLow(a, std::max(lo, map.min()[a]));
+    b2.setHigh(a, std::min(hi, map.max()[a]));
+  }
+  se2->setBounds(b2);
+  auto* time = o.space->getSubspace(2)->as<ob::RealVectorStateSpace>();
+  ob::RealVectorBounds bt(1);
+  bt.setLow(0, t0);
+  bt.setHigh(0, t0 + config_.horizon_s);
+  time->setBounds(bt);
+  o.space->setup();
+
+  auto pdef = std::make_shared<ob::ProblemDefinition>(o.si);
+  ob::ScopedState<> s(o.space);
+  VehicleState clamped = start;
+  clamped.speed = std::clamp(start.speed, -model_.params().max_reverse_speed, std::max(config_.max_speed, start.speed));
+  toOmpl(clamped, t0, s.get());
+  pdef->addStartState(s);
+  pdef->setGoal(std::make_shared<LocalGoal>(o.si, goal, t0 + 0.5 * config_.horizon_s, 0.7 * config_.max_speed));
+  o.rrt->clear();
+  o.rrt->setProblemDefinition(pdef);
+
+  o.stats = {};
+  const long max_nodes = config_.max_nodes;
+  const double max_wall = config_.max_wall_s;
+  ob::PlannerTerminationCondition ptc([&] {
+    if (max_nodes > 0 && (o.stats.nodes >= max_nodes || o.stats.attempts >= 50 * max_nodes)) return true;
+    if (max_wall > 0.0 && std::chrono::duration<double>(Clock::now() - wall_start).count() >= max_wall) return true;
+    return max_nodes <= 0 && max_wall <= 0.0;
+  });
+  o.rrt->solve(ptc);
+  o.ics_checks_total += o.stats.ics_checks;
+  o.ics_us_total += o.stats.ics_us;
+
+  PartialPlan out;
+  out.nodes = o.stats.nodes;
+  // The partial motion: the edges of the path to the node closest to the goal.
+  Trajectory partial;
+  VehicleState end = start;
+  double t_end = t0;
+  if (pdef->hasSolution()) {
+    const auto& path = *pdef->getSolutionPath()->as<oc::PathControl>();
+    const int steps = std::max(1, static_cast<int>(std::lround(config_.edge_s / config_.check_step_s)));
+    const double h = config_.edge_s / steps;
+    VehicleState st = start;
+    double t = t0;
+    for (std::size_t e = 0; e < path.getControlCount(); ++e) {
+      const auto* u = path.getControl(e)->as<oc::RealVectorControlSpace::ControlType>();
+      const VehicleControl c{u->values[0], u->values[1]};
+      for (int k = 0; k < steps; ++k) {
+        partial.push_back({t, st, c});
+        st = model_.propagate(st, c, h, h);
+        t += h;
+      }
+    }
+    end = st;
+    t_end = t;
+  }
+  auto escape = ics_.escape(end, t_end);
+  if (!escape) return std::nullopt;  // cannot happen: every node was ICS-checked; the start too
+  out.trajectory = std::move(partial);
+  out.partial_end = t_end;
+  out.trajectory.insert(out.trajectory.end(), escape->begin(), escape->end());
+  out.goal_distance = goalDistance(goal, end.pose());
+  out.reached = pdef->hasExactSolution();
+  out.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return out;
+}
+
+}  // namespace avp::car

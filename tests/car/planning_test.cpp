@@ -1,0 +1,172 @@
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "avp/car/ics_checker.hpp"
+#include "avp/car/partial_motion_planner.hpp"
+#include "planning_world.hpp"
+
+namespace avp::car {
+namespace {
+
+constexpr double kMargin = 0.1;
+
+// The cover's reach beyond the front bumper along the car's axis, plus the
+// field's slack: how much nearer than the bumper a wall counts.
+double frontExcess(const VehicleParams& p, const FutureModel& f) {
+  const DiscCover& c = f.car();
+  const double front_disc = c.centres.back().x() + c.radius;
+  return front_disc - (p.length - p.rear_overhang);
+}
+
+// A corridor along +x, too narrow to turn in (the cover's half width is
+// 1.11 m), closed by a wall at `wall_x` (its near face).
+FutureModel corridor(const VehicleParams& p, double wall_x, double half_width) {
+  std::vector<Polygon> walls{OrientedBox(Pose2(wall_x + 0.5, 0, 0), 1.0, 10.0).toPolygon(),
+                             OrientedBox(Pose2(0, half_width + 0.5, 0), 200.0, 1.0).toPolygon(),
+                             OrientedBox(Pose2(0, -half_width - 0.5, 0), 200.0, 1.0).toPolygon()};
+  return FutureModel(StaticObstacleField(Eigen::AlignedBox2d(Vec2(-20, -6), Vec2(60, 6)), walls), carCover(p, kMargin));
+}
+
+TEST(Ics, AWallAheadIsAnIcsExactlyWithinTheBrakingDistance) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  for (const double v : {1.0, 2.0, 3.0}) {
+    const double braking = v * v / (2.0 * p.max_deceleration);
+    const double bumper = p.length - p.rear_overhang;  // rear axle at x = 0
+    for (const double gap : {-0.3, -0.1, 0.25, 0.5}) {
+      // The wall's face `gap` beyond where the cover stops.
+      const FutureModel probe = corridor(p, 100.0, 1.35);
+      const double stop_reach = bumper + frontExcess(p, probe) + braking;
+      const FutureModel f = corridor(p, stop_reach + gap, 1.35);
+      IcsChecker ics(model, f);
+      ics.setHorizonEnd(5.0);
+      const bool expected = gap < 0.0;
+      // The field's raster and lookup may count a wall up to two half cell
+      // diagonals (0.07 m) nearer: gaps of 0.1 m and more are unambiguous.
+      EXPECT_EQ(ics.isIcs({0, 0, 0, v, 0}, 0.0), expected) << "v " << v << " gap " << gap;
+    }
+  }
+}
+
+TEST(Ics, AMovingObstacleBearingDownOnAStoppedCarIsAnIcs) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  FutureModel f(StaticObstacleField(Eigen::AlignedBox2d(Vec2(-30, -30), Vec2(30, 30)), {}), carCover(p, kMargin));
+  const auto walkerThrough = [&](double arrival) {
+    // A walker at 1.5 m/s reaching the car's centre at `arrival`.
+    PredictedObstacle w{"w", DiscCover::ofDisc(0.25), {}, 0.0, 0.0, 0.0};
+    const Vec2 centre(0.5 * p.length - p.rear_overhang, 0.0);
+    for (double t = 0.0; t <= 10.0; t += 0.5) {
+      const Vec2 at = centre + Vec2(0.0, 1.5 * (arrival - t));
+      w.path.push_back({t, Pose2(at.x(), at.y(), 0)});
+    }
+    f.setMovingObstacles({w});
+  };
+  IcsChecker ics(model, f);
+  ics.setHorizonEnd(5.0);
+  walkerThrough(3.0);
+  EXPECT_TRUE(ics.isIcs({0, 0, 0, 0, 0}, 0.0)) << "standing is the only braking trajectory, and it is hit";
+  walkerThrough(8.0);
+  EXPECT_FALSE(ics.isIcs({0, 0, 0, 0, 0}, 0.0)) << "hit only after the horizon";
+}
+
+TEST(Ics, OneFreeBrakingTrajectoryIsEnough) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  const double v = 3.0;
+  // A block ahead, within braking distance, overlapping the right side of the
+  // straight path by 0.15 m: straight and right-turning braking hit it.
+  const double half = carCover(p, kMargin).radius;
+  const OrientedBox block(Pose2(5.5, -half - 2.0 + 0.15, 0), 1.0, 4.0);
+  const Eigen::AlignedBox2d bounds(Vec2(-20, -20), Vec2(40, 20));
+  FutureModel open(StaticObstacleField(bounds, {block.toPolygon()}), carCover(p, kMargin));
+  IcsChecker ics(model, open);
+  ics.setHorizonEnd(5.0);
+  const VehicleState s{0, 0, 0, v, 0};
+  const auto way_out = ics.escape(s, 0.0);
+  ASSERT_TRUE(way_out.has_value());
+  EXPECT_DOUBLE_EQ(way_out->front().control.steering_rate, p.max_steering_rate) << "only the left turn is free";
+  EXPECT_FALSE(ics.isIcs(s, 0.0));
+  // Close the left side as well: now every braking trajectory collides.
+  const OrientedBox left(Pose2(5.5, half + 2.0 - 0.15, 0), 1.0, 4.0);
+  FutureModel closed(StaticObstacleField(bounds, {block.toPolygon(), left.toPolygon()}), carCover(p, kMargin));
+  IcsChecker closed_ics(model, closed);
+  closed_ics.setHorizonEnd(5.0);
+  EXPECT_TRUE(closed_ics.isIcs(s, 0.0));
+}
+
+// The property test of the issue: over 1,000 seeded random worlds, every
+// partial motion the planner returns, and its braking fallback, is free of
+// collisions as the simulator's monitor judges it at 1 ms with the car's
+// exact footprint.
+TEST(Pmp, EveryPlanAndItsFallbackIsCollisionFreeOverAThousandWorlds) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int planned = 0, reached = 0, collided = 0;
+  for (int world = 0; world < 1000; ++world) {
+    const auto w = test::PlanningWorld::random(rng);
+    const FutureModel f = w.future(p, kMargin, 6.0);
+    PmpConfig config;
+    config.max_nodes = 120;
+    config.max_wall_s = 0.0;  // work budget only: reproducible
+    PartialMotionPlanner pmp(model, f, config);
+    const VehicleState start{2.0 + 2.0 * u(rng), 4.0 + 12.0 * u(rng), 0.6 * (u(rng) - 0.5), 1.5 * u(rng), 0.0};
+    // Goals within what 5 s of driving (and braking) can reach, and farther.
+    const PlanGoal goal{Pose2(start.x + 3 + 10 * u(rng), 2 + 16 * u(rng), 0.0)};
+    const auto plan = pmp.plan(start, 0.0, goal);
+    if (!plan) continue;  // the start itself is an ICS (a walker on it): nothing to judge
+    ++planned;
+    reached += plan->reached;
+    const int c = w.collisions(plan->trajectory, model, plan->trajectory.back().t);
+    collided += c > 0;
+    EXPECT_EQ(c, 0) << "world " << world;
+  }
+  EXPECT_EQ(collided, 0);
+  EXPECT_GT(planned, 850) << "most starts are free";
+  EXPECT_GT(reached, 0) << "some goals are reached within the budget";
+}
+
+TEST(Pmp, ACutBudgetStillGivesASafeMotion) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  std::mt19937_64 rng(12);
+  for (int world = 0; world < 50; ++world) {
+    const auto w = test::PlanningWorld::random(rng);
+    const FutureModel f = w.future(p, kMargin, 6.0);
+    PmpConfig config;
+    config.max_nodes = 1;
+    config.max_wall_s = 0.0;
+    PartialMotionPlanner pmp(model, f, config);
+    const VehicleState start{3.0, 10.0, 0.0, 2.0, 0.0};
+    const auto plan = pmp.plan(start, 0.0, PlanGoal{Pose2(25, 10, 0)});
+    if (!plan) continue;
+    EXPECT_LE(plan->nodes, 1);
+    ASSERT_FALSE(plan->trajectory.empty());
+    EXPECT_FALSE(pmp.ics().isIcs(plan->trajectory.front().state, 0.0));
+    EXPECT_EQ(w.collisions(plan->trajectory, model, plan->trajectory.back().t), 0) << "world " << world;
+    EXPECT_NEAR(plan->trajectory.back().state.speed, 0.0, 1e-9) << "it ends standing";
+  }
+}
+
+TEST(Pmp, ReachesAGoalInOpenSpace) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  const FutureModel f(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(40, 20)), {}), carCover(p, kMargin));
+  PmpConfig config;
+  config.max_nodes = 2000;
+  config.max_wall_s = 0.0;
+  PartialMotionPlanner pmp(model, f, config);
+  // 5 m ahead from rest: 2 s to reach 2 m/s, then cruising; the partial
+  // motion and its braking must end within the 5 s horizon.
+  const auto plan = pmp.plan({5, 10, 0, 0, 0}, 0.0, PlanGoal{Pose2(10, 10, 0)});
+  ASSERT_TRUE(plan.has_value());
+  EXPECT_TRUE(plan->reached) << "distance left " << plan->goal_distance;
+  EXPECT_LT(plan->goal_distance, 1.0);
+}
+
+}  // namespace
+}  // namespace avp::car
