@@ -28,7 +28,13 @@ add_executable(wog_bench wog_bench.cpp)
 target_link_libraries(wog_bench PRIVATE avp::car avp::parking avp::sim avp::warnings)
 target_compile_definitions(wog_bench PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
 
+add_executable(pmp_scenarios pmp_scenarios.cpp)
+target_link_libraries(pmp_scenarios PRIVATE avp::car avp::sim avp::warnings)
+target_compile_definitions(pmp_scenarios PRIVATE
+  AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto"
+  AVP_SCENARIO_DIR="${AVP_SOURCE_ROOT}/deploy/scenarios/pmp")
+
 # Shared helpers of the benchmark programs.
-foreach(b dds_latency world_bench parking_bench wog_bench)
+foreach(b dds_latency world_bench parking_bench wog_bench pmp_scenarios)
   target_include_directories(${b} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 endforeach()

@@ -12,7 +12,11 @@ add_library(avp_car STATIC
   src/future_model.cpp
   src/trajectory.cpp
   src/ics_checker.cpp
-  src/partial_motion_planner.cpp)
+  src/partial_motion_planner.cpp
+  src/pmp_driver.cpp
+  src/trajectory_tracker.cpp
+  src/itinerary_follower.cpp
+  src/parking_manoeuvre.cpp)
 add_library(avp::car ALIAS avp_car)
 target_include_directories(avp_car PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avp_car PUBLIC avp::common PRIVATE avp::ompl OpenMP::OpenMP_CXX avp::warnings)

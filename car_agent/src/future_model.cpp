@@ -19,26 +19,40 @@ double angleLerp(double a, double b, double s) { return a + s * std::remainder(b
 
 }  // namespace
 
-DiscCover DiscCover::ofBox(double length, double width, double centre_ahead, int discs, double margin) {
+DiscCover DiscCover::ofBox(double length, double width, double centre_ahead, double end_inset, double margin) {
   DiscCover c;
-  discs = std::max(1, discs);
-  const double slice = length / discs;
-  c.radius = std::hypot(0.5 * slice, 0.5 * width) + margin;
-  for (int i = 0; i < discs; ++i) c.centres.emplace_back(centre_ahead - 0.5 * length + (i + 0.5) * slice, 0.0);
-  for (const Vec2& p : c.centres) c.bound = std::max(c.bound, p.norm() + c.radius);
+  const double half_w = 0.5 * width;
+  const double e = std::clamp(end_inset, 1e-3, 0.5 * length);
+  const double back = centre_ahead - 0.5 * length;
+  const auto add = [&](double x, double r) {
+    c.centres.emplace_back(x, 0.0);
+    c.radii.push_back(r + margin);
+  };
+  // The end discs cover the full width over [end - 2e, end] (their chord at
+  // the sides is 2e long).
+  const double r_end = std::hypot(e, half_w);
+  add(back + e, r_end);
+  const double gap = length - 4.0 * e;  // left between the end discs' full-width stretches
+  if (gap > 0.0) {
+    const int k = static_cast<int>(std::ceil(gap / 0.9));
+    const double slice = gap / k;
+    for (int i = 0; i < k; ++i) add(back + 2.0 * e + (i + 0.5) * slice, std::hypot(0.5 * slice, half_w));
+  }
+  if (length > 2.0 * e) add(back + length - e, r_end);
+  for (std::size_t i = 0; i < c.centres.size(); ++i) c.bound = std::max(c.bound, c.centres[i].norm() + c.radii[i]);
   return c;
 }
 
 DiscCover DiscCover::ofDisc(double radius) {
   DiscCover c;
   c.centres.push_back(Vec2::Zero());
-  c.radius = radius;
+  c.radii.push_back(radius);
   c.bound = radius;
   return c;
 }
 
-DiscCover carCover(const VehicleParams& params, double margin, int discs) {
-  return DiscCover::ofBox(params.length, params.width, 0.5 * params.length - params.rear_overhang, discs, margin);
+DiscCover carCover(const VehicleParams& params, double margin, double end_inset) {
+  return DiscCover::ofBox(params.length, params.width, 0.5 * params.length - params.rear_overhang, end_inset, margin);
 }
 
 Pose2 PredictedObstacle::poseAt(double t) const {
@@ -65,25 +79,28 @@ void FutureModel::setOccupiedPoints(std::vector<Vec2> points, double radius) {
 double FutureModel::staticClearance(const Pose2& rear_axle) const {
   ++static_checks;
   double gap = std::numeric_limits<double>::infinity();
-  for (const Vec2& c : car_.centres) gap = std::min(gap, field_.clearance(rear_axle.transformPoint(c)) - car_.radius);
+  for (std::size_t i = 0; i < car_.centres.size(); ++i) {
+    gap = std::min(gap, field_.clearance(rear_axle.transformPoint(car_.centres[i])) - car_.radii[i]);
+  }
   if (!points_.empty()) {
     const Vec2 o = rear_axle.translation();
     for (const Vec2& p : points_) {
       if ((p - o).norm() > car_.bound + point_radius_ + gap) continue;
-      for (const Vec2& c : car_.centres) {
-        gap = std::min(gap, (rear_axle.transformPoint(c) - p).norm() - car_.radius - point_radius_);
+      for (std::size_t i = 0; i < car_.centres.size(); ++i) {
+        gap = std::min(gap, (rear_axle.transformPoint(car_.centres[i]) - p).norm() - car_.radii[i] - point_radius_);
       }
     }
   }
   return gap;
 }
 
-bool FutureModel::collidesStatic(const Pose2& rear_axle) const {
+bool FutureModel::collidesStatic(const Pose2& rear_axle, double speed) const {
   ++static_checks;
-  for (const Vec2& c : car_.centres) {
-    if (field_.clearance(rear_axle.transformPoint(c)) <= car_.radius) return true;
+  const double extra = speed_margin_ * std::abs(speed);
+  for (std::size_t i = 0; i < car_.centres.size(); ++i) {
+    if (field_.clearance(rear_axle.transformPoint(car_.centres[i])) <= car_.radii[i] + extra) return true;
   }
-  if (!points_.empty()) return staticClearance(rear_axle) <= 0.0;
+  if (!points_.empty()) return staticClearance(rear_axle) <= extra;
   return false;
 }
 
@@ -93,29 +110,31 @@ double FutureModel::movingClearance(const Pose2& rear_axle, double t) const {
   for (const PredictedObstacle& m : moving_) {
     ++moving_checks;
     const Pose2 pose = m.poseAt(t);
-    const double reach = car_.radius + m.body.radius + m.spreadAt(t);
+    const double spread = m.spreadAt(t);
     const double centres = (pose.translation() - o).norm();
-    if (centres - car_.bound - m.body.bound - m.spreadAt(t) > gap) continue;
-    for (const Vec2& b : m.body.centres) {
-      const Vec2 q = pose.transformPoint(b);
-      for (const Vec2& c : car_.centres) gap = std::min(gap, (rear_axle.transformPoint(c) - q).norm() - reach);
+    if (centres - car_.bound - m.body.bound - spread > gap) continue;
+    for (std::size_t j = 0; j < m.body.centres.size(); ++j) {
+      const Vec2 q = pose.transformPoint(m.body.centres[j]);
+      for (std::size_t i = 0; i < car_.centres.size(); ++i) {
+        gap = std::min(gap, (rear_axle.transformPoint(car_.centres[i]) - q).norm() - car_.radii[i] - m.body.radii[j] - spread);
+      }
     }
   }
   return gap;
 }
 
-bool FutureModel::collidesMoving(const Pose2& rear_axle, double t) const {
+bool FutureModel::collidesMoving(const Pose2& rear_axle, double t, double speed) const {
   const Vec2 o = rear_axle.translation();
   for (const PredictedObstacle& m : moving_) {
     ++moving_checks;
     const Pose2 pose = m.poseAt(t);
-    const double spread = m.spreadAt(t);
+    const double spread = m.spreadAt(t) + speed_margin_ * std::abs(speed);
     if ((pose.translation() - o).squaredNorm() > std::pow(car_.bound + m.body.bound + spread, 2)) continue;
-    const double reach2 = std::pow(car_.radius + m.body.radius + spread, 2);
-    for (const Vec2& b : m.body.centres) {
-      const Vec2 q = pose.transformPoint(b);
-      for (const Vec2& c : car_.centres) {
-        if ((rear_axle.transformPoint(c) - q).squaredNorm() < reach2) return true;
+    for (std::size_t j = 0; j < m.body.centres.size(); ++j) {
+      const Vec2 q = pose.transformPoint(m.body.centres[j]);
+      for (std::size_t i = 0; i < car_.centres.size(); ++i) {
+        const double reach = car_.radii[i] + m.body.radii[j] + spread;
+        if ((rear_axle.transformPoint(car_.centres[i]) - q).squaredNorm() < reach * reach) return true;
       }
     }
   }
@@ -130,7 +149,6 @@ bool FutureModel::collidesStanding(const Pose2& rear_axle, double t0, double t1)
   for (const PredictedObstacle& m : moving_) {
     ++moving_checks;
     const double spread = m.spreadAt(t1);  // the largest over [t0, t1]
-    const double reach = car_.radius + m.body.radius + spread;
     // Pieces of the path over [t0, t1]: from the pose at t0, through every
     // sample inside, to the pose at t1; each piece moves the body's discs on
     // straight lines (exact for walkers; the chord of a turn for cars).
@@ -142,10 +160,10 @@ bool FutureModel::collidesStanding(const Pose2& rear_axle, double t0, double t1)
     for (std::size_t i = 0; i + 1 < corners.size(); ++i) {
       const Vec2 a0 = corners[i].translation(), a1 = corners[i + 1].translation();
       if (segmentDistance(o, a0, a1) > car_.bound + m.body.bound + spread) continue;
-      for (const Vec2& b : m.body.centres) {
-        const Vec2 q0 = corners[i].transformPoint(b), q1 = corners[i + 1].transformPoint(b);
-        for (const Vec2& d : discs) {
-          if (segmentDistance(d, q0, q1) < reach) return true;
+      for (std::size_t j = 0; j < m.body.centres.size(); ++j) {
+        const Vec2 q0 = corners[i].transformPoint(m.body.centres[j]), q1 = corners[i + 1].transformPoint(m.body.centres[j]);
+        for (std::size_t k = 0; k < discs.size(); ++k) {
+          if (segmentDistance(discs[k], q0, q1) < car_.radii[k] + m.body.radii[j] + spread) return true;
         }
       }
     }

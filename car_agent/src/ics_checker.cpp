@@ -8,7 +8,7 @@ namespace avp::car {
 IcsChecker::IcsChecker(const VehicleModel& model, const FutureModel& future, IcsConfig config)
     : model_(model), future_(future), config_(config) {}
 
-bool IcsChecker::brake(const VehicleState& start, double t, double steering_rate, Trajectory* out) const {
+bool IcsChecker::brake(const VehicleState& start, double t, double steering_rate, Trajectory* out, bool check) const {
   const VehicleParams& p = model_.params();
   const double decel = p.max_deceleration;
   VehicleState s = start;
@@ -29,10 +29,10 @@ bool IcsChecker::brake(const VehicleState& start, double t, double steering_rate
     s.speed = v_end;
     s.steering = xi_end;
     t += h;
-    if (future_.collides(s.pose(), t)) return false;
+    if (check && future_.collides(s.pose(), t, s.speed)) return false;
   }
-  if (t > horizon_end_) return false;  // it cannot stop within the horizon
-  if (future_.collidesStanding(s.pose(), t, horizon_end_)) return false;
+  if (check && t > horizon_end_) return false;  // it cannot stop within the horizon
+  if (check && future_.collidesStanding(s.pose(), t, horizon_end_)) return false;
   if (out) {
     out->push_back({t, s, {0.0, 0.0}});
     if (horizon_end_ > t) out->push_back({horizon_end_, s, {0.0, 0.0}});
@@ -42,7 +42,7 @@ bool IcsChecker::brake(const VehicleState& start, double t, double steering_rate
 
 std::optional<Trajectory> IcsChecker::escape(const VehicleState& state, double t) const {
   ++checks_;
-  if (future_.collides(state.pose(), t)) return std::nullopt;
+  if (future_.collides(state.pose(), t, state.speed)) return std::nullopt;
   const double gamma = model_.params().max_steering_rate;
   for (const double rate : {0.0, gamma, -gamma}) {
     if (brake(state, t, rate, nullptr)) {
@@ -54,9 +54,15 @@ std::optional<Trajectory> IcsChecker::escape(const VehicleState& state, double t
   return std::nullopt;
 }
 
+Trajectory IcsChecker::brakeStraight(const VehicleState& state, double t) const {
+  Trajectory out;
+  brake(state, t, 0.0, &out, false);
+  return out;
+}
+
 bool IcsChecker::isIcs(const VehicleState& state, double t) const {
   ++checks_;
-  if (future_.collides(state.pose(), t)) return true;
+  if (future_.collides(state.pose(), t, state.speed)) return true;
   const double gamma = model_.params().max_steering_rate;
   for (const double rate : {0.0, gamma, -gamma}) {
     if (brake(state, t, rate, nullptr)) return false;

@@ -46,6 +46,31 @@ VehicleState fromOmpl(const ob::State* in, double* t = nullptr) {
   return {se2->getX(), se2->getY(), se2->getYaw(), vx->values[0], vx->values[1]};
 }
 
+// |a - b| on the circle, for angles within [-pi, pi].
+double angleGap(double a, double b) {
+  const double d = std::abs(a - b);
+  return d > M_PI ? 2.0 * M_PI - d : d;
+}
+
+// The compound space with its metric written out: the planner's nearest
+// neighbour queries spend most of their time here, and the generic compound
+// distance goes through a virtual call per component. The sum of a
+// Euclidean distance, an angle gap and a weighted Euclidean distance is a
+// metric, as GNAT requires; time weighs nothing.
+class CarStateSpace : public ob::CompoundStateSpace {
+ public:
+  double distance(const ob::State* a, const ob::State* b) const override {
+    const auto* ca = a->as<ob::CompoundState>();
+    const auto* cb = b->as<ob::CompoundState>();
+    const auto* pa = ca->as<ob::SE2StateSpace::StateType>(0);
+    const auto* pb = cb->as<ob::SE2StateSpace::StateType>(0);
+    const auto* va = ca->as<ob::RealVectorStateSpace::StateType>(1);
+    const auto* vb = cb->as<ob::RealVectorStateSpace::StateType>(1);
+    return std::hypot(pa->getX() - pb->getX(), pa->getY() - pb->getY()) + 0.5 * angleGap(pa->getYaw(), pb->getYaw()) +
+           0.2 * std::hypot(va->values[0] - vb->values[0], va->values[1] - vb->values[1]);
+  }
+};
+
 // Where the model takes the car under a constant control, for propagation
 // by OMPL when it interpolates paths.
 class CarPropagator : public oc::StatePropagator {
@@ -99,8 +124,8 @@ class NineControlSampler : public oc::DirectedControlSampler {
     // Where each control ends, coarsely, and how close that is to the target.
     std::array<std::pair<double, int>, 9> order;
     for (int i = 0; i < 9; ++i) {
-      const VehicleState e = model_.propagate(s0, controls_[i], config_.edge_s, 0.1);
-      const double heading = std::abs(std::remainder(e.heading - target.heading, 2.0 * M_PI));
+      const VehicleState e = model_.stepMidpoint(s0, controls_[i], config_.edge_s);  // roughly: for the order only
+      const double heading = angleGap(std::remainder(e.heading, 2.0 * M_PI), target.heading);
       order[i] = {std::hypot(e.x - target.x, e.y - target.y) + 0.5 * heading + 0.2 * std::abs(e.speed - target.speed),
                   i};
     }
@@ -112,11 +137,21 @@ class NineControlSampler : public oc::DirectedControlSampler {
       VehicleState s = s0;
       bool valid = true;
       for (int k = 1; k <= steps && valid; ++k) {
-        s = model_.propagate(s, controls_[i], h, h);
-        valid = s.speed <= config_.max_speed + 1e-9 && s.speed >= -p.max_reverse_speed - 1e-9 &&
-                !future_.collides(s.pose(), t0 + k * h);
+        s = model_.stepMidpoint(s, controls_[i], h);
+        // Above the planner's speed only while slowing down to it.
+        valid = (s.speed <= config_.max_speed + 1e-9 || s.speed < s0.speed) && s.speed >= -p.max_reverse_speed - 1e-9 &&
+                !future_.collides(s.pose(), t0 + k * h, s.speed);
       }
       if (!valid || t_end + model_.brakingTime(s.speed) > ics_.horizonEnd()) continue;
+      if (!config_.ics_check) {
+        if (future_.collides(s.pose(), t_end, s.speed)) continue;
+        auto* u = control->as<oc::RealVectorControlSpace::ControlType>();
+        u->values[0] = controls_[i].acceleration;
+        u->values[1] = controls_[i].steering_rate;
+        toOmpl(s, t_end, dest);
+        ++stats_.nodes;
+        return 1;
+      }
       const auto start = Clock::now();
       const bool ics = ics_.isIcs(s, t_end);
       stats_.ics_us += std::chrono::duration<double, std::micro>(Clock::now() - start).count();
@@ -184,11 +219,13 @@ void seedOmplOnce(std::uint32_t seed) {
 double goalDistance(const PlanGoal& goal, const Pose2& pose) {
   const double d = (pose.translation() - goal.pose.translation()).norm();
   if (!goal.heading_matters) return d;
-  return d + std::abs(std::remainder(pose.heading() - goal.pose.heading(), 2.0 * M_PI));
+  // A metre of position is worth a third of a radian: in a manoeuvre the
+  // heading is what is hard to make up for later.
+  return d + 3.0 * std::abs(std::remainder(pose.heading() - goal.pose.heading(), 2.0 * M_PI));
 }
 
 struct PartialMotionPlanner::Ompl {
-  std::shared_ptr<ob::CompoundStateSpace> space;
+  std::shared_ptr<ob::CompoundStateSpace> space;  // a CarStateSpace
   std::shared_ptr<ob::RealVectorBounds> se2_bounds;
   oc::SpaceInformationPtr si;
   std::shared_ptr<oc::RRT> rrt;
@@ -202,7 +239,7 @@ PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const Futu
   seedOmplOnce(config_.seed);
   const VehicleParams& p = model.params();
   auto& o = *ompl_;
-  o.space = std::make_shared<ob::CompoundStateSpace>();
+  o.space = std::make_shared<CarStateSpace>();
   auto se2 = std::make_shared<ob::SE2StateSpace>();
   ob::RealVectorBounds b2(2);
   b2.setLow(0.0);
@@ -211,7 +248,7 @@ PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const Futu
   auto vx = std::make_shared<ob::RealVectorStateSpace>(2);
   ob::RealVectorBounds bv(2);
   bv.setLow(0, -p.max_reverse_speed);
-  bv.setHigh(0, std::max(config_.max_speed, 0.1));
+  bv.setHigh(0, p.max_speed);  // the car's bound: it may be a little over the planner's when a cycle starts
   bv.setLow(1, -p.max_steering_angle);
   bv.setHigh(1, p.max_steering_angle);
   vx->setBounds(bv);
@@ -256,15 +293,15 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   const auto wall_start = Clock::now();
   auto& o = *ompl_;
   ics_.setHorizonEnd(t0 + config_.horizon_s);
-  if (ics_.isIcs(start, t0)) return std::nullopt;
+  if (config_.ics_check && ics_.isIcs(start, t0)) return std::nullopt;
 
-  // The sampling window: around the start and the goal, within the map.
+  // The sampling window: around the start, within the map.
   auto* se2 = o.space->getSubspace(0)->as<ob::SE2StateSpace>();
   const Eigen::AlignedBox2d& map = future_.field().bounds();
   ob::RealVectorBounds b2(2);
   for (int a = 0; a < 2; ++a) {
-    const double lo = std::min(start.pose().translation()[a], goal.pose.translation()[a]) - config_.window_m;
-    const double hi = std::max(start.pose().translation()[a], goal.pose.translation()[a]) + config_.window_m;
+    const double lo = start.pose().translation()[a] - config_.window_m;
+    const double hi = start.pose().translation()[a] + config_.window_m;
     b2.setLow(a, std::max(lo, map.min()[a]));
     b2.setHigh(a, std::min(hi, map.max()[a]));
   }
@@ -278,9 +315,10 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
 
   auto pdef = std::make_shared<ob::ProblemDefinition>(o.si);
   ob::ScopedState<> s(o.space);
-  VehicleState clamped = start;
-  clamped.speed = std::clamp(start.speed, -model_.params().max_reverse_speed, std::max(config_.max_speed, start.speed));
-  toOmpl(clamped, t0, s.get());
+  VehicleState inside = start;  // within the state space's bounds (rounding of the steering at its stop)
+  inside.speed = std::clamp(start.speed, -model_.params().max_reverse_speed, model_.params().max_speed);
+  inside.steering = std::clamp(start.steering, -model_.params().max_steering_angle, model_.params().max_steering_angle);
+  toOmpl(inside, t0, s.get());
   pdef->addStartState(s);
   pdef->setGoal(std::make_shared<LocalGoal>(o.si, goal, t0 + 0.5 * config_.horizon_s, 0.7 * config_.max_speed));
   o.rrt->clear();
@@ -300,6 +338,7 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
 
   PartialPlan out;
   out.nodes = o.stats.nodes;
+  out.attempts = o.stats.attempts;
   // The partial motion: the edges of the path to the node closest to the goal.
   Trajectory partial;
   VehicleState end = start;
@@ -315,7 +354,7 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
       const VehicleControl c{u->values[0], u->values[1]};
       for (int k = 0; k < steps; ++k) {
         partial.push_back({t, st, c});
-        st = model_.propagate(st, c, h, h);
+        st = model_.stepMidpoint(st, c, h);  // as the sampler did: the states it checked
         t += h;
       }
     }
@@ -323,7 +362,8 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
     t_end = t;
   }
   auto escape = ics_.escape(end, t_end);
-  if (!escape) return std::nullopt;  // cannot happen: every node was ICS-checked; the start too
+  if (!escape && config_.ics_check) return std::nullopt;  // cannot happen: every node was ICS-checked; the start too
+  if (!escape) escape = ics_.brakeStraight(end, t_end);
   out.trajectory = std::move(partial);
   out.partial_end = t_end;
   out.trajectory.insert(out.trajectory.end(), escape->begin(), escape->end());

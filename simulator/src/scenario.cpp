@@ -68,6 +68,31 @@ std::expected<Scenario, std::string> build(std::expected<void, std::string> pars
     }
     out.parked_places.push_back(s.parked_place(i));
   }
+  if (s.has_ego()) {
+    const auto& e = s.ego();
+    const SourceLocation where = loc.of("ego");
+    constexpr double kDeg = std::numbers::pi / 180.0;
+    if (!e.has_x() || !e.has_y() || !e.has_heading_deg()) error(where, "ego", "needs x, y and heading_deg");
+    if (!std::isfinite(e.x() + e.y() + e.heading_deg() + e.speed() + e.goal_x() + e.goal_y() + e.goal_heading_deg() +
+                       e.time_limit_s()) ||
+        !(e.time_limit_s() > 0.0)) {
+      error(where, "ego", "every number must be finite, and the time limit positive");
+    } else if (!premises.bounds.contains(Vec2(e.x(), e.y()))) {
+      error(where, "ego", fmt::format("start ({}, {}) is outside the premises", e.x(), e.y()));
+    }
+    EgoTask task{e.description(), {e.x(), e.y(), e.heading_deg() * kDeg, e.speed(), 0.0}, e.goal_place(),
+                 Pose2(e.goal_x(), e.goal_y(), e.goal_heading_deg() * kDeg), e.time_limit_s()};
+    if (!e.goal_place().empty()) {
+      if (premises.findPlace(e.goal_place()) == nullptr) {
+        error(where, "ego", fmt::format("goal_place '{}': no such place in the map", e.goal_place()));
+      }
+    } else if (!e.has_goal_x() || !e.has_goal_y()) {
+      error(where, "ego", "needs goal_place, or goal_x and goal_y");
+    } else if (!premises.bounds.contains(task.goal_pose.translation())) {
+      error(where, "ego", fmt::format("goal ({}, {}) is outside the premises", e.goal_x(), e.goal_y()));
+    }
+    out.ego = task;
+  }
   if (!errors.empty()) {
     std::string all;
     for (const auto& e : errors) all += (all.empty() ? "" : "\n") + e;

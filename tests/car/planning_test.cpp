@@ -16,12 +16,12 @@ constexpr double kMargin = 0.1;
 // field's slack: how much nearer than the bumper a wall counts.
 double frontExcess(const VehicleParams& p, const FutureModel& f) {
   const DiscCover& c = f.car();
-  const double front_disc = c.centres.back().x() + c.radius;
+  const double front_disc = c.centres.back().x() + c.radii.back();
   return front_disc - (p.length - p.rear_overhang);
 }
 
 // A corridor along +x, too narrow to turn in (the cover's half width is
-// 1.11 m), closed by a wall at `wall_x` (its near face).
+// 1.37 m at its ends), closed by a wall at `wall_x` (its near face).
 FutureModel corridor(const VehicleParams& p, double wall_x, double half_width) {
   std::vector<Polygon> walls{OrientedBox(Pose2(wall_x + 0.5, 0, 0), 1.0, 10.0).toPolygon(),
                              OrientedBox(Pose2(0, half_width + 0.5, 0), 200.0, 1.0).toPolygon(),
@@ -37,9 +37,9 @@ TEST(Ics, AWallAheadIsAnIcsExactlyWithinTheBrakingDistance) {
     const double bumper = p.length - p.rear_overhang;  // rear axle at x = 0
     for (const double gap : {-0.3, -0.1, 0.25, 0.5}) {
       // The wall's face `gap` beyond where the cover stops.
-      const FutureModel probe = corridor(p, 100.0, 1.35);
+      const FutureModel probe = corridor(p, 100.0, 1.6);
       const double stop_reach = bumper + frontExcess(p, probe) + braking;
-      const FutureModel f = corridor(p, stop_reach + gap, 1.35);
+      const FutureModel f = corridor(p, stop_reach + gap, 1.6);
       IcsChecker ics(model, f);
       ics.setHorizonEnd(5.0);
       const bool expected = gap < 0.0;
@@ -78,7 +78,8 @@ TEST(Ics, OneFreeBrakingTrajectoryIsEnough) {
   const double v = 3.0;
   // A block ahead, within braking distance, overlapping the right side of the
   // straight path by 0.15 m: straight and right-turning braking hit it.
-  const double half = carCover(p, kMargin).radius;
+  // The cover's half width at its front disc.
+  const double half = carCover(p, kMargin).radii.back();
   const OrientedBox block(Pose2(5.5, -half - 2.0 + 0.15, 0), 1.0, 4.0);
   const Eigen::AlignedBox2d bounds(Vec2(-20, -20), Vec2(40, 20));
   FutureModel open(StaticObstacleField(bounds, {block.toPolygon()}), carCover(p, kMargin));

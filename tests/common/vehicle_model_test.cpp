@@ -1,4 +1,5 @@
 #include <cmath>
+#include <random>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -174,6 +175,30 @@ TEST(VehicleModel, BrakingThroughZeroSwitchesToTheAccelerationBound) {
   const VehicleState end = model.propagate({0.0, 0.0, 0.0, 1.0, 0.0}, {-5.0, 0.0}, 1.5);
   EXPECT_NEAR(end.speed, -1.0, 1e-12);
   EXPECT_NEAR(end.x, 0.25 - 0.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace avp
+
+namespace avp {
+namespace {
+
+TEST(VehicleModel, MidpointStepsAgreeWithRk4) {
+  const VehicleModel model{VehicleParams{}};
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst_position = 0.0, worst_heading = 0.0;
+  for (int i = 0; i < 2000; ++i) {
+    const VehicleState s{10 * u(rng), 10 * u(rng), 3 * u(rng), 1.0 + 2.0 * u(rng), 0.6 * u(rng)};
+    const VehicleControl c{2.0 * u(rng), 0.6 * u(rng)};
+    const VehicleState a = model.stepMidpoint(s, c, 0.05), b = model.propagate(s, c, 0.05, 0.001);
+    worst_position = std::max(worst_position, std::hypot(a.x - b.x, a.y - b.y));
+    worst_heading = std::max(worst_heading, std::abs(a.heading - b.heading));
+    ASSERT_NEAR(a.speed, b.speed, 1e-9) << i;  // linear, with the same bounds and the same stop at zero
+    ASSERT_NEAR(a.steering, b.steering, 1e-9) << i;
+  }
+  EXPECT_LT(worst_position, 1e-3);
+  EXPECT_LT(worst_heading, 1e-3);
 }
 
 }  // namespace

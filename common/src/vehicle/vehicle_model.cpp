@@ -23,6 +23,33 @@ VehicleControl VehicleModel::clamp(const VehicleControl& control, double speed) 
           std::clamp(control.steering_rate, -params_.max_steering_rate, params_.max_steering_rate)};
 }
 
+VehicleState VehicleModel::stepMidpoint(const VehicleState& state, const VehicleControl& control, double h) const {
+  const auto arc = [&](VehicleState s, const VehicleControl& u, double dt) {
+    const double v_end = std::clamp(s.speed + u.acceleration * dt, -params_.max_reverse_speed, params_.max_speed);
+    const double xi_end =
+        std::clamp(s.steering + u.steering_rate * dt, -params_.max_steering_angle, params_.max_steering_angle);
+    const double v = 0.5 * (s.speed + v_end), xi = 0.5 * (s.steering + xi_end);
+    const double turn = v * std::tan(xi) / params_.wheelbase * dt;
+    const double mid = s.heading + 0.5 * turn;
+    s.x += v * dt * std::cos(mid);
+    s.y += v * dt * std::sin(mid);
+    s.heading += turn;
+    s.speed = v_end;
+    s.steering = xi_end;
+    return s;
+  };
+  VehicleState s = state;
+  const VehicleControl u = clamp(control, s.speed);
+  // The piece until the speed reaches zero, if braking gets there in this step.
+  if (s.speed != 0.0 && u.acceleration * s.speed < 0.0 && std::abs(s.speed) < std::abs(u.acceleration) * h) {
+    const double stop = std::abs(s.speed / u.acceleration);
+    s = arc(s, u, stop);
+    s.speed = 0.0;
+    return arc(s, clamp(control, 0.0), h - stop);
+  }
+  return arc(s, u, h);
+}
+
 VehicleState VehicleModel::derivative(const VehicleState& s, const VehicleControl& u) const {
   return {s.speed * std::cos(s.heading), s.speed * std::sin(s.heading),
           s.speed * std::tan(s.steering) / params_.wheelbase, u.acceleration, u.steering_rate};

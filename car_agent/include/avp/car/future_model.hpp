@@ -8,21 +8,28 @@
 
 namespace avp::car {
 
-// Discs covering a rectangle: n discs along its length, each covering a
-// slice of it; what turns every collision check into distances of points.
+// Discs covering a shape: what turns every collision check into distances
+// of points.
 struct DiscCover {
-  std::vector<Vec2> centres;  // in the body frame
-  double radius = 0.0;
-  double bound = 0.0;  // radius of a circle around the body origin holding every disc
+  std::vector<Vec2> centres;   // in the body frame
+  std::vector<double> radii;   // one per centre
+  double bound = 0.0;          // radius of a circle around the body origin holding every disc
 
   // A box of `length` x `width` whose centre is `centre_ahead` in front of
-  // the body origin; `margin` is added to the radius.
-  static DiscCover ofBox(double length, double width, double centre_ahead, int discs, double margin);
+  // the body origin. Two large discs at the ends, centred `end_inset` from
+  // each end (they reach past the end by sqrt(e^2 + w^2/4) - e and past the
+  // sides by sqrt(e^2 + w^2/4) - w/2), and small ones between them (at most
+  // 0.9 m apart: they reach past the sides by a few centimetres). `margin`
+  // is added to every radius.
+  static DiscCover ofBox(double length, double width, double centre_ahead, double end_inset, double margin);
   static DiscCover ofDisc(double radius);
 };
 
-// The car's cover: rear-axle frame, `margin` of safety added.
-DiscCover carCover(const VehicleParams& params, double margin, int discs = 5);
+// The car's cover: rear-axle frame, ends inset 0.45 m (for the default car
+// five discs of 1.006 m: 0.56 m past the bumpers, 0.11 m past the sides:
+// slim enough to enter a place between two parked cars), `margin` of
+// safety added.
+DiscCover carCover(const VehicleParams& params, double margin, double end_inset = 0.45);
 
 struct TimedPose {
   double t;  // s, absolute
@@ -61,9 +68,15 @@ class FutureModel {
   const DiscCover& car() const { return car_; }
   const StaticObstacleField& field() const { return field_; }
 
-  bool collidesStatic(const Pose2& rear_axle) const;
-  bool collidesMoving(const Pose2& rear_axle, double t) const;
-  bool collides(const Pose2& rear_axle, double t) const { return collidesStatic(rear_axle) || collidesMoving(rear_axle, t); }
+  // Tracking errors grow with speed: the cover grows by `per_mps` for every
+  // m/s of the car's speed where a check is given one.
+  void setSpeedMargin(double per_mps) { speed_margin_ = per_mps; }
+
+  bool collidesStatic(const Pose2& rear_axle, double speed = 0.0) const;
+  bool collidesMoving(const Pose2& rear_axle, double t, double speed = 0.0) const;
+  bool collides(const Pose2& rear_axle, double t, double speed = 0.0) const {
+    return collidesStatic(rear_axle, speed) || collidesMoving(rear_axle, t, speed);
+  }
   // The car standing at `rear_axle` from t0 to t1: does anything moving reach
   // it? Exact for the linear interpolation of the paths (no sampling).
   bool collidesStanding(const Pose2& rear_axle, double t0, double t1) const;
@@ -84,6 +97,7 @@ class FutureModel {
   // Occupied points in buckets of 1 m.
   std::vector<Vec2> points_;
   double point_radius_ = 0.0;
+  double speed_margin_ = 0.0;
 };
 
 }  // namespace avp::car

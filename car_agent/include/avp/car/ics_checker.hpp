@@ -30,12 +30,14 @@ class IcsChecker {
   // (ending standing at the horizon), or nothing: an ICS.
   std::optional<Trajectory> escape(const VehicleState& state, double t) const;
   bool isIcs(const VehicleState& state, double t) const;
+  // Braking with the steering held, whatever it meets: the last resort.
+  Trajectory brakeStraight(const VehicleState& state, double t) const;
 
   long checks() const { return checks_; }
 
  private:
   // Samples of braking with `steering_rate`, false at the first collision.
-  bool brake(const VehicleState& state, double t, double steering_rate, Trajectory* out) const;
+  bool brake(const VehicleState& state, double t, double steering_rate, Trajectory* out, bool check = true) const;
 
   const VehicleModel& model_;
   const FutureModel& future_;

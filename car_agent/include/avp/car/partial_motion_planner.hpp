@@ -13,13 +13,19 @@ struct PmpConfig {
   double check_step_s = 0.05;  // samples of an edge checked for collision
   double horizon_s = 5.0;      // T_h: trajectories (and their braking) end within it
   double goal_bias = 0.15;
-  double window_m = 25.0;      // half side of the square the tree samples around start and goal
+  // Half side of the square the tree samples, around the start: what the car
+  // can reach within the horizon, and a little more (a sample out of reach
+  // only wears out the nodes at the tree's frontier).
+  double window_m = 12.0;
   double max_speed = 2.0;      // m/s: below the car's own bound, for a car park
   // A budget: nodes added to the tree, or wall time. In lockstep mode only
   // nodes count (reproducible); 0 means no bound of that kind.
   long max_nodes = 0;
   double max_wall_s = 0.1;
   std::uint32_t seed = 1;      // OMPL's RNG, seeded once per process
+  // Off only for evaluations: nodes are then checked for collision along
+  // their edge but not for ICS, and the fallback is plain braking.
+  bool ics_check = true;
 };
 
 // Where the planner is heading this cycle: a point along the itinerary
@@ -39,6 +45,7 @@ struct PartialPlan {
   double goal_distance = 0.0;
   bool reached = false;     // the partial motion ends within the goal's tolerance
   long nodes = 0;           // nodes added to the tree this cycle
+  long attempts = 0;        // directed samples tried (nodes + those no control could reach)
   double wall_s = 0.0;
 };
 
@@ -65,6 +72,7 @@ class PartialMotionPlanner {
   std::optional<PartialPlan> plan(const VehicleState& start, double t0, const PlanGoal& goal);
 
   const IcsChecker& ics() const { return ics_; }
+  IcsChecker& ics() { return ics_; }
   double icsMicrosMean() const;
 
  private:

@@ -49,6 +49,13 @@ class VehicleModel {
   VehicleState propagate(const VehicleState& state, const VehicleControl& control, double duration,
                          double max_step = 0.01) const;
 
+  // One short step for planners that take many: the speed and steering move
+  // linearly (clamped to their bounds, split where the speed passes zero),
+  // and the car follows the arc of the midpoint speed and steering. One
+  // sine, cosine and tangent per piece where RK4 needs four; the error
+  // against propagate() is O(h^3) (about 1e-5 m for h = 0.05 s here).
+  VehicleState stepMidpoint(const VehicleState& state, const VehicleControl& control, double h) const;
+
   // Closed form for zero controls: a straight line or an arc of radius
   // L / tan(xi) at constant speed.
   VehicleState propagateArc(const VehicleState& state, double duration) const;

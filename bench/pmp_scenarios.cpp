@@ -1,0 +1,366 @@
+// pmp_scenarios --json: Partial Motion Planning in closed loop with the
+// simulator (no DDS), over the scenario files of deploy/scenarios/pmp
+// (simulator/proto/scenario.proto with an `ego` task; drawn by
+// tools/scenarios/make_pmp_scenarios.py). Four modes side by side: with and
+// without the ICS check, each with exact predictions (the scripted actors'
+// future) and with constant-velocity extrapolation (from the actors' current
+// velocity, with a spread growing 0.3 m/s).
+//
+// Per mode: scenarios, collisions (onsets, the simulator's monitor),
+// passive_collisions (the car at rest), goal_reached_pct, mean_time_to_goal_s,
+// min_distance_to_pedestrians_m, cycle_ms_p50 / p99 (the budgeted cycles of
+// the closed loop), nodes_per_cycle (median over scenarios of the nodes one
+// 100 ms wall-clock cycle adds from the start state, each ICS-checked in the
+// ICS modes), ics_check_us_mean.
+//
+// The closed loop: a planning cycle every 0.1 s of simulated time with a
+// budget of --nodes tree nodes (lockstep: work, not wall time), commands at
+// 20 Hz from the tracker, the world's 10 ms physics. The itinerary is the
+// straight line from the start to the goal (for a place: to the start of a
+// quarter circle into it, parking_manoeuvre.hpp, which is followed with
+// headings).
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <numeric>
+
+#include <fmt/format.h>
+
+#include "percentile.hpp"
+#include "avp/car/itinerary_follower.hpp"
+#include "avp/car/parking_manoeuvre.hpp"
+#include "avp/car/pmp_driver.hpp"
+#include "avp/premises/premises_loader.hpp"
+#include "avp/sim/world.hpp"
+#include "avp/util/command_line.hpp"
+#include "avp/util/expected.hpp"
+#include "avp/util/logging.hpp"
+
+namespace avp::car {
+namespace {
+
+struct Mode {
+  std::string name;
+  bool ics;
+  bool exact;
+};
+
+struct Result {
+  std::string file;
+  bool reached = false;
+  double time_to_goal = 0.0;
+  int collisions = 0;
+  int passive = 0;
+  double min_pedestrian = std::numeric_limits<double>::infinity();
+  std::vector<double> cycle_ms;
+  long timed_nodes = 0;
+  long ics_checks = 0;
+  double ics_us = 0.0;
+};
+
+// The cover's safety margin and the obstacle field's cells: slim enough to
+// drive into a place between two parked cars (see README, Performance).
+constexpr double kCarMargin = 0.04;
+constexpr double kSpeedMargin = 0.06;  // m per m/s
+// A Reeds-Shepp path changes curvature at once; the steering cannot: slowly.
+constexpr double kManoeuvreSpeed = 0.5;
+constexpr double kFieldResolution = 0.025;
+
+std::vector<PredictedObstacle> predictions(const sim::World& world, const VehicleParams& car, bool exact,
+                                           double horizon) {
+  std::vector<PredictedObstacle> out;
+  const double now = toSeconds(world.now());
+  for (const sim::ScriptedActor& a : world.scriptedActors()) {
+    PredictedObstacle p;
+    p.id = a.id();
+    p.body = a.kind() == sim::ScriptedActor::Kind::kCar ? DiscCover::ofBox(car.length, car.width, 0.0, 0.9, 0.0)
+                                                         : DiscCover::ofDisc(a.radius());
+    p.since = now;
+    const Pose2 pose = a.poseAt(world.now());
+    const Vec2 velocity = a.velocityAt(world.now());
+    for (double k = 0.0; k <= horizon + 0.5; k += 0.5) {
+      if (exact) {
+        p.path.push_back({now + k, a.poseAt(world.now() + fromSeconds(k))});
+      } else {
+        const Vec2 at = pose.translation() + k * velocity;
+        p.path.push_back({now + k, Pose2(at.x(), at.y(), pose.heading())});
+      }
+    }
+    if (!exact) p.spread_rate = 0.3;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+Result run(const Premises& premises, const std::string& file, const sim::Scenario& scenario, const Mode& mode,
+           long nodes_per_cycle) {
+  Result r;
+  r.file = file;
+  const sim::EgoTask& task = *scenario.ego;
+  sim::WorldConfig wc;
+  wc.pedestrians.count = 0;
+  wc.occupied_places = 0;
+  wc.infrastructure_sensors = false;
+  sim::World world(premises, wc, scenario);
+  world.spawnCar("ego", task.start);
+  const VehicleParams params = wc.vehicle;
+  const VehicleModel model(params);
+  std::vector<Polygon> statics;
+  for (const sim::StaticShape& s : world.scene().statics) statics.push_back(s.polygon);
+  FutureModel future(StaticObstacleField(premises.bounds, statics, kFieldResolution), carCover(params, kCarMargin));
+  future.setSpeedMargin(kSpeedMargin);
+
+  // The final goal and the itinerary to it.
+  PlanGoal final_goal;
+  std::vector<Pose2> itinerary{task.start.pose()};
+  std::size_t precise_from = static_cast<std::size_t>(-1);
+  std::optional<ParkingManoeuvre> manoeuvre;
+  double turning = 1.25 * params.minTurningRadius();
+  if (!task.goal_place.empty()) {
+    const Place& place = *premises.findPlace(task.goal_place);
+    const double centre_ahead = 0.5 * params.length - params.rear_overhang;
+    // The car's centre on the place's centre would bring the cover (0.58 m
+    // past the bumper) beyond the place's far end: the car stops 0.35 m
+    // short of it, within the 0.4 m that counts as parked.
+    final_goal.pose = place.pose * Pose2(-centre_ahead - 0.35, 0.0, 0.0);
+    final_goal.heading_matters = true;
+    final_goal.tolerance_m = 0.4;
+    final_goal.tolerance_rad = 0.2;
+    // The manoeuvre: a Reeds-Shepp path from an approach pose in the aisle
+    // (the shortest free one among a few, swinging wide over the far side
+    // of the aisle), reached by the planner, then driven as a path.
+    for (double y : {12.0, 11.5, 11.0, 10.5, 10.0}) {
+      for (double back : {4.0, 4.5, 5.0, 5.5}) {
+        for (double k : {1.02, 1.2}) {
+          const double dir = std::cos(task.start.heading) >= 0.0 ? 1.0 : -1.0;
+          const Pose2 approach(final_goal.pose.x() - dir * back, y, task.start.heading);
+          auto rs = reedsShepp(approach, final_goal.pose, k * params.minTurningRadius(), 0.25);
+          const bool free = std::none_of(rs.path.begin(), rs.path.end(),
+                                         [&](const Pose2& p) { return future.collidesStatic(p, kManoeuvreSpeed); });
+          if (free && (!manoeuvre || rs.length < manoeuvre->length)) {
+            manoeuvre = rs;
+            turning = k * params.minTurningRadius();
+          }
+        }
+      }
+    }
+    if (!manoeuvre) manoeuvre = forwardIntoPlace(final_goal.pose, task.start.heading, turning, 6.0);
+    itinerary.push_back(manoeuvre->start);
+    precise_from = itinerary.size();
+    itinerary.insert(itinerary.end(), manoeuvre->path.begin(), manoeuvre->path.end() - 1);
+  } else {
+    final_goal.pose = task.goal_pose;
+    final_goal.tolerance_m = 1.0;
+  }
+  ItineraryFollower follower(itinerary, final_goal, 8.0, precise_from);
+
+  PmpConfig pc;
+  pc.max_nodes = nodes_per_cycle;
+  pc.max_wall_s = 0.0;
+  pc.ics_check = mode.ics;
+  PmpDriver driver(model, future, pc);
+
+  // One wall-clock cycle from the start: the planner's speed here.
+  future.setMovingObstacles(predictions(world, params, mode.exact, pc.horizon_s));
+  {
+    PmpConfig timed = pc;
+    timed.max_nodes = 0;
+    timed.max_wall_s = 0.1;
+    PartialMotionPlanner probe(model, future, timed);
+    const auto plan = probe.plan(task.start, 0.0, follower.localGoal(task.start.pose()));
+    r.timed_nodes = plan ? plan->nodes : 0;
+    if (getenv("AVP_DEBUG_PROBE")) fmt::print(stderr, "{}: {} nodes of {} attempts\n", file, r.timed_nodes, plan ? plan->attempts : 0);
+  }
+
+  const TimeNs command_step = fromSeconds(0.05);
+  while (toSeconds(world.now()) < task.time_limit_s) {
+    const double now = toSeconds(world.now());
+    const VehicleState ego = world.car("ego")->state();
+    future.setMovingObstacles(predictions(world, params, mode.exact, pc.horizon_s));
+    const PlanGoal goal = follower.localGoal(ego, now);
+    // Near the start of the parking manoeuvre, its geometric path (from where
+    // the car is) is committed as soon as the model of the future finds it free.
+    const bool near_manoeuvre =
+        manoeuvre && !driver.followingPath() &&
+        (ego.pose().translation() - manoeuvre->start.translation()).norm() < 0.8 &&
+        std::abs(std::remainder(ego.heading - manoeuvre->start.heading(), 2 * M_PI)) < 0.15 &&
+        (ego.pose().translation() - final_goal.pose.translation()).norm() > final_goal.tolerance_m;
+    if (near_manoeuvre) {
+      const auto path = reedsShepp(ego.pose(), final_goal.pose, turning, 0.25);
+      const bool committed = path.length < 1.6 * manoeuvre->length && driver.commitPath(path.path, kManoeuvreSpeed, ego, now);
+      if (getenv("AVP_DEBUG_PROBE")) fmt::print(stderr, "t {:.1f} manoeuvre of {:.1f} m: {}\n", now, path.length, committed);
+    }
+    driver.cycle(ego, now, goal);
+    if (getenv("AVP_DEBUG_PROBE") && std::fmod(now + 1e-6, 2.0) < 0.1) {
+      fmt::print(stderr, "t {:.1f} ego ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) goal ({:.2f}, {:.2f}, {:.2f}) final {} replaced {} kept {} emergencies {}\n", now, ego.x,
+                 ego.y, ego.heading, ego.speed, goal.pose.x(), goal.pose.y(), goal.pose.heading(), goal.heading_matters,
+                 driver.stats().replaced, driver.stats().kept, driver.stats().emergencies);
+    }
+    for (int k = 0; k < 2; ++k) {
+      const VehicleState s = world.car("ego")->state();
+      world.command("ego", driver.command(s, toSeconds(world.now())));
+      world.advanceTo(world.now() + command_step);
+    }
+    (void)world.takeOutputs();
+    const VehicleState after = world.car("ego")->state();
+    const bool at_goal = (after.pose().translation() - final_goal.pose.translation()).norm() <= final_goal.tolerance_m &&
+                         (!final_goal.heading_matters ||
+                          std::abs(std::remainder(after.heading - final_goal.pose.heading(), 2 * M_PI)) <=
+                              final_goal.tolerance_rad) &&
+                         std::abs(after.speed) < 0.2;
+    if (at_goal) {
+      r.reached = true;
+      r.time_to_goal = toSeconds(world.now());
+      break;
+    }
+  }
+  for (const sim::Collision& c : world.collisionMonitor().collisions()) {
+    if (c.car_id != "ego") continue;
+    if (getenv("AVP_DEBUG_PROBE")) fmt::print(stderr, "collision t {:.2f} with {} passive {}\n", toSeconds(c.onset), c.other_id, c.passive);
+    ++r.collisions;
+    r.passive += c.passive;
+  }
+  for (const auto& [pair, d] : world.collisionMonitor().minPedestrianDistance()) {
+    if (pair.first == "ego") r.min_pedestrian = std::min(r.min_pedestrian, d);
+  }
+  for (double s : driver.stats().cycle_s) r.cycle_ms.push_back(1e3 * s);
+  r.ics_us = driver.planner().icsMicrosMean();
+  return r;
+}
+
+std::string jsonNumber(double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : "null"; }
+
+int main(int argc, char** argv) {
+  CommandLine cli("pmp_scenarios", "Partial Motion Planning in closed loop over scenario files, four modes side by side.");
+  cli.addFlag("json", "print one JSON object");
+  cli.addOption("map", "FILE", "premises", AVP_DEFAULT_MAP);
+  cli.addOption("scenario", "FILE", "one scenario file (instead of --scenario-dir)");
+  cli.addOption("scenario-dir", "DIR", "every *.textproto in DIR, in name order", AVP_SCENARIO_DIR);
+  cli.addOption("limit", "N", "the first N scenarios only (0: all)", "0");
+  cli.addOption("nodes", "N", "tree nodes per planning cycle in the closed loop", "150");
+  cli.addOption("modes", "LIST", "comma-separated modes", "ics_exact,ics_cv,noics_exact,noics_cv");
+  if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
+  (void)setupLogging("pmp_scenarios", "error");
+  auto premises = loadPremisesFile(*cli.value("map"));
+  if (!premises) {
+    fmt::print(stderr, "{}\n", premises.error().format());
+    return 2;
+  }
+  long limit = 0, nodes = 0;
+  try {
+    limit = valueOrThrow(cli.integer("limit"));
+    nodes = valueOrThrow(cli.integer("nodes"));
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "pmp_scenarios: {}\n", e.what());
+    return 64;
+  }
+  if (limit < 0 || nodes < 1) {
+    fmt::print(stderr, "pmp_scenarios: --limit must be >= 0 and --nodes >= 1\n");
+    return 64;
+  }
+  std::vector<std::filesystem::path> files;
+  if (const auto one = cli.value("scenario")) {
+    files.push_back(*one);
+  } else {
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(*cli.value("scenario-dir"), ec)) {
+      if (entry.path().extension() == ".textproto") files.push_back(entry.path());
+    }
+    if (ec) {
+      fmt::print(stderr, "pmp_scenarios: cannot read {}: {}\n", *cli.value("scenario-dir"), ec.message());
+      return 2;
+    }
+    std::sort(files.begin(), files.end());
+  }
+  if (limit > 0 && files.size() > static_cast<std::size_t>(limit)) files.resize(static_cast<std::size_t>(limit));
+  std::vector<std::pair<std::string, sim::Scenario>> scenarios;
+  for (const auto& f : files) {
+    auto s = sim::loadScenarioFile(f, *premises);
+    if (!s) {
+      fmt::print(stderr, "{}\n", s.error());
+      return 2;
+    }
+    if (!s->ego) {
+      fmt::print(stderr, "{}: error: the scenario has no ego task (see simulator/proto/scenario.proto)\n", f.string());
+      return 2;
+    }
+    scenarios.emplace_back(f.filename().string(), std::move(*s));
+  }
+  if (scenarios.empty()) {
+    fmt::print(stderr, "pmp_scenarios: no scenario files\n");
+    return 2;
+  }
+  std::vector<Mode> modes;
+  const std::string list = *cli.value("modes");
+  for (std::size_t from = 0; from <= list.size();) {
+    const std::size_t comma = std::min(list.find(',', from), list.size());
+    const std::string name = list.substr(from, comma - from);
+    if (name == "ics_exact" || name == "ics_cv" || name == "noics_exact" || name == "noics_cv") {
+      modes.push_back({name, name.starts_with("ics"), name.ends_with("exact")});
+    } else {
+      fmt::print(stderr, "pmp_scenarios: unknown mode '{}' (ics_exact, ics_cv, noics_exact, noics_cv)\n", name);
+      return 64;
+    }
+    from = comma + 1;
+  }
+
+  std::vector<std::string> mode_json;
+  for (const Mode& mode : modes) {
+    std::vector<Result> results;
+    for (const auto& [file, scenario] : scenarios) results.push_back(run(*premises, file, scenario, mode, nodes));
+    int collisions = 0, passive = 0, reached = 0, colliding_scenarios = 0;
+    double time_sum = 0.0, min_ped = std::numeric_limits<double>::infinity(), ics_us = 0.0;
+    std::vector<double> cycles, timed;
+    std::vector<std::string> failed;
+    for (const Result& r : results) {
+      collisions += r.collisions;
+      passive += r.passive;
+      colliding_scenarios += r.collisions > 0;
+      if (r.reached) {
+        ++reached;
+        time_sum += r.time_to_goal;
+      } else {
+        failed.push_back(r.file);
+      }
+      min_ped = std::min(min_ped, r.min_pedestrian);
+      cycles.insert(cycles.end(), r.cycle_ms.begin(), r.cycle_ms.end());
+      timed.push_back(static_cast<double>(r.timed_nodes));
+      ics_us += r.ics_us / static_cast<double>(results.size());
+    }
+    const double n = static_cast<double>(results.size());
+    const double reached_pct = 100.0 * reached / n;
+    const double mean_time = reached > 0 ? time_sum / reached : std::numeric_limits<double>::quiet_NaN();
+    const double p50 = bench::percentile(cycles, 0.5), p99 = bench::percentile(cycles, 0.99);
+    const double nodes_timed = bench::percentile(timed, 0.5);
+    mode_json.push_back(fmt::format(
+        R"({{"mode": "{}", "scenarios": {}, "collisions": {}, "passive_collisions": {}, "colliding_scenarios_pct": {:.1f}, )"
+        R"("goal_reached_pct": {:.1f}, "mean_time_to_goal_s": {}, "min_distance_to_pedestrians_m": {}, )"
+        R"("cycle_ms_p50": {:.2f}, "cycle_ms_p99": {:.2f}, "nodes_per_cycle": {:.0f}, "ics_check_us_mean": {:.2f}}})",
+        mode.name, results.size(), collisions, passive, 100.0 * colliding_scenarios / n, reached_pct,
+        jsonNumber(mean_time), jsonNumber(min_ped), p50, p99, nodes_timed, ics_us));
+    if (!cli.flag("json")) {
+      fmt::print("{:12} {} scenarios: {} collisions ({} passive, {} scenarios), goal {:.1f} %, {:.1f} s to goal, "
+                 "min pedestrian distance {:.2f} m, cycle p50 {:.1f} ms p99 {:.1f} ms, {:.0f} nodes per 100 ms, "
+                 "ICS check {:.2f} us\n",
+                 mode.name, results.size(), collisions, passive, colliding_scenarios, reached_pct, mean_time, min_ped, p50,
+                 p99, nodes_timed, ics_us);
+      for (const Result& r : results) {
+        if (r.collisions > 0 || !r.reached) {
+          fmt::print("    {}: {}{}\n", r.file, r.reached ? "reached" : "not reached",
+                     r.collisions > 0 ? fmt::format(", {} collisions ({} passive)", r.collisions, r.passive) : "");
+        }
+      }
+    }
+  }
+  if (cli.flag("json")) {
+    std::string joined;
+    for (const auto& m : mode_json) joined += (joined.empty() ? "" : ", ") + m;
+    fmt::print(R"({{"scenarios": {}, "nodes_budget_per_cycle": {}, "modes": [{}]}})" "\n", scenarios.size(), nodes, joined);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace avp::car
+
+int main(int argc, char** argv) { return avp::car::main(argc, argv); }

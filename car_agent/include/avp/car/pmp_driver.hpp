@@ -1,0 +1,63 @@
+#pragma once
+
+#include "avp/car/partial_motion_planner.hpp"
+#include "avp/car/trajectory_tracker.hpp"
+
+namespace avp::car {
+
+// The PMP cycle around the planner (DESIGN.md section 5.4): the car always
+// follows a committed trajectory — a partial motion and its braking escape.
+// Every cycle re-checks it against the new model of the future, plans from
+// the state it will be in one cycle ahead, and commits the new partial
+// motion when it gets closer to the goal than what is committed; when a
+// cycle finds nothing better it keeps the committed trajectory, which ends
+// in its escape. When the new predictions condemn what is committed, the car
+// brakes along the first free escape from where it is (or straight, if none
+// is free: the predictions were wrong).
+class PmpDriver {
+ public:
+  PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config = {}, TrackerConfig tracker = {});
+
+  // One planning cycle at time t (the car's state measured now).
+  void cycle(const VehicleState& actual, double t, const PlanGoal& goal);
+  // Follows a geometric path (a parking manoeuvre: parking_manoeuvre.hpp)
+  // driven at `speed` from now, as the planner would a tree of one branch:
+  // every cycle commits the longest prefix of what is left of it that is
+  // free and ends in an ICS-free state, followed by that state's escape.
+  // False: its first cycle found no such prefix (the caller plans instead).
+  bool commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t);
+  bool followingPath() const { return following_path_; }
+
+  // The command for now, from the committed trajectory.
+  VehicleControl command(const VehicleState& actual, double t) const;
+
+  const Trajectory& committed() const { return committed_; }
+  PartialMotionPlanner& planner() { return planner_; }
+  const PartialMotionPlanner& planner() const { return planner_; }
+
+  struct Stats {
+    long cycles = 0;
+    long replaced = 0;     // cycles whose plan was committed
+    long kept = 0;         // cycles that kept what was committed
+    long emergencies = 0;  // committed trajectories condemned by new predictions
+    long nodes = 0;
+    std::vector<double> cycle_s;  // wall time per cycle
+  };
+  const Stats& stats() const { return stats_; }
+
+ private:
+  bool stillFree(double from) const;
+
+  const VehicleModel& model_;
+  const FutureModel& future_;
+  PartialMotionPlanner planner_;
+  TrajectoryTracker tracker_;
+  Trajectory committed_;
+  double partial_end_ = 0.0;
+  bool following_path_ = false;
+  Trajectory path_;  // the geometric path being followed, as a trajectory
+  bool commitPathPrefix(double t0);
+  Stats stats_;
+};
+
+}  // namespace avp::car

@@ -1,0 +1,31 @@
+#pragma once
+
+#include "avp/car/trajectory.hpp"
+
+namespace avp::car {
+
+struct TrackerConfig {
+  double speed_gain = 1.5;     // 1/s: acceleration per m/s of speed error
+  double along_gain = 0.8;     // 1/s^2: acceleration per m behind the reference
+  double lateral_gain = 0.6;   // rad per m of lateral error
+  double heading_gain = 1.2;   // rad per rad of heading error
+  double steering_gain = 4.0;  // 1/s: steering rate per rad of steering error
+};
+
+// Turns a planned trajectory into vehicle commands: the plan's own control
+// (feedforward) plus feedback on where the car is against where the plan
+// says it should be at this time — along-track and speed error into the
+// acceleration, lateral and heading error into the steering (the heading
+// term mirrored when reversing).
+class TrajectoryTracker {
+ public:
+  TrajectoryTracker(const VehicleModel& model, TrackerConfig config = {});
+
+  VehicleControl command(const Trajectory& plan, const VehicleState& actual, double t) const;
+
+ private:
+  const VehicleModel& model_;
+  TrackerConfig config_;
+};
+
+}  // namespace avp::car
