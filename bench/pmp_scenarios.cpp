@@ -60,8 +60,10 @@ struct Result {
 
 // The cover's safety margin and the obstacle field's cells: slim enough to
 // drive into a place between two parked cars (see README, Performance).
+bool g_trace = false;  // --trace: the closed loop's progress on stderr
+
 constexpr double kCarMargin = 0.04;
-constexpr double kSpeedMargin = 0.06;  // m per m/s
+constexpr double kSpeedMargin = 0.08;  // m per m/s
 // A Reeds-Shepp path changes curvature at once; the steering cannot: slowly.
 constexpr double kManoeuvreSpeed = 0.5;
 constexpr double kFieldResolution = 0.025;
@@ -115,6 +117,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   std::vector<Pose2> itinerary{task.start.pose()};
   std::size_t precise_from = static_cast<std::size_t>(-1);
   std::optional<ParkingManoeuvre> manoeuvre;
+  double best_room = 0.0;
   double turning = 1.25 * params.minTurningRadius();
   if (!task.goal_place.empty()) {
     const Place& place = *premises.findPlace(task.goal_place);
@@ -135,10 +138,12 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
           const double dir = std::cos(task.start.heading) >= 0.0 ? 1.0 : -1.0;
           const Pose2 approach(final_goal.pose.x() - dir * back, y, task.start.heading);
           auto rs = reedsShepp(approach, final_goal.pose, k * params.minTurningRadius(), 0.25);
-          const bool free = std::none_of(rs.path.begin(), rs.path.end(),
-                                         [&](const Pose2& p) { return future.collidesStatic(p, kManoeuvreSpeed); });
-          if (free && (!manoeuvre || rs.length < manoeuvre->length)) {
+          // The one with the most room along it: the car will not follow it exactly.
+          double room = std::numeric_limits<double>::infinity();
+          for (const Pose2& p : rs.path) room = std::min(room, future.clearance(p, 0.0));
+          if (room > kSpeedMargin * kManoeuvreSpeed && room > best_room) {
             manoeuvre = rs;
+            best_room = room;
             turning = k * params.minTurningRadius();
           }
         }
@@ -155,6 +160,10 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   ItineraryFollower follower(itinerary, final_goal, 8.0, precise_from);
 
   PmpConfig pc;
+  // Predictions (and the standing of braking trajectories) over 8 s: the
+  // scripted cars never yield, and a car stopped in their way for longer
+  // than the horizon is hit.
+  pc.horizon_s = 8.0;
   pc.max_nodes = nodes_per_cycle;
   pc.max_wall_s = 0.0;
   pc.ics_check = mode.ics;
@@ -169,7 +178,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
     PartialMotionPlanner probe(model, future, timed);
     const auto plan = probe.plan(task.start, 0.0, follower.localGoal(task.start.pose()));
     r.timed_nodes = plan ? plan->nodes : 0;
-    if (getenv("AVP_DEBUG_PROBE")) fmt::print(stderr, "{}: {} nodes of {} attempts\n", file, r.timed_nodes, plan ? plan->attempts : 0);
+    if (g_trace) fmt::print(stderr, "{}: {} nodes of {} attempts\n", file, r.timed_nodes, plan ? plan->attempts : 0);
   }
 
   const TimeNs command_step = fromSeconds(0.05);
@@ -188,10 +197,10 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
     if (near_manoeuvre) {
       const auto path = reedsShepp(ego.pose(), final_goal.pose, turning, 0.25);
       const bool committed = path.length < 1.6 * manoeuvre->length && driver.commitPath(path.path, kManoeuvreSpeed, ego, now);
-      if (getenv("AVP_DEBUG_PROBE")) fmt::print(stderr, "t {:.1f} manoeuvre of {:.1f} m: {}\n", now, path.length, committed);
+      if (g_trace) fmt::print(stderr, "t {:.1f} manoeuvre of {:.1f} m: {}\n", now, path.length, committed);
     }
     driver.cycle(ego, now, goal);
-    if (getenv("AVP_DEBUG_PROBE") && std::fmod(now + 1e-6, 2.0) < 0.1) {
+    if (g_trace && std::fmod(now + 1e-6, 2.0) < 0.1) {
       fmt::print(stderr, "t {:.1f} ego ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) goal ({:.2f}, {:.2f}, {:.2f}) final {} replaced {} kept {} emergencies {}\n", now, ego.x,
                  ego.y, ego.heading, ego.speed, goal.pose.x(), goal.pose.y(), goal.pose.heading(), goal.heading_matters,
                  driver.stats().replaced, driver.stats().kept, driver.stats().emergencies);
@@ -216,7 +225,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   }
   for (const sim::Collision& c : world.collisionMonitor().collisions()) {
     if (c.car_id != "ego") continue;
-    if (getenv("AVP_DEBUG_PROBE")) fmt::print(stderr, "collision t {:.2f} with {} passive {}\n", toSeconds(c.onset), c.other_id, c.passive);
+    if (g_trace) fmt::print(stderr, "collision t {:.2f} with {} passive {}\n", toSeconds(c.onset), c.other_id, c.passive);
     ++r.collisions;
     r.passive += c.passive;
   }
@@ -239,8 +248,10 @@ int main(int argc, char** argv) {
   cli.addOption("limit", "N", "the first N scenarios only (0: all)", "0");
   cli.addOption("nodes", "N", "tree nodes per planning cycle in the closed loop", "150");
   cli.addOption("modes", "LIST", "comma-separated modes", "ics_exact,ics_cv,noics_exact,noics_cv");
+  cli.addFlag("trace", "the closed loop's progress on stderr (every 2 s, manoeuvres, collisions)");
   if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   (void)setupLogging("pmp_scenarios", "error");
+  g_trace = cli.flag("trace");
   auto premises = loadPremisesFile(*cli.value("map"));
   if (!premises) {
     fmt::print(stderr, "{}\n", premises.error().format());
@@ -344,11 +355,12 @@ int main(int argc, char** argv) {
                  "ICS check {:.2f} us\n",
                  mode.name, results.size(), collisions, passive, colliding_scenarios, reached_pct, mean_time, min_ped, p50,
                  p99, nodes_timed, ics_us);
-      for (const Result& r : results) {
-        if (r.collisions > 0 || !r.reached) {
-          fmt::print("    {}: {}{}\n", r.file, r.reached ? "reached" : "not reached",
-                     r.collisions > 0 ? fmt::format(", {} collisions ({} passive)", r.collisions, r.passive) : "");
-        }
+    }
+    // The scenarios that failed, to stderr, whatever the output format.
+    for (const Result& r : results) {
+      if (r.collisions > 0 || !r.reached) {
+        fmt::print(stderr, "  {} {}: {}{}\n", mode.name, r.file, r.reached ? "reached" : "not reached",
+                   r.collisions > 0 ? fmt::format(", {} collisions ({} passive)", r.collisions, r.passive) : "");
       }
     }
   }

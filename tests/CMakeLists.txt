@@ -71,6 +71,7 @@ add_executable(avp_sim_tests sim/laser_test.cpp sim/world_test.cpp sim/tick_barr
 target_link_libraries(avp_sim_tests PRIVATE avp::sim GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_sim_tests PRIVATE
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
+  AVP_SCENARIO_DIR="${AVP_SOURCE_ROOT}/deploy/scenarios/pmp"
   AVP_README="${AVP_SOURCE_ROOT}/README.md")
 gtest_discover_tests(avp_sim_tests DISCOVERY_TIMEOUT 60)
 
@@ -118,6 +119,14 @@ gtest_discover_tests(avp_car_tests DISCOVERY_TIMEOUT 60)
 if(TARGET bof_bench)
   add_test(NAME bench.bof_bench_runs COMMAND bof_bench --benchmark_min_time=0.01 --benchmark_filter=/66000)
   set_tests_properties(bench.bof_bench_runs PROPERTIES PASS_REGULAR_EXPRESSION "ns_per_cell")
+endif()
+if(TARGET pmp_scenarios)
+  add_test(NAME bench.pmp_scenarios_reports COMMAND pmp_scenarios --json --limit 2 --nodes 60)
+  set_tests_properties(bench.pmp_scenarios_reports PROPERTIES PASS_REGULAR_EXPRESSION "\"mode\": \"noics_cv\"")
+endif()
+if(TARGET collision_bench)
+  add_test(NAME bench.collision_bench_runs COMMAND collision_bench --benchmark_min_time=0.01)
+  set_tests_properties(bench.collision_bench_runs PROPERTIES PASS_REGULAR_EXPRESSION "BM_FclBroadPhase")
 endif()
 if(TARGET wog_bench)
   add_test(NAME bench.wog_bench_reports COMMAND wog_bench --json --scans 40)

@@ -14,6 +14,7 @@ ItineraryFollower::ItineraryFollower(std::vector<Pose2> itinerary, PlanGoal fina
     arc_[i] = arc_[i - 1] + (points_[i].translation() - points_[i - 1].translation()).norm();
   }
   precise_arc_ = precise_from < points_.size() ? arc_[precise_from] : arc_.back() + 1.0;
+  if (final_.heading_matters) final_.max_speed = std::min(final_.max_speed, 1.0);
 }
 
 double ItineraryFollower::remaining() const { return arc_.back() - progress_; }
@@ -54,6 +55,7 @@ PlanGoal ItineraryFollower::at(double target, bool precise) const {
   g.heading_matters = precise;
   g.tolerance_m = precise ? 0.6 : 1.0;
   g.tolerance_rad = 0.35;
+  if (precise) g.max_speed = 1.0;
   return g;
 }
 

@@ -109,6 +109,8 @@ class NineControlSampler : public oc::DirectedControlSampler {
     }
   }
 
+  void setSpeedLimit(double v) { speed_limit_ = v; }
+
   unsigned int sampleTo(oc::Control* control, const ob::State* source, ob::State* dest) override {
     return sampleTo(control, nullptr, source, dest);
   }
@@ -139,7 +141,8 @@ class NineControlSampler : public oc::DirectedControlSampler {
       for (int k = 1; k <= steps && valid; ++k) {
         s = model_.stepMidpoint(s, controls_[i], h);
         // Above the planner's speed only while slowing down to it.
-        valid = (s.speed <= config_.max_speed + 1e-9 || s.speed < s0.speed) && s.speed >= -p.max_reverse_speed - 1e-9 &&
+        valid = (s.speed <= speed_limit_ + 1e-9 || s.speed < s0.speed) && s.speed >= -speed_limit_ - 1e-9 &&
+                s.speed >= -p.max_reverse_speed - 1e-9 &&
                 !future_.collides(s.pose(), t0 + k * h, s.speed);
       }
       if (!valid || t_end + model_.brakingTime(s.speed) > ics_.horizonEnd()) continue;
@@ -174,6 +177,7 @@ class NineControlSampler : public oc::DirectedControlSampler {
   const PmpConfig& config_;
   SamplerStats& stats_;
   std::array<VehicleControl, 9> controls_;
+  double speed_limit_ = 2.0;
 };
 
 class LocalGoal : public ob::GoalSampleableRegion {
@@ -230,6 +234,7 @@ struct PartialMotionPlanner::Ompl {
   oc::SpaceInformationPtr si;
   std::shared_ptr<oc::RRT> rrt;
   SamplerStats stats;
+  NineControlSampler* sampler = nullptr;  // owned by the planner
   long ics_checks_total = 0;
   double ics_us_total = 0.0;
 };
@@ -275,7 +280,9 @@ PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const Futu
   o.si->setPropagationStepSize(config_.edge_s);
   o.si->setMinMaxControlDuration(1, 1);
   o.si->setDirectedControlSamplerAllocator([this](const oc::SpaceInformation* si) {
-    return std::make_shared<NineControlSampler>(si, model_, future_, ics_, config_, ompl_->stats);
+    auto sampler = std::make_shared<NineControlSampler>(si, model_, future_, ics_, config_, ompl_->stats);
+    ompl_->sampler = sampler.get();
+    return sampler;
   });
   o.si->setup();
   o.rrt = std::make_shared<oc::RRT>(o.si);
@@ -323,6 +330,8 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   pdef->setGoal(std::make_shared<LocalGoal>(o.si, goal, t0 + 0.5 * config_.horizon_s, 0.7 * config_.max_speed));
   o.rrt->clear();
   o.rrt->setProblemDefinition(pdef);
+  o.rrt->setup();  // allocates the sampler
+  if (o.sampler) o.sampler->setSpeedLimit(std::min(config_.max_speed, goal.max_speed));
 
   o.stats = {};
   const long max_nodes = config_.max_nodes;

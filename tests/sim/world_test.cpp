@@ -1,5 +1,7 @@
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -289,6 +291,36 @@ TEST(Scenario, ErrorsNameTheLine) {
   const auto outside = loadScenarioText("actor { id: \"b\" waypoint { t_s: 0 x: 500 y: 1 } }", "o", defaultMap());
   ASSERT_FALSE(outside.has_value());
   EXPECT_NE(outside.error().find("outside the premises"), std::string::npos);
+}
+
+TEST(Scenario, TheEgoTaskIsReadAndChecked) {
+  const auto good = loadScenarioText("ego { x: 12 y: 7 heading_deg: 90 speed: 1 goal_place: \"A05\" time_limit_s: 30 }",
+                                     "good", defaultMap());
+  ASSERT_TRUE(good.has_value()) << good.error();
+  ASSERT_TRUE(good->ego.has_value());
+  EXPECT_NEAR(good->ego->start.heading, std::numbers::pi / 2, 1e-12);
+  EXPECT_EQ(good->ego->goal_place, "A05");
+  EXPECT_DOUBLE_EQ(good->ego->time_limit_s, 30.0);
+  const auto no_goal = loadScenarioText("ego { x: 12 y: 7 heading_deg: 0 }", "g", defaultMap());
+  ASSERT_FALSE(no_goal.has_value());
+  EXPECT_NE(no_goal.error().find("needs goal_place, or goal_x and goal_y"), std::string::npos) << no_goal.error();
+  const auto bad_place = loadScenarioText("ego { x: 12 y: 7 heading_deg: 0 goal_place: \"Q1\" }", "p", defaultMap());
+  ASSERT_FALSE(bad_place.has_value());
+  EXPECT_NE(bad_place.error().find("p:1: error: ego: goal_place 'Q1'"), std::string::npos) << bad_place.error();
+  const auto nan = loadScenarioText("ego { x: nan y: 7 heading_deg: 0 goal_x: 1 goal_y: 1 }", "n", defaultMap());
+  ASSERT_FALSE(nan.has_value());
+}
+
+TEST(Scenario, EveryShippedPlannerScenarioLoads) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(AVP_SCENARIO_DIR)) {
+    if (entry.path().extension() != ".textproto") continue;
+    ++files;
+    const auto s = loadScenarioFile(entry.path(), defaultMap());
+    ASSERT_TRUE(s.has_value()) << s.error();
+    EXPECT_TRUE(s->ego.has_value()) << entry.path();
+  }
+  EXPECT_GE(files, 200);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -35,6 +36,9 @@ struct PlanGoal {
   bool heading_matters = false;
   double tolerance_m = 1.0;
   double tolerance_rad = 0.15;
+  // m/s: slower than the planner's own bound near a manoeuvre (tracking
+  // errors grow with speed, and the room there is small).
+  double max_speed = std::numeric_limits<double>::infinity();
 };
 
 // What a cycle found: the partial motion (from the start state to a node
