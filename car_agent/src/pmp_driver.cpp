@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace avp::car {
 
@@ -27,21 +28,16 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
   ++stats_.cycles;
   const double cycle = planner_.config().cycle_s;
   IcsChecker& ics = planner_.ics();
+  ics.setHorizonEnd(t + planner_.config().horizon_s);
   if (committed_.empty() || committed_.back().t < t) {
     // Nothing committed (the first cycle): brake from where the car is.
-    ics.setHorizonEnd(t + planner_.config().horizon_s);
-    auto escape = ics.escape(actual, t);
-    committed_ = escape ? *escape : ics.brakeStraight(actual, t);
+    committed_ = brakeFrom(actual, t);
     partial_end_ = t;
-  } else {
-    ics.setHorizonEnd(t + planner_.config().horizon_s);
-    if (!stillFree(t)) {
-      ++stats_.emergencies;
-      auto escape = ics.escape(actual, t);
-      committed_ = escape ? *escape : ics.brakeStraight(actual, t);
-      partial_end_ = t;
-      following_path_ = false;
-    }
+  } else if (!stillFree(t)) {
+    ++stats_.emergencies;
+    committed_ = brakeFrom(actual, t);
+    partial_end_ = t;
+    following_path_ = false;
   }
   if (following_path_) {
     following_path_ = path_.back().t > t;  // until it has been driven
@@ -80,39 +76,59 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
 bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t) {
   if (path.size() < 2 || !(speed > 0.0)) return false;
   const VehicleParams& p = model_.params();
-  const double dt = 0.05;
-  // Samples every dt at `speed` along the path (negative where the path
-  // reverses: the heading then points against the motion), the steering
-  // from the curvature, braking to a stop at the end.
-  Trajectory out;
-  double time = t;
+  // Forward paths only: a cusp would need a stop the rollout does not make.
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const Vec2 d = path[i + 1].translation() - path[i].translation();
-    const double length = d.norm();
-    if (length < 1e-6) continue;
-    const Vec2 forward(std::cos(path[i].heading()), std::sin(path[i].heading()));
-    const double direction = d.dot(forward) >= 0.0 ? 1.0 : -1.0;
-    const double turn = std::remainder(path[i + 1].heading() - path[i].heading(), 2.0 * M_PI);
-    const double curvature = direction * turn / length;
-    const double steering = std::clamp(std::atan(curvature * p.wheelbase), -p.max_steering_angle, p.max_steering_angle);
-    const int steps = std::max(1, static_cast<int>(std::ceil(length / (speed * dt))));
-    for (int k = 0; k < steps; ++k) {
-      const double s = static_cast<double>(k) / steps;
-      const Vec2 at = path[i].translation() + s * d;
-      const double heading = path[i].heading() + s * turn;
-      out.push_back({time, {at.x(), at.y(), heading, direction * speed, steering}, {0.0, 0.0}});
-      time += length / (speed * steps);
+    if (d.dot(Vec2(std::cos(path[i].heading()), std::sin(path[i].heading()))) < -1e-9) return false;
+  }
+  std::vector<double> arc(path.size(), 0.0);
+  for (std::size_t i = 1; i < path.size(); ++i) arc[i] = arc[i - 1] + (path[i].translation() - path[i - 1].translation()).norm();
+  // The trajectory the car will drive: the model from its state now,
+  // steered by pure pursuit along the path (its curvature jumps, the
+  // steering cannot), the speed eased to `speed` and down to a stop at the
+  // end. What is checked is then what is driven.
+  const double dt = 0.05, lookahead = 1.5;
+  Trajectory out;
+  VehicleState s = actual;
+  double time = t;
+  std::size_t seg = 0;
+  for (int step = 0; step < 4000; ++step) {
+    // The projection on the path, never going back.
+    double best = std::numeric_limits<double>::infinity(), along = arc[seg];
+    for (std::size_t i = seg; i + 1 < path.size() && arc[i] < along + 3.0; ++i) {
+      const Vec2 a = path[i].translation(), ab = path[i + 1].translation() - a;
+      const double u = std::clamp((s.pose().translation() - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
+      const double d = (a + u * ab - s.pose().translation()).norm();
+      if (d < best) {
+        best = d;
+        along = arc[i] + u * ab.norm();
+        seg = i;
+      }
     }
+    const double left = arc.back() - along;
+    if (left < 0.05 && std::abs(s.speed) < 0.05) break;
+    const double target_arc = std::min(arc.back(), along + lookahead);
+    std::size_t j = seg;
+    while (j + 1 < path.size() && arc[j + 1] < target_arc) ++j;
+    const double u = j + 1 < path.size() ? (target_arc - arc[j]) / std::max(1e-9, arc[j + 1] - arc[j]) : 1.0;
+    const Vec2 target = j + 1 < path.size() ? path[j].translation() + u * (path[j + 1].translation() - path[j].translation())
+                                            : path.back().translation();
+    const Vec2 local = s.pose().inverseTransformPoint(target);
+    const double ld2 = std::max(0.25, local.squaredNorm());
+    const double steer = std::clamp(std::atan(2.0 * p.wheelbase * local.y() / ld2), -p.max_steering_angle, p.max_steering_angle);
+    const double gamma = std::clamp(4.0 * (steer - s.steering), -p.max_steering_rate, p.max_steering_rate);
+    // Ease to `speed`, and brake so as to stop where the path ends.
+    const double stop_speed = std::sqrt(std::max(0.0, 2.0 * 0.5 * p.max_deceleration * left));
+    const double v_target = std::min(speed, stop_speed);
+    const double a = std::clamp(2.0 * (v_target - s.speed), -p.max_deceleration, p.max_acceleration);
+    const VehicleControl u_cmd{a, gamma};
+    out.push_back({time, s, u_cmd});
+    s = model_.stepMidpoint(s, u_cmd, dt);
+    if (s.speed < 0.0) s.speed = 0.0;  // easing, never reversing
+    time += dt;
   }
-  VehicleState end{path.back().x(), path.back().y(), path.back().heading(), 0.0, out.empty() ? 0.0 : out.back().state.steering};
-  out.push_back({time, end, {0.0, 0.0}});
-  // Feedforward: the steering rate between samples.
-  for (std::size_t i = 0; i + 1 < out.size(); ++i) {
-    const double h = out[i + 1].t - out[i].t;
-    out[i].control.steering_rate =
-        std::clamp((out[i + 1].state.steering - out[i].state.steering) / h, -p.max_steering_rate, p.max_steering_rate);
-  }
-  (void)actual;
+  s.speed = 0.0;
+  out.push_back({time, s, {0.0, 0.0}});
   path_ = std::move(out);
   planner_.ics().setHorizonEnd(t + planner_.config().horizon_s);
   committed_.clear();
@@ -136,7 +152,8 @@ bool PmpDriver::commitPathPrefix(double t0) {
     last = i;
   }
   for (std::size_t k = last + 1; k-- > first;) {
-    auto escape = ics.escape(path_[k].state, path_[k].t);
+    auto escape = planner_.config().ics_check ? ics.escape(path_[k].state, path_[k].t)
+                                              : std::optional<Trajectory>(ics.brakeStraight(path_[k].state, path_[k].t));
     if (!escape) continue;
     Trajectory next;
     for (const TimedState& s : committed_) {
@@ -149,6 +166,14 @@ bool PmpDriver::commitPathPrefix(double t0) {
     return true;
   }
   return false;
+}
+
+Trajectory PmpDriver::brakeFrom(const VehicleState& actual, double t) const {
+  // Without the ICS check (evaluations only) there is no escape to look for.
+  const IcsChecker& ics = planner_.ics();
+  if (!planner_.config().ics_check) return ics.brakeStraight(actual, t);
+  auto escape = ics.escape(actual, t);
+  return escape ? *escape : ics.brakeStraight(actual, t);
 }
 
 VehicleControl PmpDriver::command(const VehicleState& actual, double t) const {

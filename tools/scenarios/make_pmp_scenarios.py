@@ -78,7 +78,7 @@ def crossing(r, i):
         north_to_south = r.random() < 0.5
         y_from, y_to = (12.3, 4.8) if north_to_south else (4.8, 12.3)
         # Reach the ego's lane when the car's front (3.6 m ahead of the rear axle) gets there.
-        t_lane = when(xc - 3.6, x0) + r.uniform(-1.5, 1.0)
+        t_lane = when(xc - 3.6, x0) + r.uniform(-1.0, 0.6)
         t_from = max(0.5, t_lane - abs(EGO_Y - y_from) / v)
         t_to = t_from + abs(y_to - y_from) / v
         body += walker(f"walker-{w}", [(0.0, xc, y_from), (t_from, xc, y_from), (t_to, xc, y_to), (t_to + 20, xc + 8, y_to)])
@@ -93,7 +93,7 @@ def hidden(r, i):
     body = ego(f"hidden {i}", x0, (min(52.0, xg + r.uniform(12, 18)), EGO_Y, 0.0))
     body += "".join(f'parked_place: "{p}"\n' for p in parked)
     v = r.uniform(1.0, 1.5)
-    t_lane = when(xg - 3.6, x0) + r.uniform(-1.2, 0.6)
+    t_lane = when(xg - 3.6, x0) + r.uniform(-0.9, 0.4)
     t_from = max(0.5, t_lane - (EGO_Y - 4.0) / v)
     body += walker("walker-0", [(0.0, xg, 3.0), (t_from, xg, 4.0), (t_from + (12.3 - 4.0) / v, xg, 12.3),
                                 (t_from + 30, xg - 6, 12.3)])

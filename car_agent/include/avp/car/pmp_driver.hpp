@@ -47,6 +47,9 @@ class PmpDriver {
 
  private:
   bool stillFree(double from) const;
+  // The escape from `actual` (the first free braking trajectory), or plain
+  // braking when there is none or the ICS check is off.
+  Trajectory brakeFrom(const VehicleState& actual, double t) const;
 
   const VehicleModel& model_;
   const FutureModel& future_;
