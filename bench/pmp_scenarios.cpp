@@ -11,7 +11,8 @@
 // min_distance_to_pedestrians_m, cycle_ms_p50 / p99 (the budgeted cycles of
 // the closed loop), nodes_per_cycle (median over scenarios of the nodes one
 // 100 ms wall-clock cycle adds from the start state, each ICS-checked in the
-// ICS modes), ics_check_us_mean.
+// ICS modes; the goal's tolerance is 0 there, or RRT would stop at its first
+// exact solution), ics_check_us_mean.
 //
 // The closed loop: a planning cycle every 0.1 s of simulated time with a
 // budget of --nodes tree nodes (lockstep: work, not wall time), commands at
@@ -176,7 +177,11 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
     timed.max_nodes = 0;
     timed.max_wall_s = 0.1;
     PartialMotionPlanner probe(model, future, timed);
-    const auto plan = probe.plan(task.start, 0.0, follower.localGoal(task.start.pose()));
+    // A goal it never quite reaches: RRT stops at the first exact solution,
+    // and what is measured is how fast the tree grows over a whole cycle.
+    PlanGoal unreachable = follower.localGoal(task.start.pose());
+    unreachable.tolerance_m = 0.0;
+    const auto plan = probe.plan(task.start, 0.0, unreachable);
     r.timed_nodes = plan ? plan->nodes : 0;
     if (g_trace) fmt::print(stderr, "{}: {} nodes of {} attempts\n", file, r.timed_nodes, plan ? plan->attempts : 0);
   }

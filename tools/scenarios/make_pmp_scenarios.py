@@ -139,14 +139,14 @@ def blocked(r, i):
     # A van standing in the ego's lane (a car actor with one waypoint).
     body += car("van", [(0.0, xb, EGO_Y + r.uniform(-0.3, 0.3), 0.0)])
     if r.random() < 0.5:
-        # An oncoming car that waits its turn beyond the van (10 s), then goes on.
+        # An oncoming car that waits its turn beyond the van (25 s), then goes on.
         v = r.uniform(1.5, 2.0)
         t0 = r.uniform(0.0, 4.0)
         x_wait = xb + r.uniform(9.0, 12.0)
         t_wait = t0 + (54.0 - x_wait) / v
         body += car("car-0", [(0.0, 54.0, NORTH_Y, 180.0), (t0, 54.0, NORTH_Y, 180.0),
-                              (t_wait, x_wait, NORTH_Y, 180.0), (t_wait + 10.0, x_wait, NORTH_Y, 180.0),
-                              (t_wait + 10.0 + (x_wait - 11.0) / v, 11.0, NORTH_Y, 180.0)])
+                              (t_wait, x_wait, NORTH_Y, 180.0), (t_wait + 25.0, x_wait, NORTH_Y, 180.0),
+                              (t_wait + 25.0 + (x_wait - 11.0) / v, 11.0, NORTH_Y, 180.0)])
     return body
 
 
