@@ -146,20 +146,14 @@ class NineControlSampler : public oc::DirectedControlSampler {
                 !future_.collides(s.pose(), t0 + k * h, s.speed);
       }
       if (!valid || t_end + model_.brakingTime(s.speed) > ics_.horizonEnd()) continue;
-      if (!config_.ics_check) {
-        if (future_.collides(s.pose(), t_end, s.speed)) continue;
-        auto* u = control->as<oc::RealVectorControlSpace::ControlType>();
-        u->values[0] = controls_[i].acceleration;
-        u->values[1] = controls_[i].steering_rate;
-        toOmpl(s, t_end, dest);
-        ++stats_.nodes;
-        return 1;
+      // The end must be ICS-free (off only for the baseline of evaluations).
+      if (config_.ics_check) {
+        const auto start = Clock::now();
+        const bool ics = ics_.isIcs(s, t_end);
+        stats_.ics_us += std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+        ++stats_.ics_checks;
+        if (ics) continue;
       }
-      const auto start = Clock::now();
-      const bool ics = ics_.isIcs(s, t_end);
-      stats_.ics_us += std::chrono::duration<double, std::micro>(Clock::now() - start).count();
-      ++stats_.ics_checks;
-      if (ics) continue;
       auto* u = control->as<oc::RealVectorControlSpace::ControlType>();
       u->values[0] = controls_[i].acceleration;
       u->values[1] = controls_[i].steering_rate;
