@@ -12,6 +12,8 @@ add_library(avp_parking STATIC
   src/place_allocator.cpp
   src/journal.cpp
   src/parking_service.cpp
+  src/assignment.cpp
+  src/multi_target_tracker.cpp
 )
 add_library(avp::parking ALIAS avp_parking)
 target_include_directories(avp_parking PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
