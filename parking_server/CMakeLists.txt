@@ -14,6 +14,8 @@ add_library(avp_parking STATIC
   src/parking_service.cpp
   src/assignment.cpp
   src/multi_target_tracker.cpp
+  src/grow_when_required.cpp
+  src/growing_hmm.cpp
 )
 add_library(avp::parking ALIAS avp_parking)
 target_include_directories(avp_parking PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

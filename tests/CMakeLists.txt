@@ -90,7 +90,7 @@ endif()
 
 # ---------------------------------------------------------------- parking server
 add_executable(avp_parking_tests parking/route_planner_test.cpp parking/journal_test.cpp
-  parking/parking_service_test.cpp parking/tracker_test.cpp)
+  parking/parking_service_test.cpp parking/tracker_test.cpp parking/growing_hmm_test.cpp)
 target_link_libraries(avp_parking_tests PRIVATE avp::parking GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_parking_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
 gtest_discover_tests(avp_parking_tests DISCOVERY_TIMEOUT 60)
