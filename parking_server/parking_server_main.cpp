@@ -14,6 +14,7 @@
 #include "avp/dds/shutdown.hpp"
 #include "avp/dds/writer.hpp"
 #include "avp/parking/group_commit.hpp"
+#include "avp/parking/multi_target_tracker.hpp"
 #include "avp/parking/parking_service.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/util/logging.hpp"
@@ -33,7 +34,38 @@ struct InvalidRequest {
   std::uint64_t request_id;
   std::string reason;
 };
-using Message = std::variant<ParkingRequest, OperatorRequest, CarStatus, VehicleSightings, ClockTick, InvalidRequest>;
+using Message =
+    std::variant<ParkingRequest, OperatorRequest, CarStatus, VehicleSightings, Detections, ClockTick, InvalidRequest>;
+
+// The tracks the server publishes on avp/moving_objects: confirmed ones, with
+// constant-velocity predictions every 0.5 s up to 5 s whose spread comes from
+// the track's covariance (the motion-pattern model is not wired in yet).
+MovingObjects movingObjects(const MultiTargetTracker& tracker, TimeNs now) {
+  MovingObjects out;
+  out.stamp = now;
+  for (const Track& t : tracker.tracks()) {
+    if (!t.confirmed) continue;
+    MovingObject o;
+    o.track_id = t.id;
+    o.object_class = t.objectClass();
+    const Vec2 v = t.velocity();
+    o.pose = Pose2(t.position().x(), t.position().y(), v.norm() > 0.2 ? std::atan2(v.y(), v.x()) : 0.0);
+    o.velocity = v;
+    o.covariance.setZero();
+    o.covariance.topLeftCorner<2, 2>() = t.P.topLeftCorner<2, 2>();
+    o.covariance(2, 2) = v.norm() > 0.2 ? std::min(10.0, t.P.bottomRightCorner<2, 2>().trace() / v.squaredNorm()) : 10.0;
+    for (int k = 1; k <= 10; ++k) {
+      const double dt = 0.5 * k;
+      Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
+      F(0, 2) = F(1, 3) = dt;
+      const Eigen::Matrix4d P = F * t.P * F.transpose();
+      o.prediction.push_back({t.time + fromSeconds(dt), t.position() + dt * v,
+                              std::sqrt(std::max(0.0, P.topLeftCorner<2, 2>().trace()))});
+    }
+    out.objects.push_back(std::move(o));
+  }
+  return out;
+}
 
 class ServerNode {
  public:
@@ -43,6 +75,7 @@ class ServerNode {
         process_id_(std::move(process_id)) {
     context_.premises = &premises;
     premises_writer_ = valueOrThrow(dds::Writer<avp_msg::Premises>::create(participant, dds::topics::kPremises));
+    moving_ = valueOrThrow(dds::Writer<avp_msg::MovingObjects>::create(participant, dds::topics::kMovingObjects));
     places_ = valueOrThrow(dds::Writer<avp_msg::PlaceStatus>::create(participant, dds::topics::kPlaces));
     assignments_ = valueOrThrow(dds::Writer<avp_msg::Assignment>::create(participant, dds::topics::kAssignment));
     commands_ = valueOrThrow(dds::Writer<avp_msg::CarCommand>::create(participant, dds::topics::kCommand));
@@ -79,6 +112,7 @@ class ServerNode {
                  }
                }
                if (!cars.positions.empty()) push(std::move(cars));
+               push(d);
              })}));
     if (clock == ClockMode::kLockstep) {
       ticks_ = reader<avp_msg::ClockTick, ClockTick>(participant, dds::topics::kSimClock);
@@ -131,6 +165,7 @@ class ServerNode {
   void process(std::vector<Message>& batch) {
     GroupCommit commit(journal_, [this](const Effects& fx) { publish(fx); });
     std::vector<ClockTick> ticks;
+    bool tracked = false;
     for (Message& m : batch) {
       if (auto* r = std::get_if<ParkingRequest>(&m)) commit.add(service_.onRequest(*r, now()));
       if (auto* o = std::get_if<OperatorRequest>(&m)) commit.add(service_.onOperator(*o, now()));
@@ -143,8 +178,13 @@ class ServerNode {
         commit.add(service_.onInvalidRequest(bad->car_id, bad->request_id, bad->reason, now()));
       }
       if (auto* v = std::get_if<VehicleSightings>(&m)) commit.add(service_.onVehicleDetections(v->positions, now()));
+      if (auto* d = std::get_if<Detections>(&m)) {
+        tracker_.update(*d);
+        tracked = true;
+      }
       if (auto* t = std::get_if<ClockTick>(&m)) ticks.push_back(*t);
     }
+    if (tracked) moving_->write(dds::toIdl(movingObjects(tracker_, now())));
     entries_since_snapshot_ += commit.commit();
     if (entries_since_snapshot_ >= snapshot_every_) {
       if (auto ok = journal_.writeSnapshot(service_.state().snapshot()); !ok) {
@@ -218,6 +258,15 @@ class ServerNode {
   std::unique_ptr<dds::Reader<avp_msg::OperatorRequest>> operators_;
   std::unique_ptr<dds::Reader<avp_msg::CarStatus>> status_;
   std::unique_ptr<dds::Reader<avp_msg::Detections>> detections_;
+  std::unique_ptr<dds::Writer<avp_msg::MovingObjects>> moving_;
+  // Tracks of everything the car park's sensors see; a track out of a
+  // sensor's coverage has no chance in that sensor's frames.
+  MultiTargetTracker tracker_{TrackerConfig{}, premises_.bounds, [this](const std::string& sensor, const Vec2& p) {
+                                for (const InfrastructureSensor& s : premises_.sensors) {
+                                  if (s.id == sensor) return s.coverage.contains(p);
+                                }
+                                return false;
+                              }};
   std::unique_ptr<dds::Reader<avp_msg::ClockTick>> ticks_;
 };
 

@@ -251,6 +251,46 @@ TEST(ParkingServerProcess, ACarWhoseStatusStopsIsMarkedUnresponsive) {
   EXPECT_TRUE(place.car_unresponsive);
 }
 
+TEST(ParkingServerProcess, TracksAWalkerFromTheInfrastructureDetections) {
+  constexpr int kDomain = 157;
+  auto server = startServer(kDomain, stateDir("tracking"));
+  Client client(kDomain);
+  auto detections = made(dds::Writer<avp_msg::Detections>::create(*client.p, dds::topics::kSimDetections));
+  std::mutex mutex;
+  std::optional<MovingObjects> last;
+  auto moving = made(dds::Reader<avp_msg::MovingObjects>::create(
+      *client.p, dds::topics::kMovingObjects,
+      {.on_sample = dds::validated<avp_msg::MovingObjects>("moving_objects", client.rejected, nullptr,
+                                                           [&](const MovingObjects& m, const dds::SampleMeta&) {
+                                                             std::lock_guard lock(mutex);
+                                                             last = m;
+                                                           })}));
+  ASSERT_TRUE(client.requestUntilAnswered({"car-1"}, 1, 20s)) << "the server is up";
+  // A walker at (1.0, 0.5) m/s in aisle 1, seen by the west camera at 10 Hz,
+  // and a false alarm once, elsewhere in its view.
+  const Vec2 start(12, 6), v(1.0, 0.5);
+  for (int k = 0; k < 40; ++k) {
+    const TimeNs t = k * 100'000'000LL;
+    Detections d{t, "cam-aisle-1-west", 0, t, {{ObjectClass::kPedestrian, start + toSeconds(t) * v, 0.01 * Eigen::Matrix2d::Identity()}}};
+    if (k == 10) d.detections.push_back({ObjectClass::kPedestrian, {30, 12}, 0.01 * Eigen::Matrix2d::Identity()});
+    detections->write(dds::toIdl(d));
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(mutex);
+    return last && !last->objects.empty();
+  }, 10s));
+  std::lock_guard lock(mutex);
+  ASSERT_EQ(last->objects.size(), 1u) << "one confirmed track: the false alarm never is";
+  const MovingObject& o = last->objects.front();
+  EXPECT_EQ(o.object_class, ObjectClass::kPedestrian);
+  EXPECT_LT((o.velocity - v).norm(), 0.3);
+  EXPECT_LT((o.pose.translation() - (start + 3.9 * v)).norm(), 0.5);
+  ASSERT_EQ(o.prediction.size(), 10u);
+  EXPECT_LT((o.prediction.back().position - (o.pose.translation() + 5.0 * o.velocity)).norm(), 1e-6);
+  EXPECT_GT(o.prediction.back().spread, o.prediction.front().spread) << "the spread grows";
+}
+
 TEST(ParkingServerProcess, KilledMidStreamAndRestartedItKeepsEveryAcknowledgedAssignment) {
   constexpr int kDomain = 154;
   const std::string dir = stateDir("kill");
