@@ -38,6 +38,10 @@ add_executable(collision_bench collision_bench.cpp)
 target_link_libraries(collision_bench PRIVATE avp::car avp::sim fcl benchmark::benchmark avp::warnings)
 target_compile_definitions(collision_bench PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
 
+add_executable(motion_eval motion_eval.cpp)
+target_link_libraries(motion_eval PRIVATE avp::parking avp::sim avp::warnings)
+target_compile_definitions(motion_eval PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
+
 # Shared helpers of the benchmark programs.
 foreach(b dds_latency world_bench parking_bench wog_bench pmp_scenarios)
   target_include_directories(${b} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
