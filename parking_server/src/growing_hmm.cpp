@@ -87,9 +87,23 @@ void GrowingHmm::learn(const std::vector<Vec2>& trajectory) {
 
 GrowingHmm::Belief GrowingHmm::step(const Belief& belief) const {
   Belief out;
+  std::vector<std::uint32_t> next;
+  std::vector<double> weight;
   for (const auto& [key, p] : belief) {
     const auto [goal, i] = key;
-    for (std::uint32_t j : successors(i)) out[{goal, j}] += p * transition(goal, i, j);
+    // One row of the transition matrix: its counts looked up once each.
+    next = successors(i);
+    weight.assign(next.size(), config_.pseudo_count);
+    const auto g = counts_.find(goal);
+    double total = 0.0;
+    for (std::size_t k = 0; k < next.size(); ++k) {
+      if (g != counts_.end()) {
+        const auto c = g->second.find({i, next[k]});
+        if (c != g->second.end()) weight[k] += c->second;
+      }
+      total += weight[k];
+    }
+    for (std::size_t k = 0; k < next.size(); ++k) out[{goal, next[k]}] += p * weight[k] / total;
   }
   return out;
 }
