@@ -217,11 +217,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
     }
     (void)world.takeOutputs();
     const VehicleState after = world.car("ego")->state();
-    const bool at_goal = (after.pose().translation() - final_goal.pose.translation()).norm() <= final_goal.tolerance_m &&
-                         (!final_goal.heading_matters ||
-                          std::abs(std::remainder(after.heading - final_goal.pose.heading(), 2 * M_PI)) <=
-                              final_goal.tolerance_rad) &&
-                         std::abs(after.speed) < 0.2;
+    const bool at_goal = goalSatisfied(final_goal, after.pose()) && std::abs(after.speed) < 0.2;
     if (at_goal) {
       r.reached = true;
       r.time_to_goal = toSeconds(world.now());

@@ -4,16 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "avp/geometry/segment.hpp"
+
 namespace avp::car {
 
 namespace {
-
-double segmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double s = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + s * ab - p).norm();
-}
 
 double angleLerp(double a, double b, double s) { return a + s * std::remainder(b - a, 2.0 * M_PI); }
 
@@ -77,7 +72,6 @@ void FutureModel::setOccupiedPoints(std::vector<Vec2> points, double radius) {
 }
 
 double FutureModel::staticClearance(const Pose2& rear_axle) const {
-  ++static_checks;
   double gap = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < car_.centres.size(); ++i) {
     gap = std::min(gap, field_.clearance(rear_axle.transformPoint(car_.centres[i])) - car_.radii[i]);
@@ -95,7 +89,6 @@ double FutureModel::staticClearance(const Pose2& rear_axle) const {
 }
 
 bool FutureModel::collidesStatic(const Pose2& rear_axle, double speed) const {
-  ++static_checks;
   const double extra = speed_margin_ * std::abs(speed);
   for (std::size_t i = 0; i < car_.centres.size(); ++i) {
     if (field_.clearance(rear_axle.transformPoint(car_.centres[i])) <= car_.radii[i] + extra) return true;
@@ -108,7 +101,6 @@ double FutureModel::movingClearance(const Pose2& rear_axle, double t) const {
   double gap = std::numeric_limits<double>::infinity();
   const Vec2 o = rear_axle.translation();
   for (const PredictedObstacle& m : moving_) {
-    ++moving_checks;
     const Pose2 pose = m.poseAt(t);
     const double spread = m.spreadAt(t);
     const double centres = (pose.translation() - o).norm();
@@ -126,7 +118,6 @@ double FutureModel::movingClearance(const Pose2& rear_axle, double t) const {
 bool FutureModel::collidesMoving(const Pose2& rear_axle, double t, double speed) const {
   const Vec2 o = rear_axle.translation();
   for (const PredictedObstacle& m : moving_) {
-    ++moving_checks;
     const Pose2 pose = m.poseAt(t);
     const double spread = m.spreadAt(t) + speed_margin_ * std::abs(speed);
     if ((pose.translation() - o).squaredNorm() > std::pow(car_.bound + m.body.bound + spread, 2)) continue;
@@ -147,7 +138,6 @@ bool FutureModel::collidesStanding(const Pose2& rear_axle, double t0, double t1)
   for (const Vec2& c : car_.centres) discs.push_back(rear_axle.transformPoint(c));
   const Vec2 o = rear_axle.translation();
   for (const PredictedObstacle& m : moving_) {
-    ++moving_checks;
     const double spread = m.spreadAt(t1);  // the largest over [t0, t1]
     // Pieces of the path over [t0, t1]: from the pose at t0, through every
     // sample inside, to the pose at t1; each piece moves the body's discs on
@@ -159,11 +149,11 @@ bool FutureModel::collidesStanding(const Pose2& rear_axle, double t0, double t1)
     corners.push_back(m.poseAt(t1));
     for (std::size_t i = 0; i + 1 < corners.size(); ++i) {
       const Vec2 a0 = corners[i].translation(), a1 = corners[i + 1].translation();
-      if (segmentDistance(o, a0, a1) > car_.bound + m.body.bound + spread) continue;
+      if (distancePointToSegment(o, a0, a1) > car_.bound + m.body.bound + spread) continue;
       for (std::size_t j = 0; j < m.body.centres.size(); ++j) {
         const Vec2 q0 = corners[i].transformPoint(m.body.centres[j]), q1 = corners[i + 1].transformPoint(m.body.centres[j]);
         for (std::size_t k = 0; k < discs.size(); ++k) {
-          if (segmentDistance(discs[k], q0, q1) < car_.radii[k] + m.body.radii[j] + spread) return true;
+          if (distancePointToSegment(discs[k], q0, q1) < car_.radii[k] + m.body.radii[j] + spread) return true;
         }
       }
     }

@@ -44,12 +44,10 @@ std::optional<Trajectory> IcsChecker::escape(const VehicleState& state, double t
   ++checks_;
   if (future_.collides(state.pose(), t, state.speed)) return std::nullopt;
   const double gamma = model_.params().max_steering_rate;
+  Trajectory out;
   for (const double rate : {0.0, gamma, -gamma}) {
-    if (brake(state, t, rate, nullptr)) {
-      Trajectory out;
-      brake(state, t, rate, &out);
-      return out;
-    }
+    if (brake(state, t, rate, &out)) return out;
+    out.clear();
   }
   return std::nullopt;
 }

@@ -46,6 +46,10 @@ VehicleState fromOmpl(const ob::State* in, double* t = nullptr) {
   return {se2->getX(), se2->getY(), se2->getYaw(), vx->values[0], vx->values[1]};
 }
 
+// b - a wrapped to [-pi, pi] (std::remainder: exact, where normalizeAngle's
+// fmod and shifts round; the planner's outcomes depend on every last bit).
+double headingGap(double a, double b) { return std::remainder(a - b, 2.0 * M_PI); }
+
 // |a - b| on the circle, for angles within [-pi, pi].
 double angleGap(double a, double b) {
   const double d = std::abs(a - b);
@@ -75,16 +79,22 @@ class CarStateSpace : public ob::CompoundStateSpace {
 // by OMPL when it interpolates paths.
 class CarPropagator : public oc::StatePropagator {
  public:
-  CarPropagator(const oc::SpaceInformationPtr& si, const VehicleModel& model) : oc::StatePropagator(si), model_(model) {}
+  CarPropagator(const oc::SpaceInformationPtr& si, const VehicleModel& model, double step)
+      : oc::StatePropagator(si), model_(model), step_(step) {}
   void propagate(const ob::State* state, const oc::Control* control, double duration, ob::State* result) const override {
     double t = 0.0;
     const VehicleState s = fromOmpl(state, &t);
     const auto* u = control->as<oc::RealVectorControlSpace::ControlType>();
-    toOmpl(model_.propagate(s, {u->values[0], u->values[1]}, duration, 0.05), t + duration, result);
+    // The sampler's own steps, so that what OMPL propagates is what was checked.
+    VehicleState end = s;
+    const int steps = std::max(1, static_cast<int>(std::ceil(duration / step_ - 1e-9)));
+    for (int k = 0; k < steps; ++k) end = model_.stepMidpoint(end, {u->values[0], u->values[1]}, duration / steps);
+    toOmpl(end, t + duration, result);
   }
 
  private:
   const VehicleModel& model_;
+  double step_;
 };
 
 struct SamplerStats {
@@ -194,11 +204,7 @@ class LocalGoal : public ob::GoalSampleableRegion {
   unsigned int maxSampleCount() const override { return 1; }
 
  private:
-  bool satisfied(const Pose2& pose) const {
-    if ((pose.translation() - goal_.pose.translation()).norm() > goal_.tolerance_m) return false;
-    return !goal_.heading_matters ||
-           std::abs(std::remainder(pose.heading() - goal_.pose.heading(), 2.0 * M_PI)) <= goal_.tolerance_rad;
-  }
+  bool satisfied(const Pose2& pose) const { return goalSatisfied(goal_, pose); }
   PlanGoal goal_;
   double t_mid_;
   double cruise_;
@@ -219,7 +225,12 @@ double goalDistance(const PlanGoal& goal, const Pose2& pose) {
   if (!goal.heading_matters) return d;
   // A metre of position is worth a third of a radian: in a manoeuvre the
   // heading is what is hard to make up for later.
-  return d + 3.0 * std::abs(std::remainder(pose.heading() - goal.pose.heading(), 2.0 * M_PI));
+  return d + 3.0 * std::abs(headingGap(pose.heading(), goal.pose.heading()));
+}
+
+bool goalSatisfied(const PlanGoal& goal, const Pose2& pose) {
+  if ((pose.translation() - goal.pose.translation()).norm() > goal.tolerance_m) return false;
+  return !goal.heading_matters || std::abs(headingGap(pose.heading(), goal.pose.heading())) <= goal.tolerance_rad;
 }
 
 struct PartialMotionPlanner::Ompl {
@@ -270,7 +281,7 @@ PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const Futu
   // Validity is decided edge by edge in the sampler (motion and ICS); OMPL
   // only needs to accept the states the sampler hands it.
   o.si->setStateValidityChecker([](const ob::State*) { return true; });
-  o.si->setStatePropagator(std::make_shared<CarPropagator>(o.si, model_));
+  o.si->setStatePropagator(std::make_shared<CarPropagator>(o.si, model_, config_.check_step_s));
   o.si->setPropagationStepSize(config_.edge_s);
   o.si->setMinMaxControlDuration(1, 1);
   o.si->setDirectedControlSamplerAllocator([this](const oc::SpaceInformation* si) {

@@ -97,14 +97,4 @@ StaticObstacleField::StaticObstacleField(const Eigen::AlignedBox2d& bounds, cons
   }
 }
 
-std::vector<Polygon> staticObstacles(const Premises& premises, const std::vector<OrientedBox>& parked_cars) {
-  std::vector<Polygon> out;
-  for (const Wall& wall : premises.walls) {
-    for (const OrientedBox& segment : wall.segments()) out.push_back(segment.toPolygon());
-  }
-  for (const Obstacle& o : premises.obstacles) out.push_back(o.shape);
-  for (const OrientedBox& b : parked_cars) out.push_back(b.toPolygon());
-  return out;
-}
-
 }  // namespace avp::car

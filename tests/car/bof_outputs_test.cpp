@@ -3,16 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "avp/car/bof_outputs.hpp"
+#include "bof_slices.hpp"
 
 namespace avp::car {
 namespace {
 
-int sliceOf(const BayesianOccupancyFilter& bof, const Vec2& v) {
-  for (int s = 0; s < bof.slices(); ++s) {
-    if ((bof.sliceVelocity(s) - v).norm() < 1e-9) return s;
-  }
-  return -1;
-}
+using test::sliceOf;
 
 BofConfig empty() {
   BofConfig c;

@@ -4,16 +4,12 @@
 
 #include "avp/car/bayesian_occupancy_filter.hpp"
 #include "avp/sim/laser_scanner.hpp"
+#include "bof_slices.hpp"
 
 namespace avp::car {
 namespace {
 
-int sliceOf(const BayesianOccupancyFilter& bof, const Vec2& v) {
-  for (int s = 0; s < bof.slices(); ++s) {
-    if ((bof.sliceVelocity(s) - v).norm() < 1e-9) return s;
-  }
-  return -1;
-}
+using test::sliceOf;
 
 // Masses are floats: relative precision about 1e-7 per operation.
 constexpr double kMass = 1e-6;

@@ -83,10 +83,6 @@ class FutureModel {
   // A lower bound of the gap between the car's cover and everything.
   double clearance(const Pose2& rear_axle, double t) const;
 
-  // Counters of the checks made, for benchmarks.
-  mutable long static_checks = 0;
-  mutable long moving_checks = 0;
-
  private:
   double staticClearance(const Pose2& rear_axle) const;
   double movingClearance(const Pose2& rear_axle, double t) const;

@@ -88,7 +88,9 @@ class PartialMotionPlanner {
   std::unique_ptr<Ompl> ompl_;
 };
 
-// The distance of a state to a goal, as the planner measures it.
+// The distance of a state to a goal, as the planner measures it, and
+// whether the goal is reached (within its tolerances).
 double goalDistance(const PlanGoal& goal, const Pose2& pose);
+bool goalSatisfied(const PlanGoal& goal, const Pose2& pose);
 
 }  // namespace avp::car

@@ -5,7 +5,6 @@
 #include <Eigen/Geometry>
 
 #include "avp/geometry/polygon.hpp"
-#include "avp/premises/premises.hpp"
 
 namespace avp::car {
 
@@ -42,8 +41,5 @@ class StaticObstacleField {
   int cells_y_ = 0;
   std::vector<float> distance_;  // metres from each cell centre to the nearest obstacle cell centre
 };
-
-// The premises' walls and obstacles, and boxes of parked cars, as polygons.
-std::vector<Polygon> staticObstacles(const Premises& premises, const std::vector<OrientedBox>& parked_cars = {});
 
 }  // namespace avp::car
