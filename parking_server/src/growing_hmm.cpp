@@ -19,20 +19,30 @@ double GrowingHmm::emission(std::uint32_t state, const Vec2& z) const {
   return std::exp(-0.5 * (z - states_.nodes().at(state).weight).squaredNorm() / (s * s)) / (2.0 * M_PI * s * s);
 }
 
-double GrowingHmm::transition(std::uint32_t goal, std::uint32_t from, std::uint32_t to) const {
+double GrowingHmm::row(std::uint32_t goal, std::uint32_t from, std::vector<std::uint32_t>& next,
+                       std::vector<double>& weight) const {
+  next = successors(from);
+  weight.assign(next.size(), config_.pseudo_count);
   const auto g = counts_.find(goal);
-  const auto count = [&](std::uint32_t j) {
-    if (g == counts_.end()) return 0.0;
-    const auto c = g->second.find({from, j});
-    return c == g->second.end() ? 0.0 : c->second;
-  };
   double total = 0.0;
-  bool successor = false;
-  for (std::uint32_t j : successors(from)) {
-    total += count(j) + config_.pseudo_count;
-    successor |= j == to;
+  for (std::size_t k = 0; k < next.size(); ++k) {
+    if (g != counts_.end()) {
+      const auto c = g->second.find({from, next[k]});
+      if (c != g->second.end()) weight[k] += c->second;
+    }
+    total += weight[k];
   }
-  return successor ? (count(to) + config_.pseudo_count) / total : 0.0;
+  return total;
+}
+
+double GrowingHmm::transition(std::uint32_t goal, std::uint32_t from, std::uint32_t to) const {
+  std::vector<std::uint32_t> next;
+  std::vector<double> weight;
+  const double total = row(goal, from, next, weight);
+  for (std::size_t k = 0; k < next.size(); ++k) {
+    if (next[k] == to) return weight[k] / total;
+  }
+  return 0.0;
 }
 
 void GrowingHmm::dropRemoved() {
@@ -91,18 +101,7 @@ GrowingHmm::Belief GrowingHmm::step(const Belief& belief) const {
   std::vector<double> weight;
   for (const auto& [key, p] : belief) {
     const auto [goal, i] = key;
-    // One row of the transition matrix: its counts looked up once each.
-    next = successors(i);
-    weight.assign(next.size(), config_.pseudo_count);
-    const auto g = counts_.find(goal);
-    double total = 0.0;
-    for (std::size_t k = 0; k < next.size(); ++k) {
-      if (g != counts_.end()) {
-        const auto c = g->second.find({i, next[k]});
-        if (c != g->second.end()) weight[k] += c->second;
-      }
-      total += weight[k];
-    }
+    const double total = row(goal, i, next, weight);
     for (std::size_t k = 0; k < next.size(); ++k) out[{goal, next[k]}] += p * weight[k] / total;
   }
   return out;

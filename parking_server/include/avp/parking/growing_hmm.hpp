@@ -50,6 +50,9 @@ class GrowingHmm {
 
  private:
   std::vector<std::uint32_t> successors(std::uint32_t state) const;
+  // One row of goal's transition matrix: `from`'s successors and their
+  // weights (count + alpha, each looked up once); returns the weights' sum.
+  double row(std::uint32_t goal, std::uint32_t from, std::vector<std::uint32_t>& next, std::vector<double>& weight) const;
   Belief step(const Belief& belief) const;  // one transition, no observation
   void dropRemoved();
 
