@@ -28,9 +28,7 @@
 #include <fmt/format.h>
 
 #include "percentile.hpp"
-#include "avp/car/itinerary_follower.hpp"
-#include "avp/car/parking_manoeuvre.hpp"
-#include "avp/car/pmp_driver.hpp"
+#include "avp/car/navigator.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/world.hpp"
 #include "avp/util/command_line.hpp"
@@ -113,53 +111,9 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   FutureModel future(StaticObstacleField(premises.bounds, statics, kFieldResolution), carCover(params, kCarMargin));
   future.setSpeedMargin(kSpeedMargin);
 
-  // The final goal and the itinerary to it.
-  PlanGoal final_goal;
-  std::vector<Pose2> itinerary{task.start.pose()};
-  std::size_t precise_from = static_cast<std::size_t>(-1);
-  std::optional<ParkingManoeuvre> manoeuvre;
-  double best_room = 0.0;
-  double turning = 1.25 * params.minTurningRadius();
-  if (!task.goal_place.empty()) {
-    const Place& place = *premises.findPlace(task.goal_place);
-    const double centre_ahead = 0.5 * params.length - params.rear_overhang;
-    // The car's centre on the place's centre would bring the cover (0.58 m
-    // past the bumper) beyond the place's far end: the car stops 0.35 m
-    // short of it, within the 0.4 m that counts as parked.
-    final_goal.pose = place.pose * Pose2(-centre_ahead - 0.35, 0.0, 0.0);
-    final_goal.heading_matters = true;
-    final_goal.tolerance_m = 0.4;
-    final_goal.tolerance_rad = 0.2;
-    // The manoeuvre: a Reeds-Shepp path from an approach pose in the aisle
-    // (the shortest free one among a few, swinging wide over the far side
-    // of the aisle), reached by the planner, then driven as a path.
-    for (double y : {12.0, 11.5, 11.0, 10.5, 10.0}) {
-      for (double back : {4.0, 4.5, 5.0, 5.5}) {
-        for (double k : {1.02, 1.2}) {
-          const double dir = std::cos(task.start.heading) >= 0.0 ? 1.0 : -1.0;
-          const Pose2 approach(final_goal.pose.x() - dir * back, y, task.start.heading);
-          auto rs = reedsShepp(approach, final_goal.pose, k * params.minTurningRadius(), 0.25);
-          // The one with the most room along it: the car will not follow it exactly.
-          double room = std::numeric_limits<double>::infinity();
-          for (const Pose2& p : rs.path) room = std::min(room, future.clearance(p, 0.0));
-          if (room > kSpeedMargin * kManoeuvreSpeed && room > best_room) {
-            manoeuvre = rs;
-            best_room = room;
-            turning = k * params.minTurningRadius();
-          }
-        }
-      }
-    }
-    if (!manoeuvre) manoeuvre = forwardIntoPlace(final_goal.pose, task.start.heading, turning, 6.0);
-    itinerary.push_back(manoeuvre->start);
-    precise_from = itinerary.size();
-    itinerary.insert(itinerary.end(), manoeuvre->path.begin(), manoeuvre->path.end() - 1);
-  } else {
-    final_goal.pose = task.goal_pose;
-    final_goal.tolerance_m = 1.0;
-  }
-  ItineraryFollower follower(itinerary, final_goal, 8.0, precise_from);
-
+  // The final goal, and the itinerary to it: from the start (for a place,
+  // on to a Reeds-Shepp manoeuvre into it: place_manoeuvres.hpp).
+  const std::vector<Pose2> itinerary{task.start.pose()};
   PmpConfig pc;
   // Predictions (and the standing of braking trajectories) over 8 s: the
   // scripted cars never yield, and a car stopped in their way for longer
@@ -168,7 +122,20 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   pc.max_nodes = nodes_per_cycle;
   pc.max_wall_s = 0.0;
   pc.ics_check = mode.ics;
-  PmpDriver driver(model, future, pc);
+  NavigatorConfig nc;
+  nc.manoeuvre_speed = kManoeuvreSpeed;
+  nc.manoeuvre_min_room = kSpeedMargin * kManoeuvreSpeed;
+  Navigator navigator(model, future, pc, nc);
+  PlanGoal goal_pose;
+  if (!task.goal_place.empty()) {
+    navigator.toPlace(itinerary, *premises.findPlace(task.goal_place));
+  } else {
+    goal_pose.pose = task.goal_pose;
+    goal_pose.tolerance_m = 1.0;
+    navigator.toPose(itinerary, goal_pose);
+  }
+  const PlanGoal final_goal = navigator.finalGoal();
+  const PmpDriver& driver = navigator.driver();
 
   // One wall-clock cycle from the start: the planner's speed here.
   future.setMovingObstacles(predictions(world, params, mode.exact, pc.horizon_s));
@@ -179,7 +146,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
     PartialMotionPlanner probe(model, future, timed);
     // A goal it never quite reaches: RRT stops at the first exact solution,
     // and what is measured is how fast the tree grows over a whole cycle.
-    PlanGoal unreachable = follower.localGoal(task.start.pose());
+    PlanGoal unreachable = navigator.follower()->localGoal(task.start.pose());
     unreachable.tolerance_m = 0.0;
     const auto plan = probe.plan(task.start, 0.0, unreachable);
     r.timed_nodes = plan ? plan->nodes : 0;
@@ -191,28 +158,15 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
     const double now = toSeconds(world.now());
     const VehicleState ego = world.car("ego")->state();
     future.setMovingObstacles(predictions(world, params, mode.exact, pc.horizon_s));
-    const PlanGoal goal = follower.localGoal(ego, now);
-    // Near the start of the parking manoeuvre, its geometric path (from where
-    // the car is) is committed as soon as the model of the future finds it free.
-    const bool near_manoeuvre =
-        manoeuvre && !driver.followingPath() &&
-        (ego.pose().translation() - manoeuvre->start.translation()).norm() < 0.8 &&
-        std::abs(std::remainder(ego.heading - manoeuvre->start.heading(), 2 * M_PI)) < 0.15 &&
-        (ego.pose().translation() - final_goal.pose.translation()).norm() > final_goal.tolerance_m;
-    if (near_manoeuvre) {
-      const auto path = reedsShepp(ego.pose(), final_goal.pose, turning, 0.25);
-      const bool committed = path.length < 1.6 * manoeuvre->length && driver.commitPath(path.path, kManoeuvreSpeed, ego, now);
-      if (g_trace) fmt::print(stderr, "t {:.1f} manoeuvre of {:.1f} m: {}\n", now, path.length, committed);
-    }
-    driver.cycle(ego, now, goal);
+    navigator.cycle(ego, now);
     if (g_trace && std::fmod(now + 1e-6, 2.0) < 0.1) {
-      fmt::print(stderr, "t {:.1f} ego ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) goal ({:.2f}, {:.2f}, {:.2f}) final {} replaced {} kept {} emergencies {}\n", now, ego.x,
-                 ego.y, ego.heading, ego.speed, goal.pose.x(), goal.pose.y(), goal.pose.heading(), goal.heading_matters,
-                 driver.stats().replaced, driver.stats().kept, driver.stats().emergencies);
+      fmt::print(stderr, "t {:.1f} ego ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) phase {} replaced {} kept {} emergencies {}\n",
+                 now, ego.x, ego.y, ego.heading, ego.speed, static_cast<int>(navigator.phase()), driver.stats().replaced,
+                 driver.stats().kept, driver.stats().emergencies);
     }
     for (int k = 0; k < 2; ++k) {
       const VehicleState s = world.car("ego")->state();
-      world.command("ego", driver.command(s, toSeconds(world.now())));
+      world.command("ego", navigator.command(s, toSeconds(world.now())));
       world.advanceTo(world.now() + command_step);
     }
     (void)world.takeOutputs();

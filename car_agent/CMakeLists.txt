@@ -16,7 +16,16 @@ add_library(avp_car STATIC
   src/pmp_driver.cpp
   src/trajectory_tracker.cpp
   src/itinerary_follower.cpp
-  src/parking_manoeuvre.cpp)
+  src/parking_manoeuvre.cpp
+  src/place_manoeuvres.cpp
+  src/navigator.cpp
+  src/localisation_filter.cpp
+  src/mission.cpp
+  src/car_perception.cpp)
 add_library(avp::car ALIAS avp_car)
 target_include_directories(avp_car PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avp_car PUBLIC avp::common PRIVATE avp::ompl OpenMP::OpenMP_CXX avp::warnings)
+
+# The car's process: DDS wired to the library.
+add_executable(car_agent car_agent_main.cpp)
+target_link_libraries(car_agent PRIVATE avp_car avp::dds avp::warnings)

@@ -37,10 +37,12 @@ struct InvalidRequest {
 using Message =
     std::variant<ParkingRequest, OperatorRequest, CarStatus, VehicleSightings, Detections, ClockTick, InvalidRequest>;
 
-// The tracks the server publishes on avp/moving_objects: confirmed ones, with
+// The tracks the server publishes on avp/moving_objects: confirmed ones (an
+// AVP car's with its id), with
 // constant-velocity predictions every 0.5 s up to 5 s whose spread comes from
 // the track's covariance (the motion-pattern model is not wired in yet).
-MovingObjects movingObjects(const MultiTargetTracker& tracker, TimeNs now) {
+MovingObjects movingObjects(const MultiTargetTracker& tracker, const std::map<std::uint32_t, std::string>& car_of_track,
+                            TimeNs now) {
   MovingObjects out;
   out.stamp = now;
   for (const Track& t : tracker.tracks()) {
@@ -48,6 +50,10 @@ MovingObjects movingObjects(const MultiTargetTracker& tracker, TimeNs now) {
     MovingObject o;
     o.track_id = t.id;
     o.object_class = t.objectClass();
+    if (const auto car = car_of_track.find(t.id); car != car_of_track.end()) {
+      o.object_class = ObjectClass::kAvpCar;
+      o.car_id = car->second;
+    }
     const Vec2 v = t.velocity();
     o.pose = Pose2(t.position().x(), t.position().y(), v.norm() > 0.2 ? std::atan2(v.y(), v.x()) : 0.0);
     o.velocity = v;
@@ -67,6 +73,50 @@ MovingObjects movingObjects(const MultiTargetTracker& tracker, TimeNs now) {
   return out;
 }
 
+// The AVP cars among the tracks: each car's track is the confirmed vehicle
+// track nearest the middle of the car as its status reports it (the status
+// only picks the track: what is fused into the track is the infrastructure's
+// detections alone, DESIGN.md section 5.5).
+std::map<std::uint32_t, std::string> carTracks(const MultiTargetTracker& tracker,
+                                               const std::map<std::string, CarStatus>& statuses, TimeNs now) {
+  std::map<std::uint32_t, std::string> out;
+  const VehicleParams params;
+  for (const auto& [car, status] : statuses) {
+    if (now - status.stamp > fromSeconds(1.0)) continue;
+    const Pose2 middle = status.state.state.pose() * Pose2(params.centreAhead(), 0.0, 0.0);
+    const Track* best = nullptr;
+    double best_d = 2.5;
+    for (const Track& t : tracker.tracks()) {
+      if (!t.confirmed || t.objectClass() == ObjectClass::kPedestrian || out.contains(t.id)) continue;
+      const double d = (t.position() - middle.translation()).norm();
+      if (d < best_d) {
+        best_d = d;
+        best = &t;
+      }
+    }
+    if (best != nullptr) out[best->id] = car;
+  }
+  return out;
+}
+
+// The infrastructure's fix of a car: its track, the middle of its body (the
+// cameras see the body, not the axle), heading from the track's velocity
+// when it moves, else unknown (a huge variance).
+LocalisationFix fixOf(const Track& t, const std::string& car, TimeNs now) {
+  LocalisationFix f;
+  f.stamp = now;
+  f.car_id = car;
+  f.measured = t.time;
+  const Vec2 v = t.velocity();
+  const bool moving = v.norm() > 0.5;
+  f.pose = Pose2(t.position().x(), t.position().y(), moving ? std::atan2(v.y(), v.x()) : 0.0);
+  f.covariance.setZero();
+  f.covariance.topLeftCorner<2, 2>() = t.P.topLeftCorner<2, 2>();
+  f.covariance(2, 2) = moving ? std::max(1e-3, t.P.bottomRightCorner<2, 2>().trace() / v.squaredNorm()) : 1e4;
+  f.source = "infrastructure";
+  return f;
+}
+
 class ServerNode {
  public:
   ServerNode(const Premises& premises, ParkingService& service, FileJournal& journal, dds::Participant& participant,
@@ -76,6 +126,7 @@ class ServerNode {
     context_.premises = &premises;
     premises_writer_ = valueOrThrow(dds::Writer<avp_msg::Premises>::create(participant, dds::topics::kPremises));
     moving_ = valueOrThrow(dds::Writer<avp_msg::MovingObjects>::create(participant, dds::topics::kMovingObjects));
+    fixes_ = valueOrThrow(dds::Writer<avp_msg::LocalisationFix>::create(participant, dds::topics::kLocalisationFix));
     places_ = valueOrThrow(dds::Writer<avp_msg::PlaceStatus>::create(participant, dds::topics::kPlaces));
     assignments_ = valueOrThrow(dds::Writer<avp_msg::Assignment>::create(participant, dds::topics::kAssignment));
     commands_ = valueOrThrow(dds::Writer<avp_msg::CarCommand>::create(participant, dds::topics::kCommand));
@@ -171,6 +222,7 @@ class ServerNode {
       if (auto* o = std::get_if<OperatorRequest>(&m)) commit.add(service_.onOperator(*o, now()));
       if (auto* s = std::get_if<CarStatus>(&m)) {
         last_status_[s->car_id] = std::chrono::steady_clock::now();
+        statuses_[s->car_id] = *s;
         commit.add(service_.onCarBack(s->car_id, now()));
         commit.add(service_.onCarStatus(*s, now()));
       }
@@ -184,7 +236,19 @@ class ServerNode {
       }
       if (auto* t = std::get_if<ClockTick>(&m)) ticks.push_back(*t);
     }
-    if (tracked) moving_->write(dds::toIdl(movingObjects(tracker_, now())));
+    if (tracked) {
+      const auto cars = carTracks(tracker_, statuses_, now());
+      moving_->write(dds::toIdl(movingObjects(tracker_, cars, now())));
+      for (const auto& [track_id, car] : cars) {
+        // At most 10 fixes a second per car: the sensors' frames come more often.
+        TimeNs& last = last_fix_[car];
+        if (now() - last < fromSeconds(0.1)) continue;
+        last = now();
+        for (const Track& t : tracker_.tracks()) {
+          if (t.id == track_id) fixes_->write(dds::toIdl(fixOf(t, car, now())));
+        }
+      }
+    }
     entries_since_snapshot_ += commit.commit();
     if (entries_since_snapshot_ >= snapshot_every_) {
       if (auto ok = journal_.writeSnapshot(service_.state().snapshot()); !ok) {
@@ -259,6 +323,9 @@ class ServerNode {
   std::unique_ptr<dds::Reader<avp_msg::CarStatus>> status_;
   std::unique_ptr<dds::Reader<avp_msg::Detections>> detections_;
   std::unique_ptr<dds::Writer<avp_msg::MovingObjects>> moving_;
+  std::unique_ptr<dds::Writer<avp_msg::LocalisationFix>> fixes_;
+  std::map<std::string, CarStatus> statuses_;  // the latest of each car
+  std::map<std::string, TimeNs> last_fix_;
   // Tracks of everything the car park's sensors see; a track out of a
   // sensor's coverage has no chance in that sensor's frames.
   MultiTargetTracker tracker_{TrackerConfig{}, premises_.bounds, [this](const std::string& sensor, const Vec2& p) {

@@ -47,7 +47,7 @@ DiscCover DiscCover::ofDisc(double radius) {
 }
 
 DiscCover carCover(const VehicleParams& params, double margin, double end_inset) {
-  return DiscCover::ofBox(params.length, params.width, 0.5 * params.length - params.rear_overhang, end_inset, margin);
+  return DiscCover::ofBox(params.length, params.width, params.centreAhead(), end_inset, margin);
 }
 
 Pose2 PredictedObstacle::poseAt(double t) const {

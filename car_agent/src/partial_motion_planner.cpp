@@ -213,7 +213,7 @@ class LocalGoal : public ob::GoalSampleableRegion {
 void seedOmplOnce(std::uint32_t seed) {
   static std::once_flag once;
   std::call_once(once, [seed] {
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
     ompl::RNG::setSeed(seed);
   });
 }

@@ -73,61 +73,85 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
   stats_.cycle_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
-bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t) {
+bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t,
+                           bool reverse_allowed) {
   if (path.size() < 2 || !(speed > 0.0)) return false;
   const VehicleParams& p = model_.params();
-  // Forward paths only: a cusp would need a stop the rollout does not make.
+  // The path in stretches of one direction (a Reeds-Shepp path reverses at
+  // its cusps): +1 forward, -1 in reverse.
+  struct Stretch {
+    std::size_t first, last;
+    double direction;
+  };
+  std::vector<Stretch> stretches;
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const Vec2 d = path[i + 1].translation() - path[i].translation();
-    if (d.dot(Vec2(std::cos(path[i].heading()), std::sin(path[i].heading()))) < -1e-9) return false;
+    if (d.norm() < 1e-9) continue;
+    const double direction = d.dot(Vec2(std::cos(path[i].heading()), std::sin(path[i].heading()))) >= 0.0 ? 1.0 : -1.0;
+    if (stretches.empty() || stretches.back().direction != direction) {
+      stretches.push_back({i, i + 1, direction});
+    } else {
+      stretches.back().last = i + 1;
+    }
   }
-  std::vector<double> arc(path.size(), 0.0);
-  for (std::size_t i = 1; i < path.size(); ++i) arc[i] = arc[i - 1] + (path[i].translation() - path[i - 1].translation()).norm();
+  if (stretches.empty()) return false;
+  if (!reverse_allowed && (stretches.size() > 1 || stretches.front().direction < 0)) return false;
   // The trajectory the car will drive: the model from its state now,
-  // steered by pure pursuit along the path (its curvature jumps, the
-  // steering cannot), the speed eased to `speed` and down to a stop at the
-  // end. What is checked is then what is driven.
+  // steered by pure pursuit along each stretch (its curvature jumps, the
+  // steering cannot; the same circle through the target serves forward and
+  // in reverse), the speed eased to `speed` and down to a stop at the end of
+  // each stretch. What is checked is then what is driven.
   const double dt = 0.05, lookahead = 1.5;
   Trajectory out;
   VehicleState s = actual;
   double time = t;
-  std::size_t seg = 0;
-  for (int step = 0; step < 4000; ++step) {
-    // The projection on the path, never going back.
-    double best = std::numeric_limits<double>::infinity(), along = arc[seg];
-    for (std::size_t i = seg; i + 1 < path.size() && arc[i] < along + 3.0; ++i) {
-      const Vec2 a = path[i].translation(), ab = path[i + 1].translation() - a;
-      const double u = std::clamp((s.pose().translation() - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
-      const double d = (a + u * ab - s.pose().translation()).norm();
-      if (d < best) {
-        best = d;
-        along = arc[i] + u * ab.norm();
-        seg = i;
-      }
+  for (const Stretch& st : stretches) {
+    std::vector<double> arc{0.0};
+    for (std::size_t i = st.first + 1; i <= st.last; ++i) {
+      arc.push_back(arc.back() + (path[i].translation() - path[i - 1].translation()).norm());
     }
-    const double left = arc.back() - along;
-    if (left < 0.05 && std::abs(s.speed) < 0.05) break;
-    const double target_arc = std::min(arc.back(), along + lookahead);
-    std::size_t j = seg;
-    while (j + 1 < path.size() && arc[j + 1] < target_arc) ++j;
-    const double u = j + 1 < path.size() ? (target_arc - arc[j]) / std::max(1e-9, arc[j + 1] - arc[j]) : 1.0;
-    const Vec2 target = j + 1 < path.size() ? path[j].translation() + u * (path[j + 1].translation() - path[j].translation())
-                                            : path.back().translation();
-    const Vec2 local = s.pose().inverseTransformPoint(target);
-    const double ld2 = std::max(0.25, local.squaredNorm());
-    const double steer = std::clamp(std::atan(2.0 * p.wheelbase * local.y() / ld2), -p.max_steering_angle, p.max_steering_angle);
-    const double gamma = std::clamp(4.0 * (steer - s.steering), -p.max_steering_rate, p.max_steering_rate);
-    // Ease to `speed`, and brake so as to stop where the path ends.
-    const double stop_speed = std::sqrt(std::max(0.0, 2.0 * 0.5 * p.max_deceleration * left));
-    const double v_target = std::min(speed, stop_speed);
-    const double a = std::clamp(2.0 * (v_target - s.speed), -p.max_deceleration, p.max_acceleration);
-    const VehicleControl u_cmd{a, gamma};
-    out.push_back({time, s, u_cmd});
-    s = model_.stepMidpoint(s, u_cmd, dt);
-    if (s.speed < 0.0) s.speed = 0.0;  // easing, never reversing
-    time += dt;
+    const auto point = [&](std::size_t k) { return path[st.first + k].translation(); };
+    const std::size_t n = arc.size();
+    std::size_t seg = 0;
+    for (int step = 0; step < 4000; ++step) {
+      // The projection on the stretch, never going back.
+      double best = std::numeric_limits<double>::infinity(), along = arc[seg];
+      for (std::size_t i = seg; i + 1 < n && arc[i] < along + 3.0; ++i) {
+        const Vec2 a = point(i), ab = point(i + 1) - a;
+        const double u = std::clamp((s.pose().translation() - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
+        const double d = (a + u * ab - s.pose().translation()).norm();
+        if (d < best) {
+          best = d;
+          along = arc[i] + u * ab.norm();
+          seg = i;
+        }
+      }
+      const double left = arc.back() - along;
+      if (left < 0.05 && std::abs(s.speed) < 0.05) break;
+      const double target_arc = std::min(arc.back(), along + lookahead);
+      std::size_t j = seg;
+      while (j + 1 < n && arc[j + 1] < target_arc) ++j;
+      const double u = j + 1 < n ? (target_arc - arc[j]) / std::max(1e-9, arc[j + 1] - arc[j]) : 1.0;
+      const Vec2 target = j + 1 < n ? Vec2(point(j) + u * (point(j + 1) - point(j))) : point(n - 1);
+      const Vec2 local = s.pose().inverseTransformPoint(target);
+      const double ld2 = std::max(0.25, local.squaredNorm());
+      const double steer =
+          std::clamp(std::atan(2.0 * p.wheelbase * local.y() / ld2), -p.max_steering_angle, p.max_steering_angle);
+      const double gamma = std::clamp(4.0 * (steer - s.steering), -p.max_steering_rate, p.max_steering_rate);
+      // Ease to `speed`, and brake so as to stop where the stretch ends.
+      const double stop_speed = std::sqrt(std::max(0.0, 2.0 * 0.5 * p.max_deceleration * left));
+      const double v_target =
+          st.direction * std::min(st.direction > 0 ? speed : std::min(speed, p.max_reverse_speed), stop_speed);
+      const double a = std::clamp(2.0 * (v_target - s.speed), -p.max_deceleration, p.max_acceleration);
+      const VehicleControl u_cmd{a, gamma};
+      out.push_back({time, s, u_cmd});
+      s = model_.stepMidpoint(s, u_cmd, dt);
+      // Easing, never through standstill the wrong way.
+      s.speed = st.direction > 0 ? std::max(0.0, s.speed) : std::min(0.0, s.speed);
+      time += dt;
+    }
+    s.speed = 0.0;
   }
-  s.speed = 0.0;
   out.push_back({time, s, {0.0, 0.0}});
   path_ = std::move(out);
   planner_.ics().setHorizonEnd(t + planner_.config().horizon_s);
@@ -166,6 +190,13 @@ bool PmpDriver::commitPathPrefix(double t0) {
     return true;
   }
   return false;
+}
+
+void PmpDriver::brake(const VehicleState& actual, double t) {
+  planner_.ics().setHorizonEnd(t + planner_.config().horizon_s);
+  committed_ = brakeFrom(actual, t);
+  partial_end_ = t;
+  following_path_ = false;
 }
 
 Trajectory PmpDriver::brakeFrom(const VehicleState& actual, double t) const {

@@ -145,7 +145,15 @@ Effects ParkingService::onRequest(const ParkingRequest& r, TimeNs now) {
       refuse(r, RefusalReason::kUnknownCar, "this car holds no place here", now, fx);
       return fx;
     }
-    retrieve(r.car_id, now, fx);
+    if (last != nullptr && last->kind == AssignmentKind::kRetrieval) {
+      // Already summoned: the same retrieval, as the answer to this request.
+      Assignment a = *last;
+      a.stamp = now;
+      a.request_id = r.request_id;
+      publishAssignment(std::move(a), fx);
+      return fx;
+    }
+    retrieve(r.car_id, r.request_id, now, fx);
     return fx;
   }
   // A car that already holds a place gets that place.
@@ -173,7 +181,8 @@ void ParkingService::command(const std::string& car_id, CommandKind kind, std::s
   fx.commands.push_back(std::move(c));
 }
 
-void ParkingService::retrieve(const std::string& car_id, TimeNs now, Effects& fx) {
+void ParkingService::retrieve(const std::string& car_id, std::optional<std::uint64_t> request_id, TimeNs now,
+                              Effects& fx) {
   const auto place_id = state_.placeOf(car_id);
   const Place* place = place_id ? premises_.findPlace(*place_id) : nullptr;
   const Assignment* last = state_.assignment(car_id);
@@ -193,7 +202,7 @@ void ParkingService::retrieve(const std::string& car_id, TimeNs now, Effects& fx
   Assignment a;
   a.stamp = now;
   a.car_id = car_id;
-  a.request_id = last != nullptr ? last->request_id : 0;
+  a.request_id = request_id ? *request_id : last != nullptr ? last->request_id : 0;
   a.kind = AssignmentKind::kRetrieval;
   a.place_id = place->id;
   a.itinerary = planner_.itinerary(*route, car.vehicle.minTurningRadius());
@@ -225,7 +234,7 @@ Effects ParkingService::onOperator(const OperatorRequest& r, TimeNs now) {
         count("summon_unknown_car");
         break;
       }
-      retrieve(r.car_id, now, fx);
+      retrieve(r.car_id, std::nullopt, now, fx);
       break;
   }
   return fx;

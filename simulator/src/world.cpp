@@ -108,7 +108,7 @@ void World::arrivals() {
     if (clearance.contains(p.centre)) return;  // nobody is run over by an appearing car
   }
   const VehicleParams& v = config_.vehicle;
-  const Pose2 rear_axle = zone.area.pose() * Pose2(-(0.5 * v.length - v.rear_overhang), 0.0, 0.0);
+  const Pose2 rear_axle = v.rearAxleFor(zone.area.pose());
   const VehicleState initial{rear_axle.x(), rear_axle.y(), rear_axle.heading(), 0.0, 0.0};
   const std::string& id = config_.car_ids[next_arrival_++];
   spawnCar(id, initial);

@@ -9,8 +9,7 @@ namespace avp {
 double VehicleParams::minTurningRadius() const { return wheelbase / std::tan(max_steering_angle); }
 
 OrientedBox VehicleParams::footprint(const Pose2& rear_axle) const {
-  const double centre_ahead = 0.5 * length - rear_overhang;
-  return {rear_axle * Pose2(centre_ahead, 0.0, 0.0), length, width};
+  return {rear_axle * Pose2(centreAhead(), 0.0, 0.0), length, width};
 }
 
 std::expected<void, std::string> VehicleParams::validate() const {

@@ -24,9 +24,16 @@ class PmpDriver {
   // driven at `speed` from now, as the planner would a tree of one branch:
   // every cycle commits the longest prefix of what is left of it that is
   // free and ends in an ICS-free state, followed by that state's escape.
+  // A path with cusps (reverse stretches) is driven stretch by stretch,
+  // stopping at each cusp, only if `reverse_allowed`: into a place the car
+  // goes forward (tracking errors in reverse near parked cars grazed them
+  // in the scenario evaluation), out of one it reverses.
   // False: its first cycle found no such prefix (the caller plans instead).
-  bool commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t);
+  bool commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t,
+                  bool reverse_allowed = false);
   bool followingPath() const { return following_path_; }
+  // Commits the first free escape from `actual` (or plain braking): a stop.
+  void brake(const VehicleState& actual, double t);
 
   // The command for now, from the committed trajectory.
   VehicleControl command(const VehicleState& actual, double t) const;

@@ -72,7 +72,8 @@ class ParkingService {
   void publishAssignment(Assignment a, Effects& fx);
   void refuse(const ParkingRequest& r, RefusalReason reason, std::string text, TimeNs now, Effects& fx);
   void allocate(const std::string& car_id, std::uint64_t request_id, std::size_t from_node, TimeNs now, Effects& fx);
-  void retrieve(const std::string& car_id, TimeNs now, Effects& fx);
+  // The retrieval itinerary, answering `request_id` (a summon answers the last request).
+  void retrieve(const std::string& car_id, std::optional<std::uint64_t> request_id, TimeNs now, Effects& fx);
   // `occupant` (a car id or "unknown") stands in `place_id`: it becomes
   // OCCUPIED by it, and a car the place was reserved for gets another.
   void occupiedBy(const std::string& place_id, const std::string& occupant, TimeNs now, Effects& fx);

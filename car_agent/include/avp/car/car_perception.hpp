@@ -1,0 +1,61 @@
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "avp/car/bayesian_occupancy_filter.hpp"
+#include "avp/car/bof_outputs.hpp"
+#include "avp/car/future_model.hpp"
+#include "avp/car/wavelet_occupancy_grid.hpp"
+#include "avp/protocol/messages.hpp"
+
+namespace avp::car {
+
+struct PerceptionConfig {
+  WogConfig wog;
+  BofConfig bof;
+  // Static obstacles for the planner: map cells of at least this log-odds
+  // (1.0: p = 0.73), pooled into blocks of `point_cells` cells a side,
+  // within `window_m` of the car.
+  double occupied_log_odds = 1.0;
+  int point_cells = 2;
+  double window_m = 12.0;
+  // The BOF's moving cells, extrapolated at their velocity this long.
+  double moving_horizon_s = 3.0;
+  double moving_spread_rate = 0.3;  // m/s
+};
+
+// What the car's own laser says of the world (DESIGN.md sections 5.1 and
+// 5.2): the wavelet occupancy grid holds what stands still (the planner's
+// static obstacles besides the map's), the Bayesian occupancy filter around
+// the car holds what moves (short-horizon predictions), and is also told of
+// the car park's tracked objects.
+class CarPerception {
+ public:
+  explicit CarPerception(PerceptionConfig config = {});
+
+  // A scan in world coordinates, at time t (s).
+  void onScan(const LaserObservation& scan, double t);
+  void onTrackedObject(const MovingObject& object);
+
+  // Occupied points near `car`, each with `pointRadius()`, except those for
+  // which `excluded` says true (other cars and tracked movers: they are
+  // moving obstacles of their own).
+  std::vector<Vec2> occupiedPoints(const Pose2& car, const std::function<bool(const Vec2&)>& excluded) const;
+  double pointRadius() const;
+  // The BOF's confidently moving cells, as predicted obstacles from time t.
+  std::vector<PredictedObstacle> movingObstacles(double t) const;
+
+  const WaveletOccupancyGrid& wog() const { return wog_; }
+  const BayesianOccupancyFilter& bof() const { return bof_; }
+  std::uint64_t scans() const { return scans_; }
+
+ private:
+  PerceptionConfig config_;
+  WaveletOccupancyGrid wog_;
+  BayesianOccupancyFilter bof_;
+  double last_scan_t_ = -1.0;
+  std::uint64_t scans_ = 0;
+};
+
+}  // namespace avp::car

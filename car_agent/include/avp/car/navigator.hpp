@@ -1,0 +1,81 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "avp/car/itinerary_follower.hpp"
+#include "avp/car/place_manoeuvres.hpp"
+#include "avp/car/pmp_driver.hpp"
+
+namespace avp::car {
+
+struct NavigatorConfig {
+  double lookahead_m = 8.0;
+  // A Reeds-Shepp manoeuvre changes curvature at once; the steering cannot: slowly.
+  double manoeuvre_speed = 0.5;
+  // The least room a manoeuvre keeps, as the model's speed margin at that speed.
+  double manoeuvre_min_room = 0.08 * 0.5;
+  double arrived_speed = 0.2;  // m/s: at the goal and slower than this is arrived
+  // Within this of the place's goal and no 0.1 m nearer for this long: back
+  // out to the manoeuvre's start and try again.
+  double retry_within_m = 3.0;
+  double retry_after_s = 6.0;
+};
+
+// Where the car is in a drive.
+enum class NavPhase { kIdle, kLeaving, kDriving, kManoeuvring, kArrived };
+
+// A drive to a destination, in PMP cycles (DESIGN.md section 5.4): out of
+// the place the car stands in (a Reeds-Shepp path, reversing), along an
+// itinerary (the planner toward local goals), and into a place (the
+// planner to the start of a Reeds-Shepp manoeuvre, which is then driven as
+// a path while the model of the future finds it free). A stop brakes along
+// the first free escape and stands.
+class Navigator {
+ public:
+  Navigator(const VehicleModel& model, const FutureModel& future, PmpConfig pmp = {}, NavigatorConfig config = {});
+
+  // Along `itinerary` (its last pose's heading: the way the car drives
+  // along the aisle there) and into `place`.
+  void toPlace(const std::vector<Pose2>& itinerary, const Place& place);
+  // Along `itinerary` to `goal`; first out of `from_place` when the car
+  // stands in it at `parked`.
+  void toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal, const Place* from_place = nullptr,
+              const Pose2& parked = {});
+  // Brake (ICS-safe) and stand, until a destination is given again.
+  void stop(const VehicleState& ego, double now);
+  // Stand where the car is (after a stop, or arrived): keep the destination, plan again.
+  void resume() { stopped_ = false; }
+
+  void cycle(const VehicleState& ego, double now);
+  VehicleControl command(const VehicleState& ego, double now) const;
+
+  NavPhase phase() const { return phase_; }
+  bool stopped() const { return stopped_; }
+  double remaining() const { return follower_ ? follower_->remaining() : 0.0; }
+  const PlanGoal& finalGoal() const { return final_; }
+  const std::optional<PlaceEntry>& entry() const { return entry_; }
+  ItineraryFollower* follower() { return follower_ ? &*follower_ : nullptr; }
+  int retries() const { return retries_; }
+  const PmpDriver& driver() const { return *driver_; }
+  PmpDriver& driver() { return *driver_; }
+
+ private:
+  const VehicleModel& model_;
+  const FutureModel& future_;
+  NavigatorConfig config_;
+  std::unique_ptr<PmpDriver> driver_;
+  std::optional<ItineraryFollower> follower_;
+  std::optional<PlaceEntry> entry_;  // into the destination place
+  std::optional<PlaceEntry> exit_;   // out of the place the car stands in
+  PlanGoal final_;
+  NavPhase phase_ = NavPhase::kIdle;
+  bool stopped_ = false;
+  bool exit_committed_ = false;
+  double best_distance_ = 0.0;  // to the place's goal, since the last progress
+  double progress_at_ = 0.0;
+  int retries_ = 0;
+};
+
+}  // namespace avp::car

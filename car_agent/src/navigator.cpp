@@ -1,0 +1,120 @@
+#include "avp/car/navigator.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace avp::car {
+
+Navigator::Navigator(const VehicleModel& model, const FutureModel& future, PmpConfig pmp, NavigatorConfig config)
+    : model_(model), future_(future), config_(config), driver_(std::make_unique<PmpDriver>(model, future, pmp)) {}
+
+void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place) {
+  const double aisle_heading = itinerary.back().heading();
+  entry_ = planPlaceEntry(
+      place, aisle_heading, model_.params(), [this](const Pose2& p) { return future_.clearance(p, 0.0); },
+      config_.manoeuvre_min_room);
+  final_ = entry_->final_goal;
+  // The itinerary up to its pose nearest the manoeuvre's start, then the manoeuvre.
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < itinerary.size(); ++i) {
+    if ((itinerary[i].translation() - entry_->manoeuvre.start.translation()).norm() <
+        (itinerary[nearest].translation() - entry_->manoeuvre.start.translation()).norm()) {
+      nearest = i;
+    }
+  }
+  std::vector<Pose2> points(itinerary.begin(), itinerary.begin() + static_cast<std::ptrdiff_t>(nearest) + 1);
+  points.push_back(entry_->manoeuvre.start);
+  const std::size_t precise_from = points.size();
+  points.insert(points.end(), entry_->manoeuvre.path.begin(), entry_->manoeuvre.path.end() - 1);
+  follower_.emplace(points, final_, config_.lookahead_m, precise_from);
+  best_distance_ = std::numeric_limits<double>::infinity();
+  exit_.reset();
+  exit_committed_ = false;
+  phase_ = NavPhase::kDriving;
+  stopped_ = false;
+}
+
+void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal, const Place* from_place,
+                       const Pose2& parked) {
+  final_ = goal;
+  entry_.reset();
+  exit_.reset();
+  exit_committed_ = false;
+  if (from_place != nullptr && !itinerary.empty()) {
+    exit_ = planPlaceExit(
+        *from_place, parked, itinerary.front().heading(), model_.params(),
+        [this](const Pose2& p) { return future_.clearance(p, 0.0); }, config_.manoeuvre_min_room);
+  }
+  std::vector<Pose2> points = itinerary;
+  if (exit_) points.insert(points.begin(), exit_->final_goal.pose);
+  follower_.emplace(points, final_, config_.lookahead_m);
+  phase_ = exit_ ? NavPhase::kLeaving : NavPhase::kDriving;
+  stopped_ = false;
+}
+
+void Navigator::stop(const VehicleState& ego, double now) {
+  if (!stopped_) driver_->brake(ego, now);
+  stopped_ = true;
+}
+
+void Navigator::cycle(const VehicleState& ego, double now) {
+  if (stopped_ || !follower_ || phase_ == NavPhase::kIdle) return;
+  if (phase_ == NavPhase::kArrived) {
+    driver_->cycle(ego, now, final_);  // stands, and keeps checking what it stands in
+    return;
+  }
+  if (phase_ == NavPhase::kLeaving) {
+    if (!exit_committed_) {
+      exit_committed_ = driver_->commitPath(exit_->manoeuvre.path, config_.manoeuvre_speed, ego, now, true);
+      if (!exit_committed_) return;  // stands in the place until the way out is free
+    } else if (!driver_->followingPath()) {
+      phase_ = NavPhase::kDriving;
+    }
+    if (phase_ == NavPhase::kLeaving) {
+      driver_->cycle(ego, now, exit_->final_goal);
+      if (!driver_->followingPath()) phase_ = NavPhase::kDriving;
+      return;
+    }
+  }
+  const PlanGoal goal = follower_->localGoal(ego, now);
+  if (entry_ && !driver_->followingPath()) {
+    // Near the place and no nearer for a while (the car missed the
+    // manoeuvre's start and cannot correct forward): back out to the start
+    // along a Reeds-Shepp path, and try again from there.
+    const double d = (ego.pose().translation() - final_.pose.translation()).norm();
+    if (d < best_distance_ - 0.1) {
+      best_distance_ = d;
+      progress_at_ = now;
+    }
+    if (d < config_.retry_within_m && now - progress_at_ > config_.retry_after_s) {
+      const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
+      if (driver_->commitPath(back.path, config_.manoeuvre_speed, ego, now, true)) {
+        ++retries_;
+        phase_ = NavPhase::kDriving;
+      }
+      best_distance_ = std::numeric_limits<double>::infinity();
+      progress_at_ = now;
+    }
+  }
+  if (entry_) {
+    // Near the start of the manoeuvre, its geometric path from where the car
+    // is gets committed as soon as the model of the future finds it free.
+    const ParkingManoeuvre& m = entry_->manoeuvre;
+    const bool near_manoeuvre = !driver_->followingPath() &&
+                                (ego.pose().translation() - m.start.translation()).norm() < 0.8 &&
+                                std::abs(std::remainder(ego.heading - m.start.heading(), 2 * M_PI)) < 0.15 &&
+                                (ego.pose().translation() - final_.pose.translation()).norm() > final_.tolerance_m;
+    if (near_manoeuvre) {
+      const auto path = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
+      if (path.length < 1.6 * m.length && driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now)) {
+        phase_ = NavPhase::kManoeuvring;
+      }
+    }
+  }
+  driver_->cycle(ego, now, goal);
+  if (goalSatisfied(final_, ego.pose()) && std::abs(ego.speed) < config_.arrived_speed) phase_ = NavPhase::kArrived;
+}
+
+VehicleControl Navigator::command(const VehicleState& ego, double now) const { return driver_->command(ego, now); }
+
+}  // namespace avp::car

@@ -1,0 +1,84 @@
+#include "avp/car/place_manoeuvres.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace avp::car {
+namespace {
+
+// The direction along the aisle (the place's sideways axis) closest to `heading`.
+Vec2 alongAisle(const Place& place, double heading) {
+  const Vec2 left(-std::sin(place.pose.heading()), std::cos(place.pose.heading()));
+  return left.dot(Vec2(std::cos(heading), std::sin(heading))) >= 0.0 ? left : Vec2(-left);
+}
+
+// The path with the most room along it, if it keeps at least `min_room`.
+struct Best {
+  double room = 0.0;
+  std::optional<PlaceEntry> entry;
+  void consider(const ParkingManoeuvre& m, double radius, const PlanGoal& goal, const ClearanceAt& clearance,
+                double min_room) {
+    double least = std::numeric_limits<double>::infinity();
+    for (const Pose2& p : m.path) least = std::min(least, clearance(p));
+    if (least > min_room && least > room) {
+      room = least;
+      entry = PlaceEntry{goal, m, radius};
+    }
+  }
+};
+
+}  // namespace
+
+PlaceEntry planPlaceEntry(const Place& place, double aisle_heading, const VehicleParams& params,
+                          const ClearanceAt& clearance, double min_room) {
+  PlanGoal goal;
+  // The car's middle on the place's centre would bring its cover (0.58 m
+  // past the bumper) beyond the place's far end: it stops 0.35 m short of
+  // it, within the 0.4 m that counts as parked.
+  goal.pose = params.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
+  goal.heading_matters = true;
+  goal.tolerance_m = 0.4;
+  goal.tolerance_rad = 0.2;
+  const Vec2 u = alongAisle(place, aisle_heading);
+  const double heading = std::atan2(u.y(), u.x());
+  Best best;
+  // Approach poses 4.7 to 6.7 m out from the place's entrance (in a 6.5 m
+  // aisle: over its far side) and 4 to 5.5 m before the place.
+  for (double out : {6.7, 6.2, 5.7, 5.2, 4.7}) {
+    for (double back : {4.0, 4.5, 5.0, 5.5}) {
+      for (double k : {1.02, 1.2}) {
+        const Vec2 at = (place.pose * Pose2(-(0.5 * place.length + out), 0.0, 0.0)).translation() - back * u;
+        const double radius = k * params.minTurningRadius();
+        best.consider(reedsShepp(Pose2(at.x(), at.y(), heading), goal.pose, radius, 0.25), radius, goal, clearance,
+                      min_room);
+      }
+    }
+  }
+  if (best.entry) return *best.entry;
+  const double radius = 1.25 * params.minTurningRadius();
+  return {goal, forwardIntoPlace(goal.pose, heading, radius, 6.0), radius};
+}
+
+std::optional<PlaceEntry> planPlaceExit(const Place& place, const Pose2& parked, double leave_heading,
+                                        const VehicleParams& params, const ClearanceAt& clearance, double min_room) {
+  const Vec2 u = alongAisle(place, leave_heading);
+  const double heading = std::atan2(u.y(), u.x());
+  Best best;
+  for (double out : {2.5, 3.0, 3.5, 4.0}) {
+    for (double ahead : {1.0, 2.0, 3.0, 4.0}) {
+      for (double k : {1.02, 1.2}) {
+        const Vec2 at = (place.pose * Pose2(-(0.5 * place.length + out), 0.0, 0.0)).translation() + ahead * u;
+        PlanGoal goal;
+        goal.pose = Pose2(at.x(), at.y(), heading);
+        goal.heading_matters = true;
+        goal.tolerance_m = 0.5;
+        goal.tolerance_rad = 0.3;
+        const double radius = k * params.minTurningRadius();
+        best.consider(reedsShepp(parked, goal.pose, radius, 0.25), radius, goal, clearance, min_room);
+      }
+    }
+  }
+  return best.entry;
+}
+
+}  // namespace avp::car

@@ -1,0 +1,102 @@
+// The Navigator in closed loop with the simulator (no DDS): into a place of
+// the default map from the aisle, and out of it in reverse to a point down
+// the aisle, judged by the simulator (its collision monitor, its notion of
+// parked).
+#include <gtest/gtest.h>
+
+#include "avp/car/navigator.hpp"
+#include "avp/premises/premises_loader.hpp"
+#include "avp/sim/world.hpp"
+
+namespace avp::car {
+namespace {
+
+struct Loop {
+  Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  sim::WorldConfig config = [] {
+    sim::WorldConfig c;
+    c.pedestrians.count = 0;
+    c.occupied_places = 0;
+    c.infrastructure_sensors = false;
+    return c;
+  }();
+  sim::World world{premises, config};
+  VehicleModel model{config.vehicle};
+  std::unique_ptr<FutureModel> future;
+  std::unique_ptr<Navigator> navigator;
+  double min_speed = 0.0;
+  std::vector<NavPhase> phases;
+
+  explicit Loop(const VehicleState& start) {
+    world.spawnCar("ego", start);
+    std::vector<Polygon> statics;
+    for (const sim::StaticShape& s : world.scene().statics) statics.push_back(s.polygon);
+    future = std::make_unique<FutureModel>(StaticObstacleField(premises.bounds, statics, 0.025),
+                                           carCover(config.vehicle, 0.04));
+    future->setSpeedMargin(0.08);
+    PmpConfig pc;
+    pc.max_nodes = 150;
+    pc.max_wall_s = 0.0;
+    pc.horizon_s = 8.0;
+    navigator = std::make_unique<Navigator>(model, *future, pc);
+  }
+
+  // Until the navigator has arrived, or the time limit.
+  bool run(double limit_s) {
+    while (toSeconds(world.now()) < limit_s) {
+      const double now = toSeconds(world.now());
+      navigator->cycle(world.car("ego")->state(), now);
+      if (phases.empty() || phases.back() != navigator->phase()) phases.push_back(navigator->phase());
+      if (navigator->phase() == NavPhase::kArrived) return true;
+      if (std::getenv("NAV_TRACE") && std::fmod(now + 1e-6, 1.0) < 0.1) {
+        const VehicleState e = world.car("ego")->state();
+        std::fprintf(stderr, "t %.1f (%.2f %.2f %.2f %.2f) phase %d following %d\n", now, e.x, e.y, e.heading, e.speed,
+                     static_cast<int>(navigator->phase()), navigator->driver().followingPath());
+      }
+      for (int k = 0; k < 2; ++k) {
+        world.command("ego", navigator->command(world.car("ego")->state(), toSeconds(world.now())));
+        world.advanceTo(world.now() + fromSeconds(0.05));
+        min_speed = std::min(min_speed, world.car("ego")->state().speed);
+      }
+      (void)world.takeOutputs();
+    }
+    return false;
+  }
+};
+
+TEST(Navigator, ParksForwardIntoAPlaceFromTheAisle) {
+  Loop loop(VehicleState{20.0, 7.0, 0.0, 0.0, 0.0});
+  const Place& place = *loop.premises.findPlace("A10");
+  loop.navigator->toPlace({Pose2(20.0, 7.0, 0.0)}, place);
+  const bool arrived = loop.run(90.0);
+  const VehicleState end = loop.world.car("ego")->state();
+  ASSERT_TRUE(arrived) << "at " << end.x << ", " << end.y << ", " << end.heading << " goal "
+                       << loop.navigator->finalGoal().pose.x() << ", " << loop.navigator->finalGoal().pose.y() << ", "
+                       << loop.navigator->finalGoal().pose.heading();
+  EXPECT_TRUE(std::find(loop.phases.begin(), loop.phases.end(), NavPhase::kManoeuvring) != loop.phases.end());
+  // The simulator's judgement: at rest in that place long enough.
+  loop.world.advanceTo(loop.world.now() + fromSeconds(3.0));
+  EXPECT_EQ(loop.world.parkedPlace("ego").value_or("none"), "A10");
+  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+}
+
+TEST(Navigator, LeavesAPlaceInReverseAndDrivesDownTheAisle) {
+  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  const Place& place = *premises.findPlace("A10");
+  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
+  Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0});
+  PlanGoal goal;
+  goal.pose = Pose2(52.0, 7.0, 0.0);
+  goal.tolerance_m = 1.0;
+  std::vector<Pose2> itinerary;
+  for (double x = place.pose.x(); x <= 52.0; x += 1.0) itinerary.emplace_back(x, 7.0, 0.0);
+  loop.navigator->toPose(itinerary, goal, &place, parked);
+  ASSERT_EQ(loop.navigator->phase(), NavPhase::kLeaving);
+  ASSERT_TRUE(loop.run(90.0));
+  EXPECT_LT(loop.min_speed, -0.2);  // it reversed out
+  EXPECT_LT((loop.world.car("ego")->state().pose().translation() - goal.pose.translation()).norm(), 1.0);
+  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+}
+
+}  // namespace
+}  // namespace avp::car
