@@ -267,9 +267,13 @@ class CarNode {
       // axle: moved back along our own heading (its error adds to the fix's).
       PoseFix fix;
       fix.measured = f.measured;
-      const double heading = f.covariance(2, 2) < 1.0 ? f.pose.heading() : localisation_.pose().heading();
+      // The infrastructure sees which way the car moves, not which way it
+      // faces: in reverse its heading is the opposite.
+      double fix_heading = f.pose.heading();
+      if (std::abs(normalizeAngle(fix_heading - localisation_.pose().heading())) > 0.5 * M_PI) fix_heading += M_PI;
+      const double heading = f.covariance(2, 2) < 1.0 ? fix_heading : localisation_.pose().heading();
       fix.pose = Pose2(f.pose.translation() - params_.centreAhead() * Vec2(std::cos(heading), std::sin(heading)),
-                       f.pose.heading());
+                       fix_heading);
       fix.covariance = f.covariance;
       const double c = params_.centreAhead();
       fix.covariance.topLeftCorner<2, 2>() += Eigen::Matrix2d::Identity() * c * c * localisation_.covariance()(2, 2);
@@ -349,12 +353,21 @@ class CarNode {
       moving.push_back(std::move(p));
       if (!car) perception_.onTrackedObject(o);
     }
-    for (PredictedObstacle& p : perception_.movingObstacles(t)) {
-      if (my_box.shrunk(-0.3).contains(p.path.front().pose.translation())) continue;
-      moving.push_back(std::move(p));
-    }
+    // The BOF's movers: not this car, nor the map's walls and pillars seen
+    // from a moving car, nor what the server or other cars already tell of.
+    const auto not_a_mover = [&](const Vec2& q) {
+      if (my_box.shrunk(-0.3).contains(q) || future_->field().clearance(q) < 0.75) return true;
+      for (const OrientedBox& b : other_cars) {
+        if (b.shrunk(-0.5).contains(q)) return true;
+      }
+      for (const auto& [at, r] : movers) {
+        if ((q - at).norm() < r) return true;
+      }
+      return false;
+    };
+    for (PredictedObstacle& p : perception_.movingObstacles(t, not_a_mover)) moving.push_back(std::move(p));
     future_->setMovingObstacles(std::move(moving));
-    future_->setOccupiedPoints(perception_.occupiedPoints(me,
+    auto points = perception_.occupiedPoints(me,
                                                           [&](const Vec2& q) {
                                                             if (my_box.shrunk(-0.3).contains(q)) return true;
                                                             for (const OrientedBox& b : other_cars) {
@@ -364,8 +377,9 @@ class CarNode {
                                                               if ((q - at).norm() < r) return true;
                                                             }
                                                             return false;
-                                                          }),
-                               perception_.pointRadius());
+                                                          });
+    static_points_ = points.size();
+    future_->setOccupiedPoints(std::move(points), perception_.pointRadius());
   }
 
   void drive(std::uint64_t tick) {
@@ -387,6 +401,16 @@ class CarNode {
       updateModelOfTheFuture(t);
       navigator_->cycle(ego, t);
       report(ego);
+      if (t >= next_trace_) {
+        next_trace_ = t + 2.0;
+        const auto& st = navigator_->driver().stats();
+        spdlog::debug("{}: t {:.1f} at ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) sigma {:.2f} m, phase {}, path {}, "
+                      "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} retries {}, {} static points, {} movers",
+                      o_.id, t, ego.x, ego.y, ego.heading, ego.speed, localisation_.positionSigma(),
+                      static_cast<int>(navigator_->phase()), navigator_->driver().followingPath(), navigator_->remaining(),
+                      st.cycles, st.replaced, st.kept, st.emergencies, navigator_->retries(), static_points_,
+                      future_->movingObstacles().size());
+      }
     }
     if (!car_seen_) return;
     if (navigator_->phase() == NavPhase::kIdle) {
@@ -548,6 +572,8 @@ class CarNode {
   std::atomic<TimeNs> sim_time_{0};
   std::uint64_t last_tick_ = 0;
   double next_cycle_ = 0.0;
+  double next_trace_ = 0.0;
+  std::size_t static_points_ = 0;
   TimeNs next_status_ = 0, next_diagnostics_ = 0;
   MissionState last_reported_ = MissionState::kArrived;
   std::map<FixOutcome, std::uint64_t> fix_outcomes_;

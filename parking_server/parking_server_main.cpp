@@ -112,7 +112,8 @@ LocalisationFix fixOf(const Track& t, const std::string& car, TimeNs now) {
   f.pose = Pose2(t.position().x(), t.position().y(), moving ? std::atan2(v.y(), v.x()) : 0.0);
   f.covariance.setZero();
   f.covariance.topLeftCorner<2, 2>() = t.P.topLeftCorner<2, 2>();
-  f.covariance(2, 2) = moving ? std::max(1e-3, t.P.bottomRightCorner<2, 2>().trace() / v.squaredNorm()) : 1e4;
+  // The velocity's direction lags in turns: at least 0.2 rad of doubt.
+  f.covariance(2, 2) = moving ? std::max(0.04, t.P.bottomRightCorner<2, 2>().trace() / v.squaredNorm()) : 1e4;
   f.source = "infrastructure";
   return f;
 }

@@ -58,10 +58,13 @@ std::vector<Vec2> CarPerception::occupiedPoints(const Pose2& car,
   return points;
 }
 
-std::vector<PredictedObstacle> CarPerception::movingObstacles(double t) const {
+std::vector<PredictedObstacle> CarPerception::movingObstacles(double t,
+                                                             const std::function<bool(const Vec2&)>& excluded) const {
   std::vector<PredictedObstacle> out;
   int i = 0;
-  for (const MovingObstacle& m : car::movingObstacles(bof_)) {
+  for (const MovingObstacle& m : car::movingObstacles(bof_, config_.moving_min_occupancy, config_.moving_min_confidence,
+                                                      config_.moving_min_speed)) {
+    if (excluded && excluded(m.position)) continue;
     PredictedObstacle p;
     p.id = "bof-" + std::to_string(i++);
     p.body = DiscCover::ofDisc(std::sqrt(0.5) * config_.bof.resolution);

@@ -78,18 +78,21 @@ void Navigator::cycle(const VehicleState& ego, double now) {
   }
   const PlanGoal goal = follower_->localGoal(ego, now);
   if (entry_ && !driver_->followingPath()) {
-    // Near the place and no nearer for a while (the car missed the
-    // manoeuvre's start and cannot correct forward): back out to the start
-    // along a Reeds-Shepp path, and try again from there.
+    // Near the place (on the manoeuvre's part of the itinerary, or close)
+    // but no nearer it for a while (the car missed the manoeuvre's start,
+    // and the planner cannot correct it forward): back out to the start along a Reeds-Shepp path,
+    // and try again from there.
     const double d = (ego.pose().translation() - final_.pose.translation()).norm();
     if (d < best_distance_ - 0.1) {
       best_distance_ = d;
       progress_at_ = now;
     }
-    if (d < config_.retry_within_m && now - progress_at_ > config_.retry_after_s) {
+    const bool near_place = follower_->inPrecisePart() || d < config_.retry_within_m;
+    if (near_place && now - progress_at_ > config_.retry_after_s) {
       const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
       if (driver_->commitPath(back.path, config_.manoeuvre_speed, ego, now, true)) {
         ++retries_;
+        retrying_ = true;
         phase_ = NavPhase::kDriving;
       }
       best_distance_ = std::numeric_limits<double>::infinity();
@@ -100,15 +103,20 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     // Near the start of the manoeuvre, its geometric path from where the car
     // is gets committed as soon as the model of the future finds it free.
     const ParkingManoeuvre& m = entry_->manoeuvre;
+    // After backing out (the car stands near the start, rarely on its
+    // heading), from wherever it stands.
     const bool near_manoeuvre = !driver_->followingPath() &&
-                                (ego.pose().translation() - m.start.translation()).norm() < 0.8 &&
-                                std::abs(std::remainder(ego.heading - m.start.heading(), 2 * M_PI)) < 0.15 &&
+                                (retrying_ ||
+                                 ((ego.pose().translation() - m.start.translation()).norm() < 0.8 &&
+                                  std::abs(std::remainder(ego.heading - m.start.heading(), 2 * M_PI)) < 0.15)) &&
                                 (ego.pose().translation() - final_.pose.translation()).norm() > final_.tolerance_m;
     if (near_manoeuvre) {
       const auto path = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
-      if (path.length < 1.6 * m.length && driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now)) {
+      // (In reverse where needed only after backing out: the cusp is then in the aisle.)
+      if (path.length < 1.6 * m.length && driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, retrying_)) {
         phase_ = NavPhase::kManoeuvring;
       }
+      retrying_ = false;
     }
   }
   driver_->cycle(ego, now, goal);

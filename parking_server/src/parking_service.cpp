@@ -243,7 +243,9 @@ Effects ParkingService::onOperator(const OperatorRequest& r, TimeNs now) {
 Effects ParkingService::onCarStatus(const CarStatus& s, TimeNs now) {
   Effects fx;
   CarInfo& car = cars_[s.car_id];
-  car.position = Vec2(s.state.state.x, s.state.state.y);
+  // The middle of its body (the status gives the rear axle): what the
+  // infrastructure sees, and what is in a place when the car is.
+  car.position = car.vehicle.footprint(s.state.state.pose()).pose().translation();
   car.mission = s.mission;
   const Assignment* a = state_.assignment(s.car_id);
   const auto held = state_.placeOf(s.car_id);

@@ -120,7 +120,8 @@ std::vector<Waypoint> RoutePlanner::itinerary(const Route& route, double radius,
   std::vector<Waypoint> out;
   if (route.nodes.empty()) return out;
   if (route.edges.empty()) {
-    out.push_back({Pose2(nodes[route.nodes[0]].position, 0.0), 0.0});
+    // Already there: one waypoint, at walking pace (a speed limit is never 0).
+    out.push_back({Pose2(nodes[route.nodes[0]].position, 0.0), 1.0});
     return out;
   }
   const auto point = [&](std::size_t i) { return nodes[route.nodes[i]].position; };

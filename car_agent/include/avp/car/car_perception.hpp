@@ -23,6 +23,11 @@ struct PerceptionConfig {
   // The BOF's moving cells, extrapolated at their velocity this long.
   double moving_horizon_s = 3.0;
   double moving_spread_rate = 0.3;  // m/s
+  // What counts as moving in the BOF (bof_outputs.hpp): stricter than its
+  // defaults, a false mover makes the car brake for nothing.
+  double moving_min_occupancy = 0.75;
+  double moving_min_confidence = 0.5;
+  double moving_min_speed = 0.5;
 };
 
 // What the car's own laser says of the world (DESIGN.md sections 5.1 and
@@ -43,8 +48,10 @@ class CarPerception {
   // moving obstacles of their own).
   std::vector<Vec2> occupiedPoints(const Pose2& car, const std::function<bool(const Vec2&)>& excluded) const;
   double pointRadius() const;
-  // The BOF's confidently moving cells, as predicted obstacles from time t.
-  std::vector<PredictedObstacle> movingObstacles(double t) const;
+  // The BOF's confidently moving cells, as predicted obstacles from time t,
+  // but those `excluded` (e.g. hugging the map's walls, where a wall being
+  // uncovered as the car drives by looks like motion).
+  std::vector<PredictedObstacle> movingObstacles(double t, const std::function<bool(const Vec2&)>& excluded) const;
 
   const WaveletOccupancyGrid& wog() const { return wog_; }
   const BayesianOccupancyFilter& bof() const { return bof_; }

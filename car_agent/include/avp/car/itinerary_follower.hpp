@@ -25,6 +25,8 @@ class ItineraryFollower {
   // get there), then resumes.
   PlanGoal localGoal(const VehicleState& car, double now);
   bool retreating() const { return retreat_.has_value(); }
+  // The car's projection has reached the precise part (the manoeuvre).
+  bool inPrecisePart() const { return progress_ >= precise_arc_; }
   const PlanGoal& finalGoal() const { return final_; }
   double remaining() const;  // m along the itinerary from the car's projection to its end
 

@@ -17,10 +17,11 @@ struct NavigatorConfig {
   // The least room a manoeuvre keeps, as the model's speed margin at that speed.
   double manoeuvre_min_room = 0.08 * 0.5;
   double arrived_speed = 0.2;  // m/s: at the goal and slower than this is arrived
-  // Within this of the place's goal and no 0.1 m nearer for this long: back
-  // out to the manoeuvre's start and try again.
-  double retry_within_m = 3.0;
-  double retry_after_s = 6.0;
+  // On the manoeuvre's part of the itinerary or within `retry_within_m` of
+  // the place's goal, and no 0.1 m nearer it for `retry_after_s`: back out
+  // to the manoeuvre's start and try again.
+  double retry_within_m = 12.0;
+  double retry_after_s = 5.0;
 };
 
 // Where the car is in a drive.
@@ -76,6 +77,7 @@ class Navigator {
   double best_distance_ = 0.0;  // to the place's goal, since the last progress
   double progress_at_ = 0.0;
   int retries_ = 0;
+  bool retrying_ = false;  // backing out to the manoeuvre's start
 };
 
 }  // namespace avp::car

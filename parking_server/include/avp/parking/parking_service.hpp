@@ -61,7 +61,7 @@ class ParkingService {
  private:
   struct CarInfo {
     VehicleParams vehicle;
-    std::optional<Vec2> position;   // from its last status
+    std::optional<Vec2> position;   // of the middle of its body, from its last status
     MissionState mission = MissionState::kArrived;
     std::optional<Route> route;     // for the traffic load
   };
