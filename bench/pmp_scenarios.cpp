@@ -125,6 +125,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   NavigatorConfig nc;
   nc.manoeuvre_speed = kManoeuvreSpeed;
   nc.manoeuvre_min_room = kSpeedMargin * kManoeuvreSpeed;
+  nc.refresh_within_m = 0.0;  // the scene is known from the start
   Navigator navigator(model, future, pc, nc);
   PlanGoal goal_pose;
   if (!task.goal_place.empty()) {

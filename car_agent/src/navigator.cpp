@@ -9,9 +9,20 @@ Navigator::Navigator(const VehicleModel& model, const FutureModel& future, PmpCo
     : model_(model), future_(future), config_(config), driver_(std::make_unique<PmpDriver>(model, future, pmp)) {}
 
 void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place) {
-  const double aisle_heading = itinerary.back().heading();
+  place_ = place;
+  itinerary_ = itinerary;
+  entry_refreshed_ = false;
+  planEntry(itinerary_);
+  exit_.reset();
+  exit_committed_ = false;
+  phase_ = NavPhase::kDriving;
+  stopped_ = false;
+}
+
+void Navigator::planEntry(const std::vector<Pose2>& itinerary) {
+  const double aisle_heading = itinerary_.back().heading();
   entry_ = planPlaceEntry(
-      place, aisle_heading, model_.params(), [this](const Pose2& p) { return future_.clearance(p, 0.0); },
+      *place_, aisle_heading, model_.params(), [this](const Pose2& p) { return future_.clearance(p, 0.0); },
       config_.manoeuvre_min_room);
   final_ = entry_->final_goal;
   // The itinerary up to its pose nearest the manoeuvre's start, then the manoeuvre.
@@ -28,10 +39,24 @@ void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place)
   points.insert(points.end(), entry_->manoeuvre.path.begin(), entry_->manoeuvre.path.end() - 1);
   follower_.emplace(points, final_, config_.lookahead_m, precise_from);
   best_distance_ = std::numeric_limits<double>::infinity();
-  exit_.reset();
-  exit_committed_ = false;
-  phase_ = NavPhase::kDriving;
-  stopped_ = false;
+}
+
+void Navigator::refreshEntry(const VehicleState& ego) {
+  // Planned from afar, the manoeuvre knew only the map; near the place the
+  // car has seen its neighbours. Planned again from here: the car, then
+  // what is left of the itinerary.
+  entry_refreshed_ = true;
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < itinerary_.size(); ++i) {
+    if ((itinerary_[i].translation() - ego.pose().translation()).norm() <
+        (itinerary_[nearest].translation() - ego.pose().translation()).norm()) {
+      nearest = i;
+    }
+  }
+  std::vector<Pose2> rest{ego.pose()};
+  rest.insert(rest.end(), itinerary_.begin() + static_cast<std::ptrdiff_t>(nearest) + 1, itinerary_.end());
+  if (rest.size() < 2) rest.push_back(itinerary_.back());
+  planEntry(rest);
 }
 
 void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal, const Place* from_place,
@@ -76,6 +101,10 @@ void Navigator::cycle(const VehicleState& ego, double now) {
       return;
     }
   }
+  if (entry_ && !entry_refreshed_ && !driver_->followingPath() &&
+      (ego.pose().translation() - final_.pose.translation()).norm() < config_.refresh_within_m) {
+    refreshEntry(ego);
+  }
   const PlanGoal goal = follower_->localGoal(ego, now);
   if (entry_ && !driver_->followingPath()) {
     // Near the place (on the manoeuvre's part of the itinerary, or close)
@@ -88,7 +117,9 @@ void Navigator::cycle(const VehicleState& ego, double now) {
       progress_at_ = now;
     }
     const bool near_place = follower_->inPrecisePart() || d < config_.retry_within_m;
-    if (near_place && now - progress_at_ > config_.retry_after_s) {
+    // Not when it waits for someone: backing out among people is no remedy.
+    const bool alone = future_.movingClearance(ego.pose(), now) > config_.retry_clear_m;
+    if (near_place && now - progress_at_ > config_.retry_after_s && alone) {
       const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
       if (driver_->commitPath(back.path, config_.manoeuvre_speed, ego, now, true)) {
         ++retries_;
@@ -119,6 +150,7 @@ void Navigator::cycle(const VehicleState& ego, double now) {
       retrying_ = false;
     }
   }
+  if (entry_ && follower_->inPrecisePart() && !retrying_) phase_ = NavPhase::kManoeuvring;
   driver_->cycle(ego, now, goal);
   if (goalSatisfied(final_, ego.pose()) && std::abs(ego.speed) < config_.arrived_speed) phase_ = NavPhase::kArrived;
 }

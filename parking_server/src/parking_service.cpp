@@ -281,6 +281,11 @@ Effects ParkingService::onVehicleDetections(const std::vector<Vec2>& positions, 
   Effects fx;
   const TimeNs gap = fromSeconds(config_.detection_gap_s);
   for (const Vec2& p : positions) {
+    // An AVP car is not an unknown vehicle, wherever it stands.
+    const bool avp_car = std::any_of(cars_.begin(), cars_.end(), [&](const auto& c) {
+      return c.second.position && (*c.second.position - p).norm() < config_.own_car_radius_m;
+    });
+    if (avp_car) continue;
     for (const Place& place : premises_.places) {
       if (!place.footprint().contains(p)) continue;
       auto [it, fresh] = seen_in_place_.try_emplace(place.id, now, now);

@@ -82,10 +82,11 @@ class FutureModel {
   bool collidesStanding(const Pose2& rear_axle, double t0, double t1) const;
   // A lower bound of the gap between the car's cover and everything.
   double clearance(const Pose2& rear_axle, double t) const;
+  // The same, to moving obstacles only.
+  double movingClearance(const Pose2& rear_axle, double t) const;
 
  private:
   double staticClearance(const Pose2& rear_axle) const;
-  double movingClearance(const Pose2& rear_axle, double t) const;
 
   StaticObstacleField field_;
   DiscCover car_;

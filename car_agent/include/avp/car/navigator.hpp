@@ -19,9 +19,14 @@ struct NavigatorConfig {
   double arrived_speed = 0.2;  // m/s: at the goal and slower than this is arrived
   // On the manoeuvre's part of the itinerary or within `retry_within_m` of
   // the place's goal, and no 0.1 m nearer it for `retry_after_s`: back out
-  // to the manoeuvre's start and try again.
+  // to the manoeuvre's start and try again — when nothing moving is within
+  // `retry_clear_m`.
   double retry_within_m = 12.0;
   double retry_after_s = 5.0;
+  double retry_clear_m = 4.0;
+  // The manoeuvre is planned again (with what the car has seen of the
+  // place's neighbours) once the car is this near the place (0: never).
+  double refresh_within_m = 10.0;
 };
 
 // Where the car is in a drive.
@@ -63,9 +68,16 @@ class Navigator {
   PmpDriver& driver() { return *driver_; }
 
  private:
+  // The entry into place_ from `itinerary`, and the follower along them.
+  void planEntry(const std::vector<Pose2>& itinerary);
+  void refreshEntry(const VehicleState& ego);
+
   const VehicleModel& model_;
   const FutureModel& future_;
   NavigatorConfig config_;
+  std::optional<Place> place_;
+  std::vector<Pose2> itinerary_;
+  bool entry_refreshed_ = false;
   std::unique_ptr<PmpDriver> driver_;
   std::optional<ItineraryFollower> follower_;
   std::optional<PlaceEntry> entry_;  // into the destination place
