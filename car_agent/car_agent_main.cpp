@@ -335,11 +335,19 @@ class CarNode {
     // The car park's tracked objects and their predictions (not this car).
     std::vector<std::pair<Vec2, double>> movers;
     for (const MovingObject& o : moving_objects_.objects) {
-      if (o.car_id == o_.id || my_box.shrunk(-0.5).contains(o.pose.translation())) continue;
+      // This car's own track: named by the server, or a vehicle at its middle
+      // (a person beside the car is never taken for it).
+      const bool vehicle = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar ||
+                           o.object_class == ObjectClass::kUnknown;
+      if (o.car_id == o_.id || (vehicle && (o.pose.translation() - my_box.pose().translation()).norm() < 1.0)) continue;
       if (!o.car_id.empty() && others_status_.contains(o.car_id)) continue;  // its trajectory says more
       PredictedObstacle p;
       p.id = fmt::format("track-{}", o.track_id);
       const bool car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
+      // A car standing still is in the map of what stands (the WOG); as a
+      // moving obstacle its growing spread would condemn every standing
+      // trajectory next to it. A person standing still may walk off.
+      if (car && o.velocity.norm() < kStandingCarSpeed) continue;
       p.body = car ? DiscCover::ofBox(params_.length, params_.width, 0.0, 0.9, 0.0) : DiscCover::ofDisc(0.35);
       p.since = toSeconds(moving_objects_.stamp);
       p.spread = std::sqrt(std::max(0.0, o.covariance.topLeftCorner<2, 2>().trace()));
@@ -356,7 +364,9 @@ class CarNode {
     // The BOF's movers: not this car, nor the map's walls and pillars seen
     // from a moving car, nor what the server or other cars already tell of.
     const auto not_a_mover = [&](const Vec2& q) {
-      if (my_box.shrunk(-0.3).contains(q) || future_->field().clearance(q) < 0.75) return true;
+      // (The laser does not see this car: nothing of it to exclude.)
+      if (future_->field().clearance(q) < 0.75) return true;
+      if ((q - my_box.pose().translation()).norm() > kBofMoverRange) return true;
       for (const OrientedBox& b : other_cars) {
         if (b.shrunk(-0.5).contains(q)) return true;
       }
@@ -369,7 +379,6 @@ class CarNode {
     future_->setMovingObstacles(std::move(moving));
     auto points = perception_.occupiedPoints(me,
                                                           [&](const Vec2& q) {
-                                                            if (my_box.shrunk(-0.3).contains(q)) return true;
                                                             for (const OrientedBox& b : other_cars) {
                                                               if (b.shrunk(-0.5).contains(q)) return true;
                                                             }
@@ -546,6 +555,12 @@ class CarNode {
   // in the scenario evaluation (bench/pmp_scenarios.cpp).
   static constexpr double kCarMargin = 0.04;
   static constexpr double kSpeedMargin = 0.08;
+  // A tracked car slower than this stands (its track's velocity is noise):
+  // the WOG has it.
+  static constexpr double kStandingCarSpeed = 0.8;
+  // The BOF's movers count near the car only (its own short-range view;
+  // farther, the car park's tracks say more).
+  static constexpr double kBofMoverRange = 10.0;
 
   const Options& o_;
   VehicleParams params_;

@@ -25,8 +25,8 @@ struct PerceptionConfig {
   double moving_spread_rate = 0.3;  // m/s
   // What counts as moving in the BOF (bof_outputs.hpp): stricter than its
   // defaults, a false mover makes the car brake for nothing.
-  double moving_min_occupancy = 0.75;
-  double moving_min_confidence = 0.5;
+  double moving_min_occupancy = 0.85;
+  double moving_min_confidence = 0.6;
   double moving_min_speed = 0.5;
 };
 
