@@ -468,6 +468,13 @@ class CarNode {
   }
 
   void report(const VehicleState& ego) {
+    // In the pick-up zone and at rest is there, wherever the planner's goal.
+    if (driving_ == Drive::kToPickup && mission_.state() != MissionState::kAtPickup && std::abs(ego.speed) < 0.2 &&
+        premises_->pick_up.area.contains(params_.footprint(ego.pose()).pose().translation())) {
+      spdlog::info("{}: at the pick-up zone", o_.id);
+      mission_.atPickup();
+      return;
+    }
     switch (navigator_->phase()) {
       case NavPhase::kLeaving:
       case NavPhase::kDriving:
@@ -480,6 +487,9 @@ class CarNode {
         if (driving_ == Drive::kToPlace && mission_.state() != MissionState::kParked) {
           spdlog::info("{}: parked in {}", o_.id, mission_.placeId());
           mission_.parked();
+          // Said at once, even when a retrieval that came early follows now:
+          // the server marks the place occupied.
+          publishStatus(MissionState::kParked);
           if (mission_.drive() == Drive::kToPickup) destination_changed_ = true;
         } else if (driving_ == Drive::kToPickup && mission_.state() != MissionState::kAtPickup) {
           spdlog::info("{}: at the pick-up zone", o_.id);
@@ -495,13 +505,13 @@ class CarNode {
     vehicle_->write(dds::toIdl(VehicleCommand{now(), o_.id, tick, control}));
   }
 
-  void publishStatus() {
+  void publishStatus(std::optional<MissionState> said = std::nullopt) {
     CarStatus s;
     s.stamp = now();
     s.car_id = o_.id;
     s.state = {now(), estimate()};
     s.covariance = localisation_.covariance();
-    s.mission = mission_.state();
+    s.mission = said.value_or(mission_.state());
     s.place_id = mission_.placeId();
     s.reason = mission_.reason();
     if (navigator_ && navigator_->phase() != NavPhase::kIdle) {

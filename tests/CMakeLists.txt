@@ -118,6 +118,16 @@ target_link_libraries(avp_car_tests PRIVATE avp::car avp::sim GTest::gtest_main 
 target_include_directories(avp_car_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/car)
 target_compile_definitions(avp_car_tests PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
 gtest_discover_tests(avp_car_tests DISCOVERY_TIMEOUT 60)
+# The car agent as a process, with avp_world and parking_server. Domains 170..179.
+add_executable(avp_car_process_tests car/car_agent_process_test.cpp)
+target_link_libraries(avp_car_process_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
+target_include_directories(avp_car_process_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(avp_car_process_tests PRIVATE
+  AVP_CAR_AGENT="$<TARGET_FILE:car_agent>"
+  AVP_PARKING_SERVER="$<TARGET_FILE:parking_server>"
+  AVP_WORLD="$<TARGET_FILE:avp_world>")
+add_dependencies(avp_car_process_tests car_agent parking_server avp_world)
+gtest_discover_tests(avp_car_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds)
 if(TARGET bof_bench)
   add_test(NAME bench.bof_bench_runs COMMAND bof_bench --benchmark_min_time=0.01 --benchmark_filter=/66000)
   set_tests_properties(bench.bof_bench_runs PROPERTIES PASS_REGULAR_EXPRESSION "ns_per_cell")
