@@ -196,7 +196,9 @@ class CarNode {
     pc.cycle_s = o_.cycle_s;
     if (o_.clock == ClockMode::kLockstep) {
       pc.max_nodes = o_.nodes;
-      pc.max_wall_s = 0.0;
+      // A guard only (the node budget rules): the simulator drops a process
+      // that does not answer a tick within 2 s.
+      pc.max_wall_s = 0.5;
     } else {
       pc.max_nodes = 0;
       pc.max_wall_s = 0.8 * o_.cycle_s;
@@ -320,8 +322,11 @@ class CarNode {
       p.id = id;
       p.body = carCover(params_, 0.1);
       p.since = t;
-      p.spread = 0.2;
-      p.spread_rate = 0.2;
+      // A committed trajectory is what that car will drive (it ends standing
+      // in its escape): little doubt, and little growth of it — a blob
+      // growing round a standing car would block everyone near it.
+      p.spread = 0.15;
+      p.spread_rate = 0.05;
       if (!s.trajectory.empty()) {
         for (const avp::TimedState& ts : s.trajectory) {
           const double at = toSeconds(ts.stamp);
@@ -407,18 +412,25 @@ class CarNode {
     }
     if (t >= next_cycle_ && navigator_->phase() != NavPhase::kIdle) {
       next_cycle_ = t + o_.cycle_s;
+      const auto t0 = std::chrono::steady_clock::now();
       updateModelOfTheFuture(t);
+      const auto t1 = std::chrono::steady_clock::now();
       navigator_->cycle(ego, t);
+      const auto t2 = std::chrono::steady_clock::now();
+      model_ms_max_ = std::max(model_ms_max_, std::chrono::duration<double, std::milli>(t1 - t0).count());
+      cycle_ms_max_ = std::max(cycle_ms_max_, std::chrono::duration<double, std::milli>(t2 - t1).count());
       report(ego);
       if (t >= next_trace_) {
         next_trace_ = t + 2.0;
         const auto& st = navigator_->driver().stats();
         spdlog::debug("{}: t {:.1f} at ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) sigma {:.2f} m, phase {}, path {}, "
-                      "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} retries {}, {} static points, {} movers",
+                      "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} retries {}, {} static points, {} movers, "
+                      "max ms: model {:.1f} cycle {:.1f}",
                       o_.id, t, ego.x, ego.y, ego.heading, ego.speed, localisation_.positionSigma(),
                       static_cast<int>(navigator_->phase()), navigator_->driver().followingPath(), navigator_->remaining(),
                       st.cycles, st.replaced, st.kept, st.emergencies, navigator_->retries(), static_points_,
-                      future_->movingObstacles().size());
+                      future_->movingObstacles().size(), model_ms_max_, cycle_ms_max_);
+        model_ms_max_ = cycle_ms_max_ = 0.0;
       }
     }
     if (!car_seen_) return;
@@ -598,6 +610,7 @@ class CarNode {
   std::uint64_t last_tick_ = 0;
   double next_cycle_ = 0.0;
   double next_trace_ = 0.0;
+  double model_ms_max_ = 0.0, cycle_ms_max_ = 0.0;
   std::size_t static_points_ = 0;
   TimeNs next_status_ = 0, next_diagnostics_ = 0;
   MissionState last_reported_ = MissionState::kArrived;

@@ -47,29 +47,52 @@ run_tests() {
 
 run_demo() {
   build
-  # The full valet parking demo (simulator, parking server and car agents) is
-  # not built yet: until it is, the demo runs what exists, the simulated car
-  # park on its own. Arguments go to avp_world (see avp_world --help).
-  local map="$ROOT/deploy/maps/default.textproto" args=("$@")
+  # The simulated car park, the parking server and one car agent per car,
+  # each its own process, on a private DDS domain over loopback, in
+  # lockstep. Arguments go to avp_world (see avp_world --help); --cars N
+  # also decides how many car agents start.
+  local map="$ROOT/deploy/maps/default.textproto" cars=1 args=("$@")
   for ((i = 0; i < ${#args[@]}; ++i)); do
     case "${args[i]}" in
       --map) map=${args[i + 1]:-} ;;
       --map=*) map=${args[i]#--map=} ;;
+      --cars) cars=${args[i + 1]:-1} ;;
+      --cars=*) cars=${args[i]#--cars=} ;;
       -h|--help)
         echo "usage: deploy/avp.sh demo [avp_world options]"
-        echo "Today: the simulated car park alone (no parking server or car agents yet)."
+        echo "The simulator, the parking server and one car agent per car (--cars N, default 1)."
         "$BUILD_DIR/simulator/avp_world" --help
         return 0 ;;
     esac
   done
-  echo "AVP demo (preview): the parking server and the car agents are not built yet;"
-  echo "this runs the simulated car park alone: pedestrians walk, the first car waits"
-  echo "at the drop-off zone for an agent that does not exist yet (it stays braked)."
-  echo
+  [[ "$cars" =~ ^[0-9]+$ && "$cars" -ge 1 && "$cars" -le 20 ]] || { echo "demo: --cars must be 1..20" >&2; return 64; }
+  local domain=${AVP_DEMO_DOMAIN:-90} logs
+  logs=$(mktemp -d "${TMPDIR:-/tmp}/avp-demo.XXXXXX")
   "$BUILD_DIR/tools/mapcheck/avp_mapcheck" "$map"
   echo
-  "$BUILD_DIR/simulator/avp_world" --domain "${AVP_DEMO_DOMAIN:-90}" --transport udp-loopback \
-    --cars 2 --pedestrians 15 --duration 60 --progress 10 "${args[@]}"
+  echo "AVP demo: the parking server and $cars car agent(s) drive the simulated car park;"
+  echo "their logs are in $logs. Progress below is the simulator's."
+  DEMO_PIDS=()  # global: the EXIT trap runs after this function has returned
+  # Whatever ends the demo (its end, Ctrl-C, a kill), the processes go with it.
+  trap 'kill "${DEMO_PIDS[@]}" 2>/dev/null; wait 2>/dev/null' EXIT
+  trap 'exit 130' INT TERM
+  "$BUILD_DIR/parking_server/parking_server" --domain "$domain" --transport udp-loopback --clock lockstep \
+    --map "$map" --state-dir "$logs/state" >"$logs/parking_server.log" 2>&1 &
+  DEMO_PIDS+=($!)
+  for ((c = 1; c <= cars; ++c)); do
+    "$BUILD_DIR/car_agent/car_agent" --domain "$domain" --transport udp-loopback --id "car-$c" ${AVP_DEMO_CAR_ARGS:-} \
+      >"$logs/car-$c.log" 2>&1 &
+    DEMO_PIDS+=($!)
+  done
+  "$BUILD_DIR/simulator/avp_world" --domain "$domain" --transport udp-loopback --expect $((cars + 1)) \
+    --cars "$cars" --pedestrians 8 --pedestrians-yield --occupied-places 12 --seed 3 --first-arrival 6 \
+    --arrival-interval 30 --retrieve-after 10 --duration 240 --progress 10 "${args[@]}"
+  local rc=$?
+  echo
+  for ((c = 1; c <= cars; ++c)); do
+    echo "car-$c: $(grep -o 'car-'"$c"': [A-Z_]*\( (.*)\)\?$' "$logs/car-$c.log" | tail -1)"
+  done
+  return $rc
 }
 
 cmd=${1:-}

@@ -13,6 +13,7 @@ void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place)
   itinerary_ = itinerary;
   entry_refreshed_ = false;
   planEntry(itinerary_);
+  best_remaining_ = std::numeric_limits<double>::infinity();
   exit_.reset();
   exit_committed_ = false;
   phase_ = NavPhase::kDriving;
@@ -73,6 +74,7 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
   std::vector<Pose2> points = itinerary;
   if (exit_) points.insert(points.begin(), exit_->final_goal.pose);
   follower_.emplace(points, final_, config_.lookahead_m);
+  best_remaining_ = std::numeric_limits<double>::infinity();
   phase_ = exit_ ? NavPhase::kLeaving : NavPhase::kDriving;
   stopped_ = false;
 }
@@ -125,9 +127,35 @@ void Navigator::cycle(const VehicleState& ego, double now) {
         ++retries_;
         retrying_ = true;
         phase_ = NavPhase::kDriving;
+      } else {
+        // No way back to the start (it may lie ahead, out of reach): the
+        // manoeuvre from here, cusps and all.
+        const auto direct = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
+        if (driver_->commitPath(direct.path, config_.manoeuvre_speed, ego, now, true)) {
+          ++retries_;
+          phase_ = NavPhase::kManoeuvring;
+        }
       }
       best_distance_ = std::numeric_limits<double>::infinity();
       progress_at_ = now;
+    }
+  }
+  if (!driver_->followingPath() && !(entry_ && follower_->inPrecisePart())) {
+    // Along the itinerary, no progress for a while with nobody about (the
+    // car faces the wrong way, or is wedged): a Reeds-Shepp path, cusps and
+    // all, to the local goal on the itinerary's heading (a three-point turn).
+    const double left = follower_->remaining();
+    if (left < best_remaining_ - 0.2) {
+      best_remaining_ = left;
+      moved_at_ = now;
+    }
+    const bool alone = future_.movingClearance(ego.pose(), now) > config_.retry_clear_m;
+    if (now - moved_at_ > config_.unstick_after_s && alone) {
+      const Pose2 target(goal.pose.x(), goal.pose.y(), goal.pose.heading());
+      const auto turn = reedsShepp(ego.pose(), target, 1.02 * model_.params().minTurningRadius(), 0.25);
+      if (driver_->commitPath(turn.path, config_.manoeuvre_speed, ego, now, true)) ++unsticks_;
+      best_remaining_ = std::numeric_limits<double>::infinity();
+      moved_at_ = now;
     }
   }
   if (entry_) {

@@ -342,7 +342,9 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   const long max_nodes = config_.max_nodes;
   const double max_wall = config_.max_wall_s;
   ob::PlannerTerminationCondition ptc([&] {
-    if (max_nodes > 0 && (o.stats.nodes >= max_nodes || o.stats.attempts >= 50 * max_nodes)) return true;
+    if (max_nodes > 0 && (o.stats.nodes >= max_nodes || o.stats.attempts >= config_.max_attempts_per_node * max_nodes)) {
+      return true;
+    }
     if (max_wall > 0.0 && std::chrono::duration<double>(Clock::now() - wall_start).count() >= max_wall) return true;
     return max_nodes <= 0 && max_wall <= 0.0;
   });

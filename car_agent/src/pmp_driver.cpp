@@ -175,7 +175,12 @@ bool PmpDriver::commitPathPrefix(double t0) {
     if (future_.collides(s.state.pose(), s.t, s.state.speed)) break;
     last = i;
   }
+  // The longest prefix with an escape, looked for from its far end back; at
+  // most 40 escapes tried (each is a few braking trajectories checked), the
+  // nearer ends in strides.
+  const std::size_t stride = std::max<std::size_t>(1, (last + 1 - first) / 40);
   for (std::size_t k = last + 1; k-- > first;) {
+    if (k != first && (last - k) % stride != 0) continue;
     auto escape = planner_.config().ics_check ? ics.escape(path_[k].state, path_[k].t)
                                               : std::optional<Trajectory>(ics.brakeStraight(path_[k].state, path_[k].t));
     if (!escape) continue;

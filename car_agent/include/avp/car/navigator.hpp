@@ -24,6 +24,9 @@ struct NavigatorConfig {
   double retry_within_m = 12.0;
   double retry_after_s = 5.0;
   double retry_clear_m = 4.0;
+  // Along the itinerary, no 0.2 m of progress for this long with nothing
+  // moving near: a Reeds-Shepp path (cusps allowed) to the local goal.
+  double unstick_after_s = 8.0;
   // The manoeuvre is planned again (with what the car has seen of the
   // place's neighbours) once the car is this near the place (0: never).
   double refresh_within_m = 10.0;
@@ -64,6 +67,7 @@ class Navigator {
   const std::optional<PlaceEntry>& entry() const { return entry_; }
   ItineraryFollower* follower() { return follower_ ? &*follower_ : nullptr; }
   int retries() const { return retries_; }
+  int unsticks() const { return unsticks_; }
   const PmpDriver& driver() const { return *driver_; }
   PmpDriver& driver() { return *driver_; }
 
@@ -89,6 +93,9 @@ class Navigator {
   double best_distance_ = 0.0;  // to the place's goal, since the last progress
   double progress_at_ = 0.0;
   int retries_ = 0;
+  double best_remaining_ = 0.0;  // along the itinerary, since the last progress
+  double moved_at_ = 0.0;
+  int unsticks_ = 0;
   bool retrying_ = false;  // backing out to the manoeuvre's start
 };
 

@@ -23,6 +23,10 @@ struct PmpConfig {
   // nodes count (reproducible); 0 means no bound of that kind.
   long max_nodes = 0;
   double max_wall_s = 0.1;
+  // With a node budget, a cycle also ends after this many directed samples
+  // per budgeted node: a car boxed in (every sample fails) must not spend
+  // seconds on a cycle.
+  long max_attempts_per_node = 10;
   std::uint32_t seed = 1;      // OMPL's RNG, seeded once per process
   // Off only for evaluations: nodes are then checked for collision along
   // their edge but not for ICS, and the fallback is plain braking.
