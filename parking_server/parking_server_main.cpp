@@ -111,7 +111,9 @@ LocalisationFix fixOf(const Track& t, const std::string& car, TimeNs now) {
   const bool moving = v.norm() > 0.5;
   f.pose = Pose2(t.position().x(), t.position().y(), moving ? std::atan2(v.y(), v.x()) : 0.0);
   f.covariance.setZero();
-  f.covariance.topLeftCorner<2, 2>() = t.P.topLeftCorner<2, 2>();
+  // The track's own covariance, and a floor for what a constant-velocity
+  // track gets wrong about a car that turns or brakes (it lags).
+  f.covariance.topLeftCorner<2, 2>() = t.P.topLeftCorner<2, 2>() + Eigen::Matrix2d::Identity() * 0.15 * 0.15;
   // The velocity's direction lags in turns: at least 0.2 rad of doubt.
   f.covariance(2, 2) = moving ? std::max(0.04, t.P.bottomRightCorner<2, 2>().trace() / v.squaredNorm()) : 1e4;
   f.source = "infrastructure";
