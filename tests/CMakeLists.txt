@@ -77,6 +77,7 @@ gtest_discover_tests(avp_sim_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(avp_world_process_tests sim/world_process_test.cpp)
 target_link_libraries(avp_world_process_tests PRIVATE avp::sim avp::dds GTest::gtest_main avp::warnings)
+target_include_directories(avp_world_process_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(avp_world_process_tests PRIVATE
   AVP_WORLD="$<TARGET_FILE:avp_world>"
   AVP_BAD_MAP="${AVP_TEST_DATA_DIR}/maps/overlapping_places.textproto")

@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "made.hpp"
+
 #include "eventually.hpp"
 #include "avp/dds/conversion.hpp"
 #include "avp/dds/reader.hpp"
@@ -22,11 +24,7 @@ namespace {
 using namespace std::chrono_literals;
 using avp::test::eventually;
 
-template <typename T>
-std::unique_ptr<T> made(std::expected<std::unique_ptr<T>, std::string> v) {
-  EXPECT_TRUE(v.has_value()) << (v.has_value() ? "" : v.error());
-  return std::move(*v);
-}
+using avp::test::made;
 
 // The three processes of one run.
 struct Processes {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "made.hpp"
+
 #include "avp/dds/conversion.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/writer.hpp"
@@ -27,11 +29,7 @@ std::unique_ptr<dds::Participant> participant(int domain) {
   return std::move(*p);
 }
 
-template <typename T>
-std::unique_ptr<T> made(std::expected<std::unique_ptr<T>, std::string> v) {
-  EXPECT_TRUE(v.has_value()) << (v.has_value() ? "" : v.error());
-  return std::move(*v);
-}
+using avp::test::made;
 
 // The test's car agent: on every tick, throttle at 0.5 m/s^2 (steering a
 // little after 3 s), then the acknowledgement; it also counts what it sees.
