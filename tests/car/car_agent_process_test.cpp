@@ -144,12 +144,13 @@ TEST(CarAgentProcess, ParksAndIsRetrievedAmongPedestriansWithoutACollision) {
 }
 
 // A second fix source, 1.5 m off: the ground truth's car, moved, as if a
-// camera had been knocked out of calibration.
+// camera had been knocked out of calibration; now and then it sends garbage.
 TEST(CarAgentProcess, BiasedFixesAreFlaggedUnreliableAndTheCarStillParks) {
   constexpr int kDomain = 171;
   Observer watch(kDomain);
   auto fixes = made(dds::Writer<avp_msg::LocalisationFix>::create(*watch.p, dds::topics::kLocalisationFix));
   TimeNs last_fix = 0;
+  int sent = 0;
   watch.on_truth = [&](const TruthObject& car, TimeNs stamp) {
     if (stamp - last_fix < fromSeconds(0.2)) return;
     last_fix = stamp;
@@ -161,6 +162,11 @@ TEST(CarAgentProcess, BiasedFixesAreFlaggedUnreliableAndTheCarStillParks) {
     f.covariance = Eigen::Vector3d(0.05 * 0.05, 0.05 * 0.05, 1e4).asDiagonal();
     f.source = "knocked-camera";
     fixes->write(dds::toIdl(f));
+    // And now and then a broken one: counted, never a crash.
+    if (++sent % 25 == 0) {
+      f.pose = Pose2(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
+      fixes->write(dds::toIdl(f));
+    }
   };
   Processes run(kDomain, "biased", {"--pedestrians", "0", "--occupied-places", "8", "--seed", "5", "--duration", "150"});
   EXPECT_EQ(run.world->wait(240s), 0);
@@ -174,6 +180,11 @@ TEST(CarAgentProcess, BiasedFixesAreFlaggedUnreliableAndTheCarStillParks) {
   EXPECT_TRUE(reported);
   ASSERT_TRUE(watch.car_diagnostics);
   EXPECT_GT(watch.car_diagnostics->counters["fixes.fused"], 0u);  // the car park's own fixes still count
+  std::uint64_t rejected = 0;
+  for (const auto& [name, n] : watch.car_diagnostics->counters) {
+    if (name.starts_with("rejected.")) rejected += n;
+  }
+  EXPECT_GT(rejected, 0u);
 }
 
 TEST(CarAgentProcess, AStopStopsTheCarWithinItsBrakingDistanceAndRunResumes) {
