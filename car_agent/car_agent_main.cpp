@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include "avp/car/car_perception.hpp"
+#include "avp/car/future_sources.hpp"
 #include "avp/car/localisation_filter.hpp"
 #include "avp/car/mission.hpp"
 #include "avp/car/navigator.hpp"
@@ -310,90 +311,8 @@ class CarNode {
   }
 
   void updateModelOfTheFuture(double t) {
-    const Pose2 me = localisation_.pose();
-    const OrientedBox my_box = params_.footprint(me);
-    std::vector<PredictedObstacle> moving;
-    std::vector<OrientedBox> other_cars;
-    // Other cars: their own committed trajectories.
-    for (const auto& [id, s] : others_status_) {
-      if (now() - s.stamp > fromSeconds(2.0)) continue;
-      other_cars.push_back(params_.footprint(s.state.state.pose()));
-      PredictedObstacle p;
-      p.id = id;
-      p.body = carCover(params_, 0.1);
-      p.since = t;
-      // A committed trajectory is what that car will drive (it ends standing
-      // in its escape): little doubt, and little growth of it — a blob
-      // growing round a standing car would block everyone near it.
-      p.spread = 0.15;
-      p.spread_rate = 0.05;
-      if (!s.trajectory.empty()) {
-        for (const avp::TimedState& ts : s.trajectory) {
-          const double at = toSeconds(ts.stamp);
-          if (p.path.empty() || at > p.path.back().t + 1e-6) p.path.push_back({at, ts.state.pose()});
-        }
-      } else {
-        p.path.push_back({toSeconds(s.stamp), s.state.state.pose()});
-      }
-      moving.push_back(std::move(p));
-    }
-    // The car park's tracked objects and their predictions (not this car).
-    std::vector<std::pair<Vec2, double>> movers;
-    for (const MovingObject& o : moving_objects_.objects) {
-      // This car's own track: named by the server, or a vehicle at its middle
-      // (a person beside the car is never taken for it).
-      const bool vehicle = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar ||
-                           o.object_class == ObjectClass::kUnknown;
-      if (o.car_id == o_.id || (vehicle && (o.pose.translation() - my_box.pose().translation()).norm() < 1.0)) continue;
-      if (!o.car_id.empty() && others_status_.contains(o.car_id)) continue;  // its trajectory says more
-      PredictedObstacle p;
-      p.id = fmt::format("track-{}", o.track_id);
-      const bool car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
-      // A car standing still is in the map of what stands (the WOG); as a
-      // moving obstacle its growing spread would condemn every standing
-      // trajectory next to it. A person standing still may walk off.
-      if (car && o.velocity.norm() < kStandingCarSpeed) continue;
-      p.body = car ? DiscCover::ofBox(params_.length, params_.width, 0.0, 0.9, 0.0) : DiscCover::ofDisc(0.35);
-      p.since = toSeconds(moving_objects_.stamp);
-      p.spread = std::sqrt(std::max(0.0, o.covariance.topLeftCorner<2, 2>().trace()));
-      p.spread_rate = 0.3;
-      p.path.push_back({p.since, o.pose});
-      for (const PredictedSample& s : o.prediction) {
-        const double at = toSeconds(s.stamp);
-        if (at > p.path.back().t + 1e-6) p.path.push_back({at, Pose2(s.position.x(), s.position.y(), o.pose.heading())});
-      }
-      if (o.velocity.norm() > 0.3) movers.emplace_back(o.pose.translation(), car ? 2.8 : 0.8);
-      moving.push_back(std::move(p));
-      if (!car) perception_.onTrackedObject(o);
-    }
-    // The BOF's movers: not this car, nor the map's walls and pillars seen
-    // from a moving car, nor what the server or other cars already tell of.
-    const auto not_a_mover = [&](const Vec2& q) {
-      // (The laser does not see this car: nothing of it to exclude.)
-      if (future_->field().clearance(q) < 0.75) return true;
-      if ((q - my_box.pose().translation()).norm() > kBofMoverRange) return true;
-      for (const OrientedBox& b : other_cars) {
-        if (b.shrunk(-0.5).contains(q)) return true;
-      }
-      for (const auto& [at, r] : movers) {
-        if ((q - at).norm() < r) return true;
-      }
-      return false;
-    };
-    for (PredictedObstacle& p : perception_.movingObstacles(t, not_a_mover)) moving.push_back(std::move(p));
-    future_->setMovingObstacles(std::move(moving));
-    auto points = perception_.occupiedPoints(me,
-                                                          [&](const Vec2& q) {
-                                                            for (const OrientedBox& b : other_cars) {
-                                                              if (b.shrunk(-0.5).contains(q)) return true;
-                                                            }
-                                                            for (const auto& [at, r] : movers) {
-                                                              if ((q - at).norm() < r) return true;
-                                                            }
-                                                            return false;
-                                                          });
-    static_points_ = points.size();
-    future_->setOccupiedPoints(std::move(points), perception_.pointRadius());
+    static_points_ = updateFutureModel(*future_, perception_, o_.id, params_, localisation_.pose(), t, others_status_,
+                                       moving_objects_);
   }
 
   void drive(std::uint64_t tick) {
@@ -577,12 +496,6 @@ class CarNode {
   // in the scenario evaluation (bench/pmp_scenarios.cpp).
   static constexpr double kCarMargin = 0.04;
   static constexpr double kSpeedMargin = 0.08;
-  // A tracked car slower than this stands (its track's velocity is noise):
-  // the WOG has it.
-  static constexpr double kStandingCarSpeed = 0.8;
-  // The BOF's movers count near the car only (its own short-range view;
-  // farther, the car park's tracks say more).
-  static constexpr double kBofMoverRange = 10.0;
 
   const Options& o_;
   VehicleParams params_;

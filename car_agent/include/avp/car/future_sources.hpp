@@ -1,0 +1,45 @@
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "avp/car/car_perception.hpp"
+#include "avp/car/future_model.hpp"
+#include "avp/protocol/messages.hpp"
+
+namespace avp::car {
+
+struct FutureSourcesConfig {
+  // Other cars: their committed trajectories are what they will drive (they
+  // end standing in their escape): little doubt, and little growth of it —
+  // a blob growing round a standing car would block everyone near it.
+  double other_car_spread_m = 0.15;
+  double other_car_spread_rate = 0.05;  // m/s
+  double status_max_age_s = 2.0;        // an older status is not a car any more
+  // The car park's tracks: a car slower than this stands (its track's
+  // velocity is noise) and is left to the WOG — as a moving obstacle its
+  // growing spread condemned every standing trajectory next to it. A person
+  // standing still may walk off: kept.
+  double standing_car_speed = 0.8;
+  double track_spread_rate = 0.3;       // m/s
+  double own_track_radius_m = 1.0;      // a vehicle track this near our middle is us
+  // The BOF's movers count near the car only (its own short-range view;
+  // farther, the car park's tracks say more), and away from the map's walls.
+  double bof_mover_range_m = 10.0;
+  double bof_wall_clearance_m = 0.75;
+};
+
+// What the model of the future learns each cycle (DESIGN.md section 5.4):
+// the other cars' committed trajectories (from their status), the car
+// park's tracked objects with their predictions (not this car: named by the
+// server, or a vehicle at this car's middle — a person beside the car is
+// never taken for it), the BOF's movers, and the WOG's occupied points (but
+// those of other cars and tracked movers, which are moving obstacles).
+// Tracked pedestrians also weight the BOF's velocities. Returns the number
+// of occupied points.
+std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, const std::string& self_id,
+                              const VehicleParams& params, const Pose2& self, double t,
+                              const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
+                              const FutureSourcesConfig& config = {});
+
+}  // namespace avp::car

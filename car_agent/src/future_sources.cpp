@@ -1,0 +1,76 @@
+#include "avp/car/future_sources.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace avp::car {
+
+std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, const std::string& self_id,
+                              const VehicleParams& params, const Pose2& self, double t,
+                              const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
+                              const FutureSourcesConfig& c) {
+  const Vec2 middle = params.footprint(self).pose().translation();
+  std::vector<PredictedObstacle> moving;
+  std::vector<OrientedBox> cars;
+  for (const auto& [id, s] : other_cars) {
+    if (id == self_id || t - toSeconds(s.stamp) > c.status_max_age_s) continue;
+    cars.push_back(params.footprint(s.state.state.pose()));
+    PredictedObstacle p;
+    p.id = id;
+    p.body = carCover(params, 0.1);
+    p.since = t;
+    p.spread = c.other_car_spread_m;
+    p.spread_rate = c.other_car_spread_rate;
+    for (const avp::TimedState& ts : s.trajectory) {
+      const double at = toSeconds(ts.stamp);
+      if (p.path.empty() || at > p.path.back().t + 1e-6) p.path.push_back({at, ts.state.pose()});
+    }
+    if (p.path.empty()) p.path.push_back({toSeconds(s.stamp), s.state.state.pose()});
+    moving.push_back(std::move(p));
+  }
+  std::vector<std::pair<Vec2, double>> movers;  // where a tracked mover is, and how far its cells reach
+  for (const MovingObject& o : tracked.objects) {
+    const bool car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
+    const bool vehicle = car || o.object_class == ObjectClass::kUnknown;
+    if (o.car_id == self_id || (vehicle && (o.pose.translation() - middle).norm() < c.own_track_radius_m)) continue;
+    if (!o.car_id.empty() && other_cars.contains(o.car_id)) continue;  // its trajectory says more
+    if (car && o.velocity.norm() < c.standing_car_speed) continue;
+    PredictedObstacle p;
+    p.id = fmt::format("track-{}", o.track_id);
+    p.body = car ? DiscCover::ofBox(params.length, params.width, 0.0, 0.9, 0.0) : DiscCover::ofDisc(0.35);
+    p.since = toSeconds(tracked.stamp);
+    p.spread = std::sqrt(std::max(0.0, o.covariance.topLeftCorner<2, 2>().trace()));
+    p.spread_rate = c.track_spread_rate;
+    p.path.push_back({p.since, o.pose});
+    for (const PredictedSample& s : o.prediction) {
+      const double at = toSeconds(s.stamp);
+      if (at > p.path.back().t + 1e-6) p.path.push_back({at, Pose2(s.position.x(), s.position.y(), o.pose.heading())});
+    }
+    if (o.velocity.norm() > 0.3) movers.emplace_back(o.pose.translation(), car ? 2.8 : 0.8);
+    moving.push_back(std::move(p));
+    if (!car) perception.onTrackedObject(o);
+  }
+  const auto told_of = [&](const Vec2& q) {
+    for (const OrientedBox& b : cars) {
+      if (b.shrunk(-0.5).contains(q)) return true;
+    }
+    for (const auto& [at, r] : movers) {
+      if ((q - at).norm() < r) return true;
+    }
+    return false;
+  };
+  // (The laser does not see this car: nothing of it to exclude.)
+  const auto not_a_mover = [&](const Vec2& q) {
+    return future.field().clearance(q) < c.bof_wall_clearance_m || (q - middle).norm() > c.bof_mover_range_m ||
+           told_of(q);
+  };
+  for (PredictedObstacle& p : perception.movingObstacles(t, not_a_mover)) moving.push_back(std::move(p));
+  future.setMovingObstacles(std::move(moving));
+  auto points = perception.occupiedPoints(self, told_of);
+  const std::size_t n = points.size();
+  future.setOccupiedPoints(std::move(points), perception.pointRadius());
+  return n;
+}
+
+}  // namespace avp::car

@@ -1,0 +1,72 @@
+// What the model of the future is told each cycle: which of the car park's
+// tracks and which other cars become moving obstacles.
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "avp/car/future_sources.hpp"
+
+namespace avp::car {
+namespace {
+
+MovingObject track(std::uint32_t id, ObjectClass cls, Vec2 at, Vec2 velocity, std::string car_id = "") {
+  MovingObject o;
+  o.track_id = id;
+  o.object_class = cls;
+  o.car_id = std::move(car_id);
+  o.pose = Pose2(at.x(), at.y(), 0.0);
+  o.velocity = velocity;
+  o.covariance = Eigen::Matrix3d::Identity() * 0.01;
+  for (int k = 1; k <= 4; ++k) o.prediction.push_back({fromSeconds(10.0 + 0.5 * k), at + 0.5 * k * velocity, 0.1});
+  return o;
+}
+
+CarStatus status(const std::string& id, double stamp_s, const Pose2& at) {
+  CarStatus s;
+  s.stamp = fromSeconds(stamp_s);
+  s.car_id = id;
+  s.state.state = VehicleState{at.x(), at.y(), at.heading(), 1.0, 0.0};
+  for (int k = 0; k < 3; ++k) {
+    s.trajectory.push_back({fromSeconds(stamp_s + 0.5 * k), VehicleState{at.x() + 0.5 * k, at.y(), at.heading(), 1.0, 0.0}});
+  }
+  return s;
+}
+
+TEST(FutureSources, TheCarParksTracksAndOtherCarsBecomeTheRightMovingObstacles) {
+  const VehicleParams params;
+  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {}, 0.05),
+                     carCover(params, 0.04));
+  CarPerception perception;
+  const Pose2 self(10.0, 5.0, 0.0);
+  const Vec2 middle = params.footprint(self).pose().translation();  // 1.35 m ahead of the rear axle
+  MovingObjects tracked;
+  tracked.stamp = fromSeconds(10.0);
+  tracked.objects = {
+      track(1, ObjectClass::kCar, middle + Vec2(0.3, 0.0), Vec2(1.0, 0.0)),        // us, unnamed: dropped
+      track(2, ObjectClass::kPedestrian, middle + Vec2(0.0, 1.3), Vec2::Zero()),   // a person beside us: kept
+      track(3, ObjectClass::kCar, Vec2(30, 20), Vec2(0.2, 0.0)),                    // a standing car: the WOG's
+      track(4, ObjectClass::kCar, Vec2(40, 20), Vec2(2.0, 0.0)),                    // a moving car: kept
+      track(5, ObjectClass::kAvpCar, Vec2(45, 20), Vec2(1.0, 0.0), "car-1"),       // us, named: dropped
+      track(6, ObjectClass::kAvpCar, Vec2(50, 20), Vec2(1.0, 0.0), "car-2"),       // car-2: its trajectory instead
+  };
+  const std::map<std::string, CarStatus> others{{"car-2", status("car-2", 9.9, Pose2(50, 20, 0))},
+                                                {"car-3", status("car-3", 7.0, Pose2(20, 30, 0))}};  // 3 s old
+  updateFutureModel(future, perception, "car-1", params, self, 10.0, others, tracked);
+  std::set<std::string> ids;
+  for (const PredictedObstacle& p : future.movingObstacles()) ids.insert(p.id);
+  EXPECT_EQ(ids, (std::set<std::string>{"car-2", "track-2", "track-4"}));
+  for (const PredictedObstacle& p : future.movingObstacles()) {
+    if (p.id == "car-2") {
+      EXPECT_EQ(p.path.size(), 3u);  // the committed trajectory, as published
+      EXPECT_DOUBLE_EQ(p.spread, 0.15);
+    }
+    if (p.id == "track-4") {
+      EXPECT_EQ(p.path.size(), 5u);  // now and the four predicted samples
+    }
+  }
+  // The person beside the car is a moving obstacle the car touches if it turns into them.
+  EXPECT_LT(future.movingClearance(self, 10.0), 1.0);
+}
+
+}  // namespace
+}  // namespace avp::car
