@@ -465,10 +465,7 @@ class CarNode {
     Diagnostics d;
     d.stamp = now();
     d.process_id = o_.id;
-    for (std::size_t r = 0; r < kRejectReasonCount; ++r) {
-      const auto reason = static_cast<RejectReason>(r);
-      if (inbox_.rejected.get(reason) > 0) d.counters[fmt::format("rejected.{}", toString(reason))] = inbox_.rejected.get(reason);
-    }
+    inbox_.rejected.addTo(d.counters);
     d.counters["requests_sent"] = mission_.requestsSent();
     d.counters["refusals"] = mission_.refusals();
     d.counters["replacements"] = mission_.replacements();

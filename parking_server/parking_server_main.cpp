@@ -285,10 +285,7 @@ class ServerNode {
     d.stamp = now();
     d.process_id = process_id_;
     d.counters = service_.counters();
-    for (std::size_t r = 0; r < kRejectReasonCount; ++r) {
-      const auto reason = static_cast<RejectReason>(r);
-      if (rejected_.get(reason) > 0) d.counters[fmt::format("rejected.{}", toString(reason))] = rejected_.get(reason);
-    }
+    rejected_.addTo(d.counters);
     d.counters["deadline_missed.car_status"] = deadline_misses_.load();
     d.counters["liveliness_lost.car_status"] = liveliness_losses_.load();
     d.counters["journal.syncs"] = journal_.syncs();

@@ -26,4 +26,11 @@ std::uint64_t RejectionCounters::total() const {
   return sum;
 }
 
+void RejectionCounters::addTo(std::map<std::string, std::uint64_t>& counters) const {
+  for (std::size_t r = 0; r < kRejectReasonCount; ++r) {
+    const auto reason = static_cast<RejectReason>(r);
+    if (get(reason) > 0) counters["rejected." + std::string(toString(reason))] = get(reason);
+  }
+}
+
 }  // namespace avp

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdint>
 #include <expected>
+#include <map>
 #include <string>
 #include <string_view>
 
@@ -43,6 +44,8 @@ class RejectionCounters {
     return counts_[static_cast<std::size_t>(reason)].load(std::memory_order_relaxed);
   }
   std::uint64_t total() const;
+  // The non-zero counts into a diagnostics counter map, as "rejected.<reason>".
+  void addTo(std::map<std::string, std::uint64_t>& counters) const;
 
  private:
   std::array<std::atomic<std::uint64_t>, kRejectReasonCount> counts_{};
