@@ -275,8 +275,8 @@ class CarNode {
       double fix_heading = f.pose.heading();
       if (std::abs(normalizeAngle(fix_heading - localisation_.pose().heading())) > 0.5 * M_PI) fix_heading += M_PI;
       const double heading = f.covariance(2, 2) < 1.0 ? fix_heading : localisation_.pose().heading();
-      fix.pose = Pose2(f.pose.translation() - params_.centreAhead() * Vec2(std::cos(heading), std::sin(heading)),
-                       fix_heading);
+      const Vec2 rear_axle = params_.rearAxleFor(Pose2(f.pose.x(), f.pose.y(), heading)).translation();
+      fix.pose = Pose2(rear_axle.x(), rear_axle.y(), fix_heading);
       fix.covariance = f.covariance;
       const double c = params_.centreAhead();
       fix.covariance.topLeftCorner<2, 2>() += Eigen::Matrix2d::Identity() * c * c * localisation_.covariance()(2, 2);
@@ -390,7 +390,7 @@ class CarNode {
         goal.pose = points.back();
         goal.tolerance_m = 1.0;
         const Place* from = premises_->findPlace(mission_.placeId());
-        const bool in_place = from != nullptr && from->footprint().contains(params_.footprint(ego.pose()).pose().translation());
+        const bool in_place = from != nullptr && from->footprint().contains(params_.centreOf(ego.pose()).translation());
         navigator_->toPose(points, goal, in_place ? from : nullptr, ego.pose());
         spdlog::info("{}: driving to the pick-up zone{}", o_.id, in_place ? ", out of place " + from->id : "");
       }
@@ -401,7 +401,7 @@ class CarNode {
   void report(const VehicleState& ego) {
     // In the pick-up zone and at rest is there, wherever the planner's goal.
     if (driving_ == Drive::kToPickup && mission_.state() != MissionState::kAtPickup && std::abs(ego.speed) < 0.2 &&
-        premises_->pick_up.area.contains(params_.footprint(ego.pose()).pose().translation())) {
+        premises_->pick_up.area.contains(params_.centreOf(ego.pose()).translation())) {
       spdlog::info("{}: at the pick-up zone", o_.id);
       mission_.atPickup();
       return;

@@ -83,7 +83,7 @@ std::map<std::uint32_t, std::string> carTracks(const MultiTargetTracker& tracker
   const VehicleParams params;
   for (const auto& [car, status] : statuses) {
     if (now - status.stamp > fromSeconds(1.0)) continue;
-    const Pose2 middle = status.state.state.pose() * Pose2(params.centreAhead(), 0.0, 0.0);
+    const Pose2 middle = params.centreOf(status.state.state.pose());
     const Track* best = nullptr;
     double best_d = 2.5;
     for (const Track& t : tracker.tracks()) {

@@ -10,7 +10,7 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
                               const VehicleParams& params, const Pose2& self, double t,
                               const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
                               const FutureSourcesConfig& c) {
-  const Vec2 middle = params.footprint(self).pose().translation();
+  const Vec2 middle = params.centreOf(self).translation();
   std::vector<PredictedObstacle> moving;
   std::vector<OrientedBox> cars;
   for (const auto& [id, s] : other_cars) {

@@ -245,7 +245,7 @@ Effects ParkingService::onCarStatus(const CarStatus& s, TimeNs now) {
   CarInfo& car = cars_[s.car_id];
   // The middle of its body (the status gives the rear axle): what the
   // infrastructure sees, and what is in a place when the car is.
-  car.position = car.vehicle.footprint(s.state.state.pose()).pose().translation();
+  car.position = car.vehicle.centreOf(s.state.state.pose()).translation();
   car.mission = s.mission;
   const Assignment* a = state_.assignment(s.car_id);
   const auto held = state_.placeOf(s.car_id);

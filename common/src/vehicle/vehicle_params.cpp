@@ -9,7 +9,7 @@ namespace avp {
 double VehicleParams::minTurningRadius() const { return wheelbase / std::tan(max_steering_angle); }
 
 OrientedBox VehicleParams::footprint(const Pose2& rear_axle) const {
-  return {rear_axle * Pose2(centreAhead(), 0.0, 0.0), length, width};
+  return {centreOf(rear_axle), length, width};
 }
 
 std::expected<void, std::string> VehicleParams::validate() const {

@@ -25,8 +25,10 @@ struct VehicleParams {
   double minTurningRadius() const;
   // How far the middle of the car is ahead of its rear axle.
   double centreAhead() const { return 0.5 * length - rear_overhang; }
-  // The rear axle of the car whose middle is at `centre`, facing its heading.
+  // The rear axle of the car whose middle is at `centre`, facing its heading,
+  // and the other way round.
   Pose2 rearAxleFor(const Pose2& centre) const { return centre * Pose2(-centreAhead(), 0.0, 0.0); }
+  Pose2 centreOf(const Pose2& rear_axle) const { return rear_axle * Pose2(centreAhead(), 0.0, 0.0); }
   // Footprint of the car whose rear axle is at `rear_axle`.
   OrientedBox footprint(const Pose2& rear_axle) const;
   // Every value finite and positive, and the car's geometry consistent.
