@@ -4,6 +4,30 @@
 #include <limits>
 
 namespace avp::car {
+namespace {
+
+// The index of the pose of `points` nearest `p` (the first of equals).
+std::size_t nearestPose(const std::vector<Pose2>& points, const Vec2& p) {
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    if ((points[i].translation() - p).norm() < (points[nearest].translation() - p).norm()) nearest = i;
+  }
+  return nearest;
+}
+
+}  // namespace
+
+void ProgressWatch::observe(double value, double now, double min_gain) {
+  if (value < best_ - min_gain) {
+    best_ = value;
+    since_ = now;
+  }
+}
+
+void ProgressWatch::restart(double now) {
+  forget();
+  since_ = now;
+}
 
 Navigator::Navigator(const VehicleModel& model, const FutureModel& future, PmpConfig pmp, NavigatorConfig config)
     : model_(model), future_(future), config_(config), driver_(std::make_unique<PmpDriver>(model, future, pmp)) {}
@@ -13,7 +37,7 @@ void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place)
   itinerary_ = itinerary;
   entry_refreshed_ = false;
   planEntry(itinerary_);
-  best_remaining_ = std::numeric_limits<double>::infinity();
+  along_.forget();
   exit_.reset();
   exit_committed_ = false;
   phase_ = NavPhase::kDriving;
@@ -27,19 +51,13 @@ void Navigator::planEntry(const std::vector<Pose2>& itinerary) {
       config_.manoeuvre_min_room);
   final_ = entry_->final_goal;
   // The itinerary up to its pose nearest the manoeuvre's start, then the manoeuvre.
-  std::size_t nearest = 0;
-  for (std::size_t i = 1; i < itinerary.size(); ++i) {
-    if ((itinerary[i].translation() - entry_->manoeuvre.start.translation()).norm() <
-        (itinerary[nearest].translation() - entry_->manoeuvre.start.translation()).norm()) {
-      nearest = i;
-    }
-  }
+  const std::size_t nearest = nearestPose(itinerary, entry_->manoeuvre.start.translation());
   std::vector<Pose2> points(itinerary.begin(), itinerary.begin() + static_cast<std::ptrdiff_t>(nearest) + 1);
   points.push_back(entry_->manoeuvre.start);
   const std::size_t precise_from = points.size();
   points.insert(points.end(), entry_->manoeuvre.path.begin(), entry_->manoeuvre.path.end() - 1);
   follower_.emplace(points, final_, config_.lookahead_m, precise_from);
-  best_distance_ = std::numeric_limits<double>::infinity();
+  to_place_.forget();
 }
 
 void Navigator::refreshEntry(const VehicleState& ego) {
@@ -47,13 +65,7 @@ void Navigator::refreshEntry(const VehicleState& ego) {
   // car has seen its neighbours. Planned again from here: the car, then
   // what is left of the itinerary.
   entry_refreshed_ = true;
-  std::size_t nearest = 0;
-  for (std::size_t i = 1; i < itinerary_.size(); ++i) {
-    if ((itinerary_[i].translation() - ego.pose().translation()).norm() <
-        (itinerary_[nearest].translation() - ego.pose().translation()).norm()) {
-      nearest = i;
-    }
-  }
+  const std::size_t nearest = nearestPose(itinerary_, ego.pose().translation());
   std::vector<Pose2> rest{ego.pose()};
   rest.insert(rest.end(), itinerary_.begin() + static_cast<std::ptrdiff_t>(nearest) + 1, itinerary_.end());
   if (rest.size() < 2) rest.push_back(itinerary_.back());
@@ -74,7 +86,7 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
   std::vector<Pose2> points = itinerary;
   if (exit_) points.insert(points.begin(), exit_->final_goal.pose);
   follower_.emplace(points, final_, config_.lookahead_m);
-  best_remaining_ = std::numeric_limits<double>::infinity();
+  along_.forget();
   phase_ = exit_ ? NavPhase::kLeaving : NavPhase::kDriving;
   stopped_ = false;
 }
@@ -108,20 +120,18 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     refreshEntry(ego);
   }
   const PlanGoal goal = follower_->localGoal(ego, now);
+  // The recoveries below are not for a car that waits for someone: backing
+  // out or turning among people is no remedy.
+  const bool alone = future_.movingClearance(ego.pose(), now) > config_.retry_clear_m;
   if (entry_ && !driver_->followingPath()) {
     // Near the place (on the manoeuvre's part of the itinerary, or close)
     // but no nearer it for a while (the car missed the manoeuvre's start,
-    // and the planner cannot correct it forward): back out to the start along a Reeds-Shepp path,
-    // and try again from there.
+    // and the planner cannot correct it forward): back out to the start
+    // along a Reeds-Shepp path, and try again from there.
     const double d = (ego.pose().translation() - final_.pose.translation()).norm();
-    if (d < best_distance_ - 0.1) {
-      best_distance_ = d;
-      progress_at_ = now;
-    }
+    to_place_.observe(d, now, 0.1);
     const bool near_place = follower_->inPrecisePart() || d < config_.retry_within_m;
-    // Not when it waits for someone: backing out among people is no remedy.
-    const bool alone = future_.movingClearance(ego.pose(), now) > config_.retry_clear_m;
-    if (near_place && now - progress_at_ > config_.retry_after_s && alone) {
+    if (near_place && to_place_.stalledFor(now) > config_.retry_after_s && alone) {
       const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
       if (driver_->commitPath(back.path, config_.manoeuvre_speed, ego, now, true)) {
         ++retries_;
@@ -136,26 +146,18 @@ void Navigator::cycle(const VehicleState& ego, double now) {
           phase_ = NavPhase::kManoeuvring;
         }
       }
-      best_distance_ = std::numeric_limits<double>::infinity();
-      progress_at_ = now;
+      to_place_.restart(now);
     }
   }
   if (!driver_->followingPath() && !(entry_ && follower_->inPrecisePart())) {
     // Along the itinerary, no progress for a while with nobody about (the
     // car faces the wrong way, or is wedged): a Reeds-Shepp path, cusps and
     // all, to the local goal on the itinerary's heading (a three-point turn).
-    const double left = follower_->remaining();
-    if (left < best_remaining_ - 0.2) {
-      best_remaining_ = left;
-      moved_at_ = now;
-    }
-    const bool alone = future_.movingClearance(ego.pose(), now) > config_.retry_clear_m;
-    if (now - moved_at_ > config_.unstick_after_s && alone) {
-      const Pose2 target(goal.pose.x(), goal.pose.y(), goal.pose.heading());
-      const auto turn = reedsShepp(ego.pose(), target, 1.02 * model_.params().minTurningRadius(), 0.25);
+    along_.observe(follower_->remaining(), now, 0.2);
+    if (along_.stalledFor(now) > config_.unstick_after_s && alone) {
+      const auto turn = reedsShepp(ego.pose(), goal.pose, 1.02 * model_.params().minTurningRadius(), 0.25);
       if (driver_->commitPath(turn.path, config_.manoeuvre_speed, ego, now, true)) ++unsticks_;
-      best_remaining_ = std::numeric_limits<double>::infinity();
-      moved_at_ = now;
+      along_.restart(now);
     }
   }
   if (entry_) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -30,6 +31,22 @@ struct NavigatorConfig {
   // The manoeuvre is planned again (with what the car has seen of the
   // place's neighbours) once the car is this near the place (0: never).
   double refresh_within_m = 10.0;
+};
+
+// Whether a quantity that should fall (a distance to go) still does: its
+// best value, and since when it has not fallen by the gain asked.
+class ProgressWatch {
+ public:
+  void observe(double value, double now, double min_gain);
+  double stalledFor(double now) const { return now - since_; }
+  // A new quantity: the next observation is progress.
+  void forget() { best_ = std::numeric_limits<double>::infinity(); }
+  // After a remedy: forget, and count the stall from now.
+  void restart(double now);
+
+ private:
+  double best_ = std::numeric_limits<double>::infinity();
+  double since_ = 0.0;
 };
 
 // Where the car is in a drive.
@@ -90,11 +107,9 @@ class Navigator {
   NavPhase phase_ = NavPhase::kIdle;
   bool stopped_ = false;
   bool exit_committed_ = false;
-  double best_distance_ = 0.0;  // to the place's goal, since the last progress
-  double progress_at_ = 0.0;
+  ProgressWatch to_place_;  // the distance to the place's goal
   int retries_ = 0;
-  double best_remaining_ = 0.0;  // along the itinerary, since the last progress
-  double moved_at_ = 0.0;
+  ProgressWatch along_;     // what is left of the itinerary
   int unsticks_ = 0;
   bool retrying_ = false;  // backing out to the manoeuvre's start
 };
