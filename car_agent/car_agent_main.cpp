@@ -248,10 +248,10 @@ class CarNode {
     }
   }
 
-  void localise(const Inbox& taken) {
-    std::vector<Odometry> odometry = taken.odometry;
-    std::sort(odometry.begin(), odometry.end(), [](const Odometry& a, const Odometry& b) { return a.stamp < b.stamp; });
-    for (const Odometry& od : odometry) {
+  void localise(Inbox& taken) {
+    std::sort(taken.odometry.begin(), taken.odometry.end(),
+              [](const Odometry& a, const Odometry& b) { return a.stamp < b.stamp; });
+    for (const Odometry& od : taken.odometry) {
       if (!localisation_.initialised()) {
         // The car is in the world: it arrived at the drop-off zone.
         car_seen_ = true;
@@ -262,7 +262,6 @@ class CarNode {
       localisation_.predict({od.stamp, od.speed, od.yaw_rate});
       speed_ = od.speed;
       steering_ = od.steering;
-      last_odometry_ = now();
     }
     for (const LocalisationFix& f : taken.fixes) {
       if (!localisation_.initialised()) continue;
@@ -510,7 +509,6 @@ class CarNode {
   TimeNs server_heard_ = 0;
   bool server_heard_once_ = false;
   std::optional<TimeNs> last_scan_;
-  TimeNs last_odometry_ = 0;
   double speed_ = 0.0, steering_ = 0.0;
   bool car_seen_ = false;
   bool destination_changed_ = false;

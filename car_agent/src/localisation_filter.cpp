@@ -103,7 +103,6 @@ FixOutcome LocalisationFilter::correct(const PoseFix& fix) {
     return FixOutcome::kTooOld;
   }
   SourceHealth& health = sources_[fix.source];
-  health.last_fix = fix.measured;
   // Rewind to the fix's time: the last entry at or before it, then the
   // part of the next odometry interval up to it.
   const Eigen::Vector3d x_now = x_;

@@ -56,7 +56,6 @@ struct SourceHealth {
   int consecutive_consistent = 0;
   std::uint64_t fused = 0;
   std::uint64_t rejected = 0;
-  TimeNs last_fix = 0;
 };
 
 // The localisation EKF of DESIGN.md section 5.5 over (x, y, heading):
