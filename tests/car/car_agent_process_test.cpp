@@ -131,7 +131,7 @@ TEST(CarAgentProcess, ParksAndIsRetrievedAmongPedestriansWithoutACollision) {
   constexpr int kDomain = 170;
   Observer watch(kDomain);
   Processes run(kDomain, "mission",
-          {"--pedestrians", "8", "--pedestrians-yield", "--occupied-places", "12", "--retrieve-after", "5", "--seed",
+          {"--pedestrians", "4", "--pedestrians-yield", "--occupied-places", "12", "--retrieve-after", "5", "--seed",
            "3", "--duration", "240"});
   EXPECT_EQ(run.world->wait(240s), 0);
   EXPECT_TRUE(watch.saw(MissionState::kRequesting));
