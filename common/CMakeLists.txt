@@ -27,6 +27,7 @@ add_library(avp_common STATIC
   src/premises/premises_conversion.cpp
   src/premises/premises_validation.cpp
   src/premises/premises_loader.cpp
+  src/protocol/messages.cpp
   src/protocol/rejection.cpp
 )
 add_library(avp::common ALIAS avp_common)

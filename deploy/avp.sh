@@ -45,53 +45,87 @@ run_tests() {
   return "$status"
 }
 
+demo_usage() {
+  cat <<'USAGE'
+usage: deploy/avp.sh demo [--cars N] [--map FILE] [--seed S] [--clock lockstep|real]
+                          [--summary-json FILE] [avp_world options...]
+
+The valet parking demo: avp_world (the simulated car park with pedestrians),
+parking_server and one car_agent per car, each its own process, on a private
+DDS domain (AVP_DEMO_DOMAIN, default 90) over loopback. Each car arrives at
+the drop-off zone, is given a place, parks, and 10 s later is summoned back
+to the pick-up zone, where its driver takes it away. Progress every 10
+simulated seconds; at the end a summary, a JSON summary, a recording and an
+SVG picture of everyone's paths. Exits 3 when a car did not complete its
+mission, a collision happened or a place was given twice.
+
+  --cars N             cars, one car agent each (default 4, at most 20)
+  --map FILE           premises map (default deploy/maps/default.textproto)
+  --seed S             seed of every random source (default 3)
+  --clock MODE         lockstep (default: the world owns time, reproducible
+                       load) or real (wall-clock time)
+  --summary-json FILE  also write the summary there (it is always in the log
+                       directory)
+Other options go to avp_world (its --help follows), e.g. --pedestrians 20,
+--duration S (simulated seconds before giving up), --pedestrians-yield is on.
+Environment: AVP_DEMO_CAR_ARGS (extra car_agent options).
+USAGE
+}
+
 run_demo() {
   build
-  # The simulated car park, the parking server and one car agent per car,
-  # each its own process, on a private DDS domain over loopback, in
-  # lockstep. Arguments go to avp_world (see avp_world --help); --cars N
-  # also decides how many car agents start.
-  local map="$ROOT/deploy/maps/default.textproto" cars=1 args=("$@")
-  for ((i = 0; i < ${#args[@]}; ++i)); do
-    case "${args[i]}" in
-      --map) map=${args[i + 1]:-} ;;
-      --map=*) map=${args[i]#--map=} ;;
-      --cars) cars=${args[i + 1]:-1} ;;
-      --cars=*) cars=${args[i]#--cars=} ;;
-      -h|--help)
-        echo "usage: deploy/avp.sh demo [avp_world options]"
-        echo "The simulator, the parking server and one car agent per car (--cars N, default 1)."
-        "$BUILD_DIR/simulator/avp_world" --help
-        return 0 ;;
+  local map="$ROOT/deploy/maps/default.textproto" cars=4 seed=3 clock=lockstep summary="" duration="" world_args=()
+  while (($#)); do
+    case "$1" in
+      --map) map=${2:?--map needs a file}; shift ;;
+      --map=*) map=${1#--map=} ;;
+      --cars) cars=${2:?--cars needs a number}; shift ;;
+      --cars=*) cars=${1#--cars=} ;;
+      --seed) seed=${2:?--seed needs a number}; shift ;;
+      --seed=*) seed=${1#--seed=} ;;
+      --clock) clock=${2:?--clock needs lockstep or real}; shift ;;
+      --clock=*) clock=${1#--clock=} ;;
+      --summary-json) summary=${2:?--summary-json needs a file}; shift ;;
+      --summary-json=*) summary=${1#--summary-json=} ;;
+      --duration) duration=${2:?--duration needs seconds}; shift ;;
+      --duration=*) duration=${1#--duration=} ;;
+      -h|--help) demo_usage; echo; "$BUILD_DIR/simulator/avp_world" --help; return 0 ;;
+      *) world_args+=("$1") ;;
     esac
+    shift
   done
   [[ "$cars" =~ ^[0-9]+$ && "$cars" -ge 1 && "$cars" -le 20 ]] || { echo "demo: --cars must be 1..20" >&2; return 64; }
+  [[ "$clock" == lockstep || "$clock" == real ]] || { echo "demo: --clock must be lockstep or real" >&2; return 64; }
+  [[ "$seed" =~ ^[0-9]+$ ]] || { echo "demo: --seed must be a non-negative integer" >&2; return 64; }
+  # Enough simulated time for every car to arrive 30 s apart, park and come back.
+  duration=${duration:-$((240 + 120 * cars))}
   local domain=${AVP_DEMO_DOMAIN:-90} logs
   logs=$(mktemp -d "${TMPDIR:-/tmp}/avp-demo.XXXXXX")
   "$BUILD_DIR/tools/mapcheck/avp_mapcheck" "$map"
   echo
-  echo "AVP demo: the parking server and $cars car agent(s) drive the simulated car park;"
-  echo "their logs are in $logs. Progress below is the simulator's."
+  echo "AVP demo: $cars car(s), seed $seed, $clock clock; logs, recording, summary and picture in $logs"
   DEMO_PIDS=()  # global: the EXIT trap runs after this function has returned
   # Whatever ends the demo (its end, Ctrl-C, a kill), the processes go with it.
   trap 'kill "${DEMO_PIDS[@]}" 2>/dev/null; wait 2>/dev/null' EXIT
   trap 'exit 130' INT TERM
-  "$BUILD_DIR/parking_server/parking_server" --domain "$domain" --transport udp-loopback --clock lockstep \
+  "$BUILD_DIR/parking_server/parking_server" --domain "$domain" --transport udp-loopback --clock "$clock" \
     --map "$map" --state-dir "$logs/state" >"$logs/parking_server.log" 2>&1 &
   DEMO_PIDS+=($!)
   for ((c = 1; c <= cars; ++c)); do
-    "$BUILD_DIR/car_agent/car_agent" --domain "$domain" --transport udp-loopback --id "car-$c" ${AVP_DEMO_CAR_ARGS:-} \
-      >"$logs/car-$c.log" 2>&1 &
+    # shellcheck disable=SC2086  # AVP_DEMO_CAR_ARGS is a list of options
+    "$BUILD_DIR/car_agent/car_agent" --domain "$domain" --transport udp-loopback --clock "$clock" --id "car-$c" \
+      ${AVP_DEMO_CAR_ARGS:-} >"$logs/car-$c.log" 2>&1 &
     DEMO_PIDS+=($!)
   done
-  "$BUILD_DIR/simulator/avp_world" --domain "$domain" --transport udp-loopback --expect $((cars + 1)) \
-    --cars "$cars" --pedestrians 8 --pedestrians-yield --occupied-places 12 --seed 3 --first-arrival 6 \
-    --arrival-interval 30 --retrieve-after 10 --duration 240 --progress 10 "${args[@]}"
-  local rc=$?
-  echo
-  for ((c = 1; c <= cars; ++c)); do
-    echo "car-$c: $(grep -o 'car-'"$c"': [A-Z_]*\( (.*)\)\?$' "$logs/car-$c.log" | tail -1)"
-  done
+  local expect=()
+  [[ "$clock" == lockstep ]] && expect=(--expect $((cars + 1)))
+  local rc=0
+  "$BUILD_DIR/simulator/avp_world" --domain "$domain" --transport udp-loopback --map "$map" --clock "$clock" \
+    "${expect[@]}" --cars "$cars" --seed "$seed" --pedestrians 10 --pedestrians-yield --occupied-places 12 \
+    --first-arrival 6 --arrival-interval 30 --retrieve-after 10 --duration "$duration" --progress 10 \
+    --until-done --strict --record "$logs/recording.pb" --picture "$logs/run.svg" \
+    --summary-json "$logs/summary.json" "${world_args[@]}" || rc=$?
+  [[ -n "$summary" && -f "$logs/summary.json" ]] && cp "$logs/summary.json" "$summary"
   return $rc
 }
 

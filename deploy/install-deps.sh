@@ -13,6 +13,7 @@ PACKAGES=(
   libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3
+  docker-compose  # only to validate deploy/docker-compose.yml (no engine needed)
 )
 
 missing=()

@@ -21,6 +21,9 @@ add_library(avp_sim STATIC
   src/world.cpp
   src/tick_barrier.cpp
   src/recorder.cpp
+  src/demo_referee.cpp
+  src/run_picture.cpp
+  src/run_summary.cpp
 )
 add_library(avp::sim ALIAS avp_sim)
 target_include_directories(avp_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,6 +4,7 @@
 // owns time in lockstep mode. See README.md "Simulator".
 #include <condition_variable>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -15,7 +16,10 @@
 #include "avp/dds/shutdown.hpp"
 #include "avp/dds/writer.hpp"
 #include "avp/premises/premises_loader.hpp"
+#include "avp/sim/demo_referee.hpp"
 #include "avp/sim/recorder.hpp"
+#include "avp/sim/run_picture.hpp"
+#include "avp/sim/run_summary.hpp"
 #include "avp/sim/tick_barrier.hpp"
 #include "avp/sim/world.hpp"
 #include "avp/util/logging.hpp"
@@ -29,6 +33,10 @@ struct Options {
   std::string map = AVP_DEFAULT_MAP;
   std::optional<std::string> scenario;
   std::optional<std::string> record;
+  std::optional<std::string> summary_json;
+  std::optional<std::string> picture;
+  bool until_done = false;
+  bool strict = false;
   ClockMode clock = ClockMode::kLockstep;
   double speed = 1.0;
   TimeNs tick = fromSeconds(0.02);
@@ -57,13 +65,17 @@ struct Inbox {
   std::map<std::string, Received> commands;  // latest per car
   std::uint64_t received = 0;
   std::vector<TickAck> acks;
+  // What the referee watches, from the other processes.
+  std::vector<Assignment> assignments;
+  std::vector<CarStatus> statuses;
+  std::vector<Diagnostics> diagnostics;
   RejectionCounters rejected;
 };
 
 class WorldNode {
  public:
   WorldNode(const Options& o, const Premises& premises, World& world, dds::Participant& participant)
-      : o_(o), world_(world), barrier_(o.ack_timeout) {
+      : o_(o), world_(world), barrier_(o.ack_timeout), referee_(premises) {
     context_.premises = &premises;
     scans_ = need(dds::Writer<avp_msg::LaserScan>::create(participant, dds::topics::kSimLaserScan));
     odometry_ = need(dds::Writer<avp_msg::Odometry>::create(participant, dds::topics::kSimOdometry));
@@ -93,11 +105,21 @@ class WorldNode {
                                                          }
                                                          inbox_.changed.notify_all();
                                                        })}));
+    assignments_ = watch<avp_msg::Assignment>(participant, dds::topics::kAssignment, &Inbox::assignments);
+    statuses_ = watch<avp_msg::CarStatus>(participant, dds::topics::kCarStatus, &Inbox::statuses);
+    diagnostics_ = watch<avp_msg::Diagnostics>(participant, dds::topics::kDiagnostics, &Inbox::diagnostics);
     if (o.record) recorder_.emplace(need(Recorder::open(*o.record)));
   }
 
   int run() {
     const auto start_wall = std::chrono::steady_clock::now();
+    const int status = loop(start_wall);
+    if (status != 0) return status;
+    return finish(std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count());
+  }
+
+ private:
+  int loop(std::chrono::steady_clock::time_point start_wall) {
     if (o_.clock == ClockMode::kLockstep && !waitForProcesses()) return 1;
     TimeNs next_progress = fromSeconds(o_.progress_s);
     TimeNs next_truth = 0;
@@ -107,6 +129,7 @@ class WorldNode {
       world_.advanceTo(world_.now() + o_.tick);
       ++tick_;
       publish(world_.takeOutputs());
+      referee();
       if (world_.now() >= next_truth) {
         next_truth += fromSeconds(0.1);
         const GroundTruth truth = world_.groundTruth(tick_);
@@ -117,6 +140,10 @@ class WorldNode {
         next_progress += fromSeconds(o_.progress_s);
         printProgress();
       }
+      if (o_.until_done && world_.allMissionsDone()) {
+        fmt::print("t={:7.1f}s every car has completed its mission\n", toSeconds(world_.now()));
+        break;
+      }
       if (o_.clock == ClockMode::kLockstep) {
         publishTick();
         awaitTick();
@@ -126,11 +153,65 @@ class WorldNode {
         std::this_thread::sleep_until(target);
       }
     }
-    printSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count());
     return 0;
   }
 
- private:
+  template <typename Idl, typename T>
+  std::unique_ptr<dds::Reader<Idl>> watch(dds::Participant& participant, const dds::TopicSpec& topic,
+                                          std::vector<T> Inbox::*queue) {
+    return need(dds::Reader<Idl>::create(
+        participant, topic,
+        {.on_sample = dds::validated<Idl>(topic.name, inbox_.rejected, &context_,
+                                          [this, queue](const T& value, const dds::SampleMeta&) {
+                                            std::lock_guard lock(inbox_.mutex);
+                                            (inbox_.*queue).push_back(value);
+                                          })}));
+  }
+
+  // Hands what the other processes said to the referee, on this thread.
+  void referee() {
+    {
+      std::lock_guard lock(inbox_.mutex);
+      for (const Assignment& a : inbox_.assignments) referee_.assignment(a, world_);
+      for (const CarStatus& s : inbox_.statuses) referee_.carStatus(s);
+      for (const Diagnostics& d : inbox_.diagnostics) referee_.diagnostics(d);
+      inbox_.assignments.clear();
+      inbox_.statuses.clear();
+      inbox_.diagnostics.clear();
+    }
+    referee_.observe(world_);
+  }
+
+  int finish(double wall_s) {
+    printSummary(wall_s);
+    RunSummary summary = summariseRun(world_, referee_, inbox_.rejected.total(), wall_s);
+    summary.recording = o_.record;
+    summary.picture = o_.picture;
+    if (o_.picture) {
+      RunPictureContent picture{referee_.carPaths(), referee_.pedestrianPaths(), world_.collisionMonitor().collisions(),
+                                {}, fmt::format("{} cars, seed {}, {:.0f} s simulated", summary.cars, o_.world.seed,
+                                                summary.sim_s)};
+      for (const std::string& place : world_.occupiedPlaceIds()) picture.occupied_places[place] = "parked-" + place;
+      for (const SimCar& c : world_.cars()) {
+        if (const auto place = world_.parkedPlace(c.id())) picture.occupied_places[*place] = c.id();
+      }
+      if (auto ok = writeRunPicture(*o_.picture, world_.premises(), picture); !ok) {
+        spdlog::error("{}", ok.error());
+        summary.picture.reset();
+      }
+    }
+    fmt::print("\n{}", toText(summary));
+    std::fflush(stdout);
+    if (o_.summary_json) {
+      std::ofstream out(*o_.summary_json);
+      out << toJson(summary);
+      if (!out.good()) {
+        spdlog::error("cannot write the summary to {}", *o_.summary_json);
+        return 1;
+      }
+    }
+    return o_.strict && !summary.success() ? 3 : 0;
+  }
   TimeNs stampNow() const { return o_.clock == ClockMode::kLockstep ? world_.now() : RealClock().now(); }
 
   template <typename T>
@@ -230,8 +311,9 @@ class WorldNode {
       cars += fmt::format("  {} ({:.1f}, {:.1f}) {:.1f} m/s{}{}", c.id(), c.state().x, c.state().y, c.state().speed,
                           place ? " parked in " + *place : "", c.watchdogBraking(world_.now()) ? " [no command]" : "");
     }
-    fmt::print("t={:7.1f}s tick {:6} pedestrians {:2} collisions {}{}\n", toSeconds(world_.now()), tick_,
-               world_.pedestrians().pedestrians().size(), world_.collisionMonitor().collisions().size(), cars);
+    fmt::print("t={:7.1f}s tick {:6} pedestrians {:2} collisions {}{}\n{}", toSeconds(world_.now()), tick_,
+               world_.pedestrians().pedestrians().size(), world_.collisionMonitor().collisions().size(), cars,
+               referee_.progress(world_));
     std::fflush(stdout);
   }
 
@@ -251,6 +333,7 @@ class WorldNode {
   TickBarrier barrier_;
   dds::ValidationContext context_;
   Inbox inbox_;
+  DemoReferee referee_;
   std::map<std::string, std::uint64_t> applied_;
   std::uint64_t tick_ = 0;
   std::optional<Recorder> recorder_;
@@ -263,6 +346,9 @@ class WorldNode {
   std::unique_ptr<dds::Writer<avp_msg::OperatorRequest>> operator_;
   std::unique_ptr<dds::Reader<avp_msg::VehicleCommand>> commands_;
   std::unique_ptr<dds::Reader<avp_msg::TickAck>> acks_;
+  std::unique_ptr<dds::Reader<avp_msg::Assignment>> assignments_;
+  std::unique_ptr<dds::Reader<avp_msg::CarStatus>> statuses_;
+  std::unique_ptr<dds::Reader<avp_msg::Diagnostics>> diagnostics_;
 };
 
 Options parseOptions(const CommandLine& cli) {
@@ -270,6 +356,10 @@ Options parseOptions(const CommandLine& cli) {
   o.map = *cli.value("map");
   o.scenario = cli.value("scenario");
   o.record = cli.value("record");
+  o.summary_json = cli.value("summary-json");
+  o.picture = cli.value("picture");
+  o.until_done = cli.flag("until-done");
+  o.strict = cli.flag("strict");
   o.clock = need(parseClockMode(*cli.value("clock")));
   o.speed = need(cli.number("speed"));
   if (!(o.speed > 0)) throw std::invalid_argument("--speed must be > 0");
@@ -290,6 +380,8 @@ Options parseOptions(const CommandLine& cli) {
   w.arrival_interval_s = need(cli.number("arrival-interval"));
   const double retrieve = need(cli.number("retrieve-after"));
   if (retrieve >= 0) w.retrieve_after_s = retrieve;
+  const double collect = need(cli.number("collect-after"));
+  if (collect >= 0) w.collect_after_s = collect;
   w.occupied_places = static_cast<int>(need(cli.integer("occupied-places")));
   w.pedestrians.count = static_cast<int>(need(cli.integer("pedestrians")));
   w.pedestrians.yield_to_cars = cli.flag("pedestrians-yield");
@@ -316,6 +408,8 @@ int run(int argc, char** argv) {
   cli.addOption("first-arrival", "S", "simulated time of the first arrival", "1");
   cli.addOption("arrival-interval", "S", "seconds between arrivals", "20");
   cli.addOption("retrieve-after", "S", "ask for a car back S seconds after it parked (-1: never)", "30");
+  cli.addOption("collect-after", "S",
+                "a retrieved car at rest in the pick-up zone S seconds is driven away (-1: it stays)", "3");
   cli.addOption("occupied-places", "N", "places holding a static parked car", "15");
   cli.addOption("pedestrians", "N", "walkers at any time", "10");
   cli.addFlag("pedestrians-yield", "pedestrians wait for cars (by default they do not)");
@@ -333,6 +427,10 @@ int run(int argc, char** argv) {
                                    "false-alarm figures are in the map)");
   cli.addOption("duration", "S", "stop after S simulated seconds (0: run until SIGINT/SIGTERM)", "0");
   cli.addOption("progress", "S", "print progress every S simulated seconds", "5");
+  cli.addFlag("until-done", "stop once every car has been retrieved (parked, with --retrieve-after -1)");
+  cli.addOption("summary-json", "FILE", "at the end, write the run's summary as one JSON object (README: Demo)");
+  cli.addOption("picture", "FILE", "at the end, draw the car park with everyone's paths (SVG)");
+  cli.addFlag("strict", "exit 3 when a collision happened, a place was given twice or a car did not complete");
   cli.addOption("record", "FILE", "write ground truth, scans, detections and collisions (length-delimited protobuf)");
   cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
   dds::addParticipantOptions(cli);

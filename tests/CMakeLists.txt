@@ -67,7 +67,7 @@ if(TARGET dds_latency)
 endif()
 
 # ---------------------------------------------------------------- simulator
-add_executable(avp_sim_tests sim/laser_test.cpp sim/world_test.cpp sim/tick_barrier_test.cpp)
+add_executable(avp_sim_tests sim/laser_test.cpp sim/world_test.cpp sim/tick_barrier_test.cpp sim/demo_referee_test.cpp)
 target_link_libraries(avp_sim_tests PRIVATE avp::sim GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_sim_tests PRIVATE
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
@@ -152,4 +152,17 @@ endif()
 if(TARGET wog_bench)
   add_test(NAME bench.wog_bench_reports COMMAND wog_bench --json --scans 40)
   set_tests_properties(bench.wog_bench_reports PROPERTIES PASS_REGULAR_EXPRESSION "\"size_reduction\": 0\\.[0-9]+")
+endif()
+
+# ---------------------------------------------------------------- deployment
+# No Docker engine runs here: the compose file is validated as docker-compose
+# reads it (its schema, the anchors, the variables), not run.
+find_program(AVP_DOCKER_COMPOSE docker-compose)
+if(AVP_DOCKER_COMPOSE)
+  add_test(NAME deploy.docker_compose_config_is_valid
+    COMMAND ${AVP_DOCKER_COMPOSE} -f ${AVP_SOURCE_ROOT}/deploy/docker-compose.yml config)
+  set_tests_properties(deploy.docker_compose_config_is_valid PROPERTIES
+    PASS_REGULAR_EXPRESSION "car_agent:.*parking_server:.*world:")
+else()
+  message(WARNING "docker-compose not found: deploy/install-deps.sh installs it; the compose file is not checked")
 endif()

@@ -4,21 +4,6 @@
 
 namespace avp::car {
 
-std::string_view toString(MissionState state) {
-  switch (state) {
-    case MissionState::kArrived: return "ARRIVED";
-    case MissionState::kRequesting: return "REQUESTING";
-    case MissionState::kAssigned: return "ASSIGNED";
-    case MissionState::kDriving: return "DRIVING";
-    case MissionState::kManoeuvring: return "MANOEUVRING";
-    case MissionState::kParked: return "PARKED";
-    case MissionState::kAtPickup: return "AT_PICKUP";
-    case MissionState::kStopped: return "STOPPED";
-    case MissionState::kFailed: return "FAILED";
-  }
-  return "UNKNOWN";
-}
-
 MissionController::MissionController(std::string car_id, VehicleParams vehicle, MissionConfig config)
     : car_id_(std::move(car_id)), vehicle_(vehicle), config_(config) {}
 

@@ -16,6 +16,7 @@ void WorldOutputs::clear() {
   collisions.clear();
   operator_requests.clear();
   arrivals.clear();
+  departures.clear();
 }
 
 World::World(const Premises& premises, WorldConfig config, Scenario scenario)
@@ -57,6 +58,7 @@ void World::placeParkedCars() {
     if (place == nullptr) continue;
     parked_boxes_.emplace_back(place->pose, config_.vehicle.length, config_.vehicle.width);
     parked_ids_.push_back("parked-" + id);
+    occupied_place_ids_.push_back(id);
   }
 }
 
@@ -83,7 +85,10 @@ const SimCar* World::car(const std::string& id) const {
 bool World::spawnCar(const std::string& car_id, const VehicleState& state) {
   if (car(car_id) != nullptr) return false;
   cars_.emplace_back(car_id, config_.vehicle, state, config_.watchdog_timeout);
-  books_[car_id] = CarBook{now_, now_, 0.0, {}, 0, {}, {}, false, false};
+  CarBook book;
+  book.next_laser = book.next_odometry = book.arrived_at = now_;
+  books_[car_id] = book;
+  arrival_order_.push_back(car_id);
   buildScene();
   return true;
 }
@@ -150,17 +155,42 @@ void World::bookkeeping() {
     if (parked && b.parked_place != place) {
       b.parked_place = place;
       b.ever_parked = true;
+      if (!b.first_parked_at) {
+        b.first_parked_at = now_;
+        b.first_place = place;
+      }
       spdlog::info("t={:.1f}s {} is parked in {}", toSeconds(now_), c.id(), *place);
       if (config_.retrieve_after_s && !b.summoned) b.summon_at = now_ + fromSeconds(*config_.retrieve_after_s);
     }
     if (!parked && !place) b.parked_place.reset();
     if (b.summon_at && !b.summoned && now_ >= *b.summon_at) {
       b.summoned = true;
+      b.summoned_at = now_;
       outputs_.operator_requests.push_back(
           {now_, "avp_world", next_request_id_++, OperatorAction::kSummon, "", c.id(), "scheduled retrieval"});
       spdlog::info("t={:.1f}s the driver of {} asks for it back", toSeconds(now_), c.id());
     }
+    const bool at_pickup = b.summoned && at_rest && premises_.pick_up.area.contains(c.footprint().pose().translation());
+    if (!at_pickup) {
+      b.at_pickup_since.reset();
+    } else if (!b.at_pickup_since) {
+      b.at_pickup_since = now_;
+    }
   }
+  collectRetrievedCars();
+}
+
+void World::collectRetrievedCars() {
+  if (!config_.collect_after_s) return;
+  const TimeNs wait = fromSeconds(*config_.collect_after_s);
+  std::erase_if(cars_, [&](const SimCar& c) {
+    CarBook& b = books_[c.id()];
+    if (!b.at_pickup_since || now_ - *b.at_pickup_since < wait) return false;
+    b.retrieved_at = now_;
+    outputs_.departures.push_back(c.id());
+    spdlog::info("t={:.1f}s the driver of {} drives it away from the pick-up zone", toSeconds(now_), c.id());
+    return true;
+  });
 }
 
 void World::sampleSensors() {
@@ -263,6 +293,7 @@ WorldSummary World::summary() const {
   for (const auto& [id, b] : books_) {
     if (b.ever_parked) ++s.cars_parked;
     if (b.summoned) ++s.retrievals_requested;
+    if (b.retrieved_at) ++s.cars_retrieved;
   }
   s.collisions = static_cast<int>(monitor_.collisions().size());
   s.passive_collisions = static_cast<int>(
@@ -270,6 +301,33 @@ WorldSummary World::summary() const {
   s.min_pedestrian_distance_m = monitor_.minPedestrianDistanceOverall();
   s.pedestrians_arrived = crowd_->arrived().size();
   return s;
+}
+
+}  // namespace avp::sim
+
+namespace avp::sim {
+
+std::vector<CarTimeline> World::timelines() const {
+  std::vector<CarTimeline> out;
+  const auto seconds = [](std::optional<TimeNs> t) { return t ? std::optional(toSeconds(*t)) : std::nullopt; };
+  for (const std::string& id : arrival_order_) {
+    const CarBook& b = books_.at(id);
+    out.push_back({id, toSeconds(b.arrived_at), seconds(b.first_parked_at), b.first_place, seconds(b.summoned_at),
+                   seconds(b.retrieved_at)});
+  }
+  return out;
+}
+
+bool World::missionDone(const std::string& car_id) const {
+  const auto it = books_.find(car_id);
+  if (it == books_.end()) return false;
+  const CarBook& b = it->second;
+  return config_.retrieve_after_s && config_.collect_after_s ? b.retrieved_at.has_value() : b.ever_parked;
+}
+
+bool World::allMissionsDone() const {
+  return std::all_of(config_.car_ids.begin(), config_.car_ids.end(),
+                     [&](const std::string& id) { return missionDone(id); });
 }
 
 }  // namespace avp::sim

@@ -8,8 +8,6 @@
 
 namespace avp::car {
 
-std::string_view toString(MissionState state);
-
 struct MissionConfig {
   double retry_s = 1.0;           // a request unanswered this long is sent again (same request id)
   double refused_retry_s = 10.0;  // after a refusal that may pass (full, operation stopped): a new request

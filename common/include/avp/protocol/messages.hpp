@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -89,6 +90,8 @@ enum class MissionState {
   kStopped,
   kFailed,
 };
+// The IDL's enumerator name: "DRIVING", "AT_PICKUP"...
+std::string_view toString(MissionState state);
 
 struct CarStatus {
   TimeNs stamp = 0;

@@ -32,6 +32,10 @@ struct WorldConfig {
   // (operator channel, SUMMON) for its retrieval; none: never.
   std::optional<double> retrieve_after_s;
   double parked_confirm_s = 2.0;  // at rest in a place this long counts as parked
+  // Seconds a summoned car stands at rest in the pick-up zone before its
+  // driver drives it away (it leaves the world and counts as retrieved);
+  // none: it stays. The zone holds one car, so the next needs it gone.
+  std::optional<double> collect_after_s;
   int occupied_places = 15;       // random static parked cars, besides the scenario's
   VehicleParams vehicle;          // of every car, AVP or parked
   LaserConfig laser;
@@ -48,6 +52,7 @@ struct WorldOutputs {
   std::vector<Collision> collisions;
   std::vector<OperatorRequest> operator_requests;
   std::vector<std::string> arrivals;
+  std::vector<std::string> departures;  // retrieved cars taken away by their drivers
   void clear();
 };
 
@@ -58,8 +63,19 @@ struct WorldSummary {
   int retrievals_requested = 0;
   int collisions = 0;
   int passive_collisions = 0;
+  int cars_retrieved = 0;        // summoned, then collected at the pick-up zone
   double min_pedestrian_distance_m = 0.0;  // infinity when no car met a pedestrian
   std::size_t pedestrians_arrived = 0;
+};
+
+// One AVP car's visit, in simulated seconds.
+struct CarTimeline {
+  std::string car_id;
+  double arrived_s = 0.0;
+  std::optional<double> parked_s;  // first time it counted as parked
+  std::optional<std::string> place;  // where it parked first
+  std::optional<double> summoned_s;
+  std::optional<double> retrieved_s;  // collected at the pick-up zone
 };
 
 // The simulated car park: ground truth, sensors and the safety referee.
@@ -97,8 +113,18 @@ class World {
   // The place a car is parked in (at rest inside it long enough), if any.
   std::optional<std::string> parkedPlace(const std::string& car_id) const;
 
+  // Places holding one of the world's static parked cars.
+  const std::vector<std::string>& occupiedPlaceIds() const { return occupied_place_ids_; }
+
   GroundTruth groundTruth(std::uint64_t tick) const;
   WorldSummary summary() const;
+  // Every AVP car that has arrived, in order of arrival.
+  std::vector<CarTimeline> timelines() const;
+  // The car has arrived and, where retrievals are scheduled, been collected
+  // at the pick-up zone (parked, where they are not).
+  bool missionDone(const std::string& car_id) const;
+  // missionDone for every scheduled car.
+  bool allMissionsDone() const;
 
  private:
   struct CarBook {
@@ -111,6 +137,12 @@ class World {
     std::optional<TimeNs> summon_at;
     bool summoned = false;
     bool ever_parked = false;
+    TimeNs arrived_at = 0;
+    std::optional<TimeNs> first_parked_at;
+    std::optional<std::string> first_place;
+    std::optional<TimeNs> summoned_at;
+    std::optional<TimeNs> at_pickup_since;  // summoned and at rest in the pick-up zone
+    std::optional<TimeNs> retrieved_at;
   };
 
   void placeParkedCars();
@@ -119,6 +151,7 @@ class World {
   void buildScene();
   void sampleSensors();
   void bookkeeping();
+  void collectRetrievedCars();
   std::optional<std::string> placeContaining(const Vec2& p) const;
 
   const Premises& premises_;
@@ -129,6 +162,8 @@ class World {
   std::mt19937_64 placement_rng_;
   std::vector<OrientedBox> parked_boxes_;
   std::vector<std::string> parked_ids_;
+  std::vector<std::string> occupied_place_ids_;
+  std::vector<std::string> arrival_order_;
   std::unique_ptr<WalkPlanner> walk_planner_;
   std::unique_ptr<PedestrianCrowd> crowd_;
   std::vector<SimCar> cars_;
