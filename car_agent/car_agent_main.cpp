@@ -341,13 +341,24 @@ class CarNode {
       if (t >= next_trace_) {
         next_trace_ = t + 2.0;
         const auto& st = navigator_->driver().stats();
+        std::string nearest = "-";
+        double nearest_d = std::numeric_limits<double>::infinity();
+        for (const PredictedObstacle& m : future_->movingObstacles()) {
+          const double d = (m.poseAt(t).translation() - params_.centreOf(ego.pose()).translation()).norm();
+          if (d < nearest_d) {
+            nearest_d = d;
+            nearest = m.id;
+          }
+        }
+        spdlog::debug("{}: nearest mover {} at {:.2f} m", o_.id, nearest, nearest_d);
         spdlog::debug("{}: t {:.1f} at ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) sigma {:.2f} m, phase {}, path {}, "
                       "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} retries {}, {} static points, {} movers, "
-                      "max ms: model {:.1f} cycle {:.1f}",
+                      "clearance static {:.2f} m moving {:.2f} m, max ms: model {:.1f} cycle {:.1f}",
                       o_.id, t, ego.x, ego.y, ego.heading, ego.speed, localisation_.positionSigma(),
                       static_cast<int>(navigator_->phase()), navigator_->driver().followingPath(), navigator_->remaining(),
                       st.cycles, st.replaced, st.kept, st.emergencies, navigator_->retries(), static_points_,
-                      future_->movingObstacles().size(), model_ms_max_, cycle_ms_max_);
+                      future_->movingObstacles().size(), future_->staticClearance(ego.pose()),
+                      future_->movingClearance(ego.pose(), t), model_ms_max_, cycle_ms_max_);
         model_ms_max_ = cycle_ms_max_ = 0.0;
       }
     }

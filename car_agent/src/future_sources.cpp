@@ -11,6 +11,7 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
                               const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
                               const FutureSourcesConfig& c) {
   const Vec2 middle = params.centreOf(self).translation();
+  const OrientedBox own_body = params.footprint(self);
   std::vector<PredictedObstacle> moving;
   std::vector<OrientedBox> cars;
   for (const auto& [id, s] : other_cars) {
@@ -33,7 +34,13 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   for (const MovingObject& o : tracked.objects) {
     const bool car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
     const bool vehicle = car || o.object_class == ObjectClass::kUnknown;
-    if (o.car_id == self_id || (vehicle && (o.pose.translation() - middle).norm() < c.own_track_radius_m)) continue;
+    // Ours: named so, a vehicle at our middle, or anything whose centre is
+    // inside our body (where no pedestrian can stand: a track of this car
+    // that the car park's vote took for a pedestrian).
+    if (o.car_id == self_id || (vehicle && (o.pose.translation() - middle).norm() < c.own_track_radius_m) ||
+        own_body.contains(o.pose.translation())) {
+      continue;
+    }
     if (!o.car_id.empty() && other_cars.contains(o.car_id)) continue;  // its trajectory says more
     if (car && o.velocity.norm() < c.standing_car_speed) continue;
     PredictedObstacle p;

@@ -48,6 +48,7 @@ TEST(FutureSources, TheCarParksTracksAndOtherCarsBecomeTheRightMovingObstacles) 
       track(4, ObjectClass::kCar, Vec2(40, 20), Vec2(2.0, 0.0)),                    // a moving car: kept
       track(5, ObjectClass::kAvpCar, Vec2(45, 20), Vec2(1.0, 0.0), "car-1"),       // us, named: dropped
       track(6, ObjectClass::kAvpCar, Vec2(50, 20), Vec2(1.0, 0.0), "car-2"),       // car-2: its trajectory instead
+      track(7, ObjectClass::kPedestrian, middle + Vec2(-1.0, 0.3), Vec2::Zero()),  // inside our body: us, misclassed
   };
   const std::map<std::string, CarStatus> others{{"car-2", status("car-2", 9.9, Pose2(50, 20, 0))},
                                                 {"car-3", status("car-3", 7.0, Pose2(20, 30, 0))}};  // 3 s old

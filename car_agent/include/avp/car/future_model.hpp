@@ -84,10 +84,10 @@ class FutureModel {
   double clearance(const Pose2& rear_axle, double t) const;
   // The same, to moving obstacles only.
   double movingClearance(const Pose2& rear_axle, double t) const;
-
- private:
+  // The same, to the map's and perception's static obstacles only.
   double staticClearance(const Pose2& rear_axle) const;
 
+ private:
   StaticObstacleField field_;
   DiscCover car_;
   std::vector<PredictedObstacle> moving_;
