@@ -350,7 +350,15 @@ class CarNode {
             nearest = m.id;
           }
         }
-        spdlog::debug("{}: nearest mover {} at {:.2f} m", o_.id, nearest, nearest_d);
+        Vec2 nearest_point = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+        const OrientedBox body = params_.footprint(ego.pose());
+        for (const Vec2& p : future_->occupiedPoints()) {
+          if (!(body.pose().inverseTransformPoint(nearest_point).norm() <= body.pose().inverseTransformPoint(p).norm())) {
+            nearest_point = p;
+          }
+        }
+        spdlog::debug("{}: nearest mover {} at {:.2f} m, nearest static point ({:.2f}, {:.2f})", o_.id, nearest,
+                      nearest_d, nearest_point.x(), nearest_point.y());
         spdlog::debug("{}: t {:.1f} at ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) sigma {:.2f} m, phase {}, path {}, "
                       "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} retries {}, {} static points, {} movers, "
                       "clearance static {:.2f} m moving {:.2f} m, max ms: model {:.1f} cycle {:.1f}",

@@ -11,7 +11,7 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
                               const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
                               const FutureSourcesConfig& c) {
   const Vec2 middle = params.centreOf(self).translation();
-  const OrientedBox own_body = params.footprint(self);
+  const OrientedBox own_body = params.footprint(self).shrunk(-c.own_body_margin_m);
   std::vector<PredictedObstacle> moving;
   std::vector<OrientedBox> cars;
   for (const auto& [id, s] : other_cars) {
@@ -34,9 +34,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   for (const MovingObject& o : tracked.objects) {
     const bool car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
     const bool vehicle = car || o.object_class == ObjectClass::kUnknown;
-    // Ours: named so, a vehicle at our middle, or anything whose centre is
-    // inside our body (where no pedestrian can stand: a track of this car
-    // that the car park's vote took for a pedestrian).
+    // Ours (named so, or a vehicle at our middle), or at our body, where our
+    // own laser is the better witness (own_body_margin_m).
     if (o.car_id == self_id || (vehicle && (o.pose.translation() - middle).norm() < c.own_track_radius_m) ||
         own_body.contains(o.pose.translation())) {
       continue;

@@ -166,10 +166,20 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     const ParkingManoeuvre& m = entry_->manoeuvre;
     // After backing out (the car stands near the start, rarely on its
     // heading), from wherever it stands.
+    const auto close_to = [&](const Pose2& p, double within_m, double within_rad) {
+      return (ego.pose().translation() - p.translation()).norm() < within_m &&
+             std::abs(std::remainder(ego.heading - p.heading(), 2 * M_PI)) < within_rad;
+    };
+    // Or anywhere along the manoeuvre's own path, nearly on its heading: the
+    // planner, steering toward local goals, took the car past the start;
+    // the rest of the way is driven as a path too, which the planner's
+    // goal tolerance would not be.
+    const bool on_manoeuvre_path =
+        follower_->inPrecisePart() &&
+        close_to(m.path[nearestPose(m.path, ego.pose().translation())], config_.join_within_m,
+                 config_.join_within_rad);
     const bool near_manoeuvre = !driver_->followingPath() &&
-                                (retrying_ ||
-                                 ((ego.pose().translation() - m.start.translation()).norm() < 0.8 &&
-                                  std::abs(std::remainder(ego.heading - m.start.heading(), 2 * M_PI)) < 0.15)) &&
+                                (retrying_ || close_to(m.start, 0.8, 0.15) || on_manoeuvre_path) &&
                                 (ego.pose().translation() - final_.pose.translation()).norm() > final_.tolerance_m;
     if (near_manoeuvre) {
       const auto path = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
@@ -182,7 +192,21 @@ void Navigator::cycle(const VehicleState& ego, double now) {
   }
   if (entry_ && follower_->inPrecisePart() && !retrying_) phase_ = NavPhase::kManoeuvring;
   driver_->cycle(ego, now, goal);
-  if (goalSatisfied(final_, ego.pose()) && std::abs(ego.speed) < config_.arrived_speed) phase_ = NavPhase::kArrived;
+  if (std::abs(ego.speed) < config_.arrived_speed && (goalSatisfied(final_, ego.pose()) || withinTheLines(ego))) {
+    phase_ = NavPhase::kArrived;
+  }
+}
+
+bool Navigator::withinTheLines(const VehicleState& ego) const {
+  // Short of the manoeuvre's goal, but inside the place's markings and
+  // square to them (either way round): parked, as a driver would say.
+  if (!entry_ || !place_) return false;
+  const OrientedBox lines = place_->footprint().shrunk(-config_.lines_margin_m);
+  for (const Vec2& corner : model_.params().footprint(ego.pose()).corners()) {
+    if (!lines.contains(corner)) return false;
+  }
+  const double gap = std::remainder(ego.heading - place_->pose.heading(), M_PI);
+  return std::abs(gap) <= final_.tolerance_rad;
 }
 
 VehicleControl Navigator::command(const VehicleState& ego, double now) const { return driver_->command(ego, now); }

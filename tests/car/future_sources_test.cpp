@@ -43,12 +43,13 @@ TEST(FutureSources, TheCarParksTracksAndOtherCarsBecomeTheRightMovingObstacles) 
   tracked.stamp = fromSeconds(10.0);
   tracked.objects = {
       track(1, ObjectClass::kCar, middle + Vec2(0.3, 0.0), Vec2(1.0, 0.0)),        // us, unnamed: dropped
-      track(2, ObjectClass::kPedestrian, middle + Vec2(0.0, 1.3), Vec2::Zero()),   // a person beside us: kept
+      track(2, ObjectClass::kPedestrian, middle + Vec2(0.0, 1.6), Vec2::Zero()),   // a person 0.7 m beside us: kept
       track(3, ObjectClass::kCar, Vec2(30, 20), Vec2(0.2, 0.0)),                    // a standing car: the WOG's
       track(4, ObjectClass::kCar, Vec2(40, 20), Vec2(2.0, 0.0)),                    // a moving car: kept
       track(5, ObjectClass::kAvpCar, Vec2(45, 20), Vec2(1.0, 0.0), "car-1"),       // us, named: dropped
       track(6, ObjectClass::kAvpCar, Vec2(50, 20), Vec2(1.0, 0.0), "car-2"),       // car-2: its trajectory instead
       track(7, ObjectClass::kPedestrian, middle + Vec2(-1.0, 0.3), Vec2::Zero()),  // inside our body: us, misclassed
+      track(8, ObjectClass::kPedestrian, middle + Vec2(2.6, 0.0), Vec2::Zero()),   // 0.35 m ahead of us: our laser's
   };
   const std::map<std::string, CarStatus> others{{"car-2", status("car-2", 9.9, Pose2(50, 20, 0))},
                                                 {"car-3", status("car-3", 7.0, Pose2(20, 30, 0))}};  // 3 s old

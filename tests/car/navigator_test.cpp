@@ -80,6 +80,22 @@ TEST(Navigator, ParksForwardIntoAPlaceFromTheAisle) {
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
+// 0.46 m from the manoeuvre's goal (beyond its 0.4 m) but inside the place's
+// markings: parked; 0.55 m to the side, over the line by 0.2 m: not yet.
+TEST(Navigator, ACarAtRestWithinThePlacesLinesHasArrived) {
+  for (const auto& [lateral, inside] : {std::pair{0.3, true}, std::pair{0.55, false}}) {
+    const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+    const Place& place = *premises.findPlace("A10");
+    const Pose2 at = VehicleParams{}.rearAxleFor(place.pose * Pose2(0.0, lateral, 0.0));
+    Loop loop(VehicleState{at.x(), at.y(), at.heading(), 0.0, 0.0});
+    loop.navigator->toPlace({at}, place);
+    const double from_goal = (loop.navigator->finalGoal().pose.translation() - at.translation()).norm();
+    ASSERT_GT(from_goal, loop.navigator->finalGoal().tolerance_m);
+    loop.navigator->cycle(loop.world.car("ego")->state(), 0.0);
+    EXPECT_EQ(loop.navigator->phase() == NavPhase::kArrived, inside) << "lateral offset " << lateral;
+  }
+}
+
 TEST(Navigator, LeavesAPlaceInReverseAndDrivesDownTheAisle) {
   const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
   const Place& place = *premises.findPlace("A10");

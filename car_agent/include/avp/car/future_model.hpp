@@ -64,6 +64,7 @@ class FutureModel {
   // Extra static obstacle points (occupied cells from perception), each
   // with its radius.
   void setOccupiedPoints(std::vector<Vec2> points, double radius);
+  const std::vector<Vec2>& occupiedPoints() const { return points_; }
 
   const DiscCover& car() const { return car_; }
   const StaticObstacleField& field() const { return field_; }

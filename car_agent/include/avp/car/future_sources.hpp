@@ -23,6 +23,11 @@ struct FutureSourcesConfig {
   double standing_car_speed = 0.8;
   double track_spread_rate = 0.3;       // m/s
   double own_track_radius_m = 1.0;      // a vehicle track this near our middle is us
+  // A track of any class whose centre is within this of our body is left to
+  // our own laser (the BOF and the WOG see what stands or walks there): the
+  // car park's tracker makes stray tracks of a car's own detections, and as
+  // moving obstacles inside the car they held it in emergency.
+  double own_body_margin_m = 0.6;
   // The BOF's movers count near the car only (its own short-range view;
   // farther, the car park's tracks say more), and away from the map's walls.
   double bof_mover_range_m = 10.0;

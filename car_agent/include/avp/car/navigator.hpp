@@ -31,6 +31,13 @@ struct NavigatorConfig {
   // The manoeuvre is planned again (with what the car has seen of the
   // place's neighbours) once the car is this near the place (0: never).
   double refresh_within_m = 10.0;
+  // A car this near the manoeuvre's path and its heading drives the rest
+  // of the manoeuvre as a path (forward only) from where it is.
+  double join_within_m = 1.0;
+  double join_within_rad = 0.35;
+  // At rest with the whole footprint within the place's markings grown by
+  // this (the lines' width) and square to them is parked too.
+  double lines_margin_m = 0.1;
 };
 
 // Whether a quantity that should fall (a distance to go) still does: its
@@ -91,6 +98,7 @@ class Navigator {
  private:
   // The entry into place_ from `itinerary`, and the follower along them.
   void planEntry(const std::vector<Pose2>& itinerary);
+  bool withinTheLines(const VehicleState& ego) const;
   void refreshEntry(const VehicleState& ego);
 
   const VehicleModel& model_;
