@@ -10,6 +10,7 @@ add_library(avp_car STATIC
   src/wavelet_occupancy_grid.cpp
   src/static_obstacle_field.cpp
   src/future_model.cpp
+  src/point_buckets.cpp
   src/trajectory.cpp
   src/ics_checker.cpp
   src/partial_motion_planner.cpp

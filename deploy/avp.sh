@@ -104,24 +104,10 @@ run_demo() {
   "$BUILD_DIR/tools/mapcheck/avp_mapcheck" "$map"
   echo
   echo "AVP demo: $cars car(s), seed $seed, $clock clock; logs, recording, summary and picture in $logs"
-  DEMO_PIDS=()  # global: the EXIT trap runs after this function has returned
-  # Whatever ends the demo (its end, Ctrl-C, a kill), the processes go with it.
-  trap 'kill "${DEMO_PIDS[@]}" 2>/dev/null; wait 2>/dev/null' EXIT
-  trap 'exit 130' INT TERM
-  "$BUILD_DIR/parking_server/parking_server" --domain "$domain" --transport udp-loopback --clock "$clock" \
-    --map "$map" --state-dir "$logs/state" >"$logs/parking_server.log" 2>&1 &
-  DEMO_PIDS+=($!)
-  for ((c = 1; c <= cars; ++c)); do
-    # shellcheck disable=SC2086  # AVP_DEMO_CAR_ARGS is a list of options
-    "$BUILD_DIR/car_agent/car_agent" --domain "$domain" --transport udp-loopback --clock "$clock" --id "car-$c" \
-      ${AVP_DEMO_CAR_ARGS:-} >"$logs/car-$c.log" 2>&1 &
-    DEMO_PIDS+=($!)
-  done
-  local expect=()
-  [[ "$clock" == lockstep ]] && expect=(--expect $((cars + 1)))
   local rc=0
-  "$BUILD_DIR/simulator/avp_world" --domain "$domain" --transport udp-loopback --map "$map" --clock "$clock" \
-    "${expect[@]}" --cars "$cars" --seed "$seed" --pedestrians 10 --pedestrians-yield --occupied-places 12 \
+  "$ROOT/deploy/run_valet.sh" --bin "$BUILD_DIR" --logs "$logs" --cars "$cars" --domain "$domain" --clock "$clock" \
+    --map "$map" --car-args "${AVP_DEMO_CAR_ARGS:-}" -- \
+    --seed "$seed" --pedestrians 10 --pedestrians-yield --occupied-places 12 \
     --first-arrival 6 --arrival-interval 30 --retrieve-after 10 --duration "$duration" --progress 10 \
     --until-done --strict --record "$logs/recording.pb" --picture "$logs/run.svg" \
     --summary-json "$logs/summary.json" "${world_args[@]}" || rc=$?

@@ -67,6 +67,7 @@ FutureModel::FutureModel(StaticObstacleField field, DiscCover car) : field_(std:
 void FutureModel::setMovingObstacles(std::vector<PredictedObstacle> obstacles) { moving_ = std::move(obstacles); }
 
 void FutureModel::setOccupiedPoints(std::vector<Vec2> points, double radius) {
+  buckets_ = PointBuckets(points);
   points_ = std::move(points);
   point_radius_ = radius;
 }
@@ -76,14 +77,12 @@ double FutureModel::staticClearance(const Pose2& rear_axle) const {
   for (std::size_t i = 0; i < car_.centres.size(); ++i) {
     gap = std::min(gap, field_.clearance(rear_axle.transformPoint(car_.centres[i])) - car_.radii[i]);
   }
-  if (!points_.empty()) {
-    const Vec2 o = rear_axle.translation();
-    for (const Vec2& p : points_) {
-      if ((p - o).norm() > car_.bound + point_radius_ + gap) continue;
-      for (std::size_t i = 0; i < car_.centres.size(); ++i) {
-        gap = std::min(gap, (rear_axle.transformPoint(car_.centres[i]) - p).norm() - car_.radii[i] - point_radius_);
-      }
-    }
+  // Only points nearer than the gap found so far can lower it.
+  for (std::size_t i = 0; i < car_.centres.size() && !buckets_.empty(); ++i) {
+    const double reach = gap + car_.radii[i] + point_radius_;
+    if (reach <= 0.0) continue;
+    gap = std::min(gap, buckets_.nearestWithin(rear_axle.transformPoint(car_.centres[i]), reach) - car_.radii[i] -
+                            point_radius_);
   }
   return gap;
 }
@@ -93,7 +92,11 @@ bool FutureModel::collidesStatic(const Pose2& rear_axle, double speed) const {
   for (std::size_t i = 0; i < car_.centres.size(); ++i) {
     if (field_.clearance(rear_axle.transformPoint(car_.centres[i])) <= car_.radii[i] + extra) return true;
   }
-  if (!points_.empty()) return staticClearance(rear_axle) <= extra;
+  for (std::size_t i = 0; i < car_.centres.size() && !buckets_.empty(); ++i) {
+    if (buckets_.anyWithin(rear_axle.transformPoint(car_.centres[i]), car_.radii[i] + point_radius_ + extra)) {
+      return true;
+    }
+  }
   return false;
 }
 

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "avp/car/point_buckets.hpp"
 #include "avp/car/static_obstacle_field.hpp"
 #include "avp/vehicle/vehicle_params.hpp"
 
@@ -92,8 +93,8 @@ class FutureModel {
   StaticObstacleField field_;
   DiscCover car_;
   std::vector<PredictedObstacle> moving_;
-  // Occupied points in buckets of 1 m.
   std::vector<Vec2> points_;
+  PointBuckets buckets_;  // the same, in buckets of 1 m
   double point_radius_ = 0.0;
   double speed_margin_ = 0.0;
 };

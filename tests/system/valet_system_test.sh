@@ -1,0 +1,164 @@
+#!/usr/bin/env bash
+# The whole system as separate processes over DDS (deploy/run_valet.sh),
+# judged by the world's summary JSON and the processes' logs.
+#
+#   valet_system_test.sh MODE BUILD_DIR SOURCE_DIR DOMAIN
+#
+#   loopback     3 cars among 10 pedestrians over loopback: every car parked
+#                and retrieved, no collision, no place given twice, at least
+#                3 pedestrians within 5 m of a moving car.
+#   netns        the same with the world, the server and each car in its own
+#                network namespace, joined by veth pairs and a bridge; RTPS
+#                traffic must have crossed every veth link. Exit 77 (skipped)
+#                when the kernel or the user may not make namespaces.
+#   kill-car     car-2's agent killed (SIGKILL) while it drives: its car stops
+#                on the command timeout, the server marks it unresponsive,
+#                the other cars finish.
+#   kill-server  the parking server killed (SIGKILL) mid-run and restarted
+#                from its journal: every car keeps its place and finishes.
+set -euo pipefail
+
+mode=$1 build=$2 src=$3 domain=$4
+work=$(mktemp -d "${TMPDIR:-/tmp}/avp-system-$mode.XXXXXX")
+logs=$work/logs
+cars=3
+world_args=(--seed 3 --pedestrians 10 --pedestrians-yield --occupied-places 12 --first-arrival 6
+  --arrival-interval 30 --retrieve-after 10 --progress 10 --until-done --strict
+  --summary-json "$work/summary.json" --picture "$work/run.svg")
+launcher_args=(--bin "$build" --logs "$logs" --cars "$cars" --domain "$domain")
+duration=900
+
+fail() {
+  echo "FAIL: $*"
+  echo "--- world output (tail)"; tail -40 "$work/world.out" 2>/dev/null || true
+  echo "--- logs in $logs"
+  exit 1
+}
+
+# `json EXPR`: a Python expression over the summary `s`, printed.
+json() { python3 -c "import json,sys; s=json.load(open('$work/summary.json')); print($1)"; }
+
+check_summary() {
+  local expect_failed=$1
+  [[ -f "$work/summary.json" ]] || fail "no summary written"
+  echo "summary: $(cat "$work/summary.json")"
+  [[ $(json 's["collisions"]') == 0 ]] || fail "collisions: $(json 's["incidents"]')"
+  [[ $(json 's["double_assignments"]') == 0 ]] || fail "a place was given twice: $(json 's["incidents"]')"
+  [[ $(json '",".join(s["failed_cars"])') == "$expect_failed" ]] ||
+    fail "cars that did not complete: '$(json '",".join(s["failed_cars"])')' (expected '$expect_failed')"
+}
+
+run_system() {
+  # The world's stdout to a file; the launcher's exit status returned.
+  local status=0
+  timeout --signal=TERM 1500 "$src/deploy/run_valet.sh" "${launcher_args[@]}" -- "${world_args[@]}" \
+    --duration "$duration" >"$work/world.out" 2>&1 || status=$?
+  return $status
+}
+
+# Waits (up to $2 wall seconds) until the world's progress shows $1.
+await_progress() {
+  local pattern=$1 limit=$2
+  for ((i = 0; i < limit * 2; ++i)); do
+    grep -qE "$pattern" "$work/world.out" 2>/dev/null && return 0
+    sleep 0.5
+  done
+  fail "'$pattern' not seen in $limit s"
+}
+
+pid_of() { awk -v n="$1" '$1 == n { print $2 }' "$logs/pids" | tail -1; }
+
+case "$mode" in
+  loopback)
+    status=0
+    run_system || status=$?
+    check_summary ""
+    ((status == 0)) || fail "the world exited $status"
+    near=$(json 's["pedestrians_near_moving_cars"]')
+    ((near >= 3)) || fail "only $near pedestrians came within 5 m of a moving car (at least 3 wanted)"
+    ;;
+
+  netns)
+    [[ $EUID -eq 0 ]] || { echo "SKIPPED: network namespaces need root"; exit 77; }
+    prefix="avp$domain"
+    names=(server world)
+    for ((c = 1; c <= cars; ++c)); do names+=("car-$c"); done
+    teardown() {
+      for n in "${names[@]}"; do ip netns del "$prefix-$n" 2>/dev/null || true; done
+      ip netns del "$prefix-hub" 2>/dev/null || true
+    }
+    trap teardown EXIT
+    if ! ip netns add "$prefix-hub" 2>"$work/netns.err"; then
+      echo "SKIPPED: the kernel refuses network namespaces: $(cat "$work/netns.err")"
+      exit 77
+    fi
+    ip -n "$prefix-hub" link add br0 type bridge
+    ip -n "$prefix-hub" link set br0 up
+    k=1
+    for n in "${names[@]}"; do
+      ns="$prefix-$n"
+      ip netns add "$ns"
+      ip -n "$ns" link set lo up
+      # One end in the process's namespace (eth0), the other on the bridge.
+      ip -n "$prefix-hub" link add "v$k" type veth peer name eth0 netns "$ns"
+      ip -n "$prefix-hub" link set "v$k" master br0 up
+      ip -n "$ns" addr add "10.77.$domain.$((k + 1))/24" dev eth0
+      ip -n "$ns" link set eth0 up
+      # Multicast (SPDP discovery) leaves through eth0.
+      ip -n "$ns" route add 224.0.0.0/4 dev eth0
+      k=$((k + 1))
+    done
+    launcher_args+=(--netns "$prefix" --transport udp-lan)
+    status=0
+    run_system || status=$?
+    check_summary ""
+    ((status == 0)) || fail "the world exited $status"
+    k=1
+    for n in "${names[@]}"; do
+      rx=$(ip netns exec "$prefix-hub" cat "/sys/class/net/v$k/statistics/rx_bytes")
+      tx=$(ip netns exec "$prefix-hub" cat "/sys/class/net/v$k/statistics/tx_bytes")
+      echo "veth of $n: $rx bytes from it, $tx bytes to it"
+      ((rx > 100000 && tx > 100000)) || fail "too little traffic crossed the veth of $n ($rx / $tx bytes)"
+      k=$((k + 1))
+    done
+    ;;
+
+  kill-car)
+    run_system &
+    runner=$!
+    await_progress "car-2 +DRIVING" 600
+    victim=$(pid_of car-2)
+    echo "killing car-2's agent (pid $victim)"
+    kill -KILL "$victim"
+    status=0
+    wait "$runner" || status=$?
+    grep -qE "car-2 \([^)]*\) -?0\.0 m/s( parked in [A-Z0-9]+)? \[no command\]" "$work/world.out" ||
+      fail "car-2 was not seen standing on its command timeout"
+    grep -qi "car-2.*unresponsive\|unresponsive.*car-2" "$logs/parking_server.log" ||
+      fail "the server did not mark car-2 unresponsive"
+    check_summary "car-2"
+    ;;
+
+  kill-server)
+    run_system &
+    runner=$!
+    await_progress "car-2 +DRIVING" 600
+    victim=$(pid_of parking_server)
+    echo "killing the parking server (pid $victim) and starting it again"
+    kill -KILL "$victim"
+    sleep 1
+    eval "$(cat "$logs/server.cmd")" >>"$logs/parking_server.log" 2>&1 &
+    status=0
+    wait "$runner" || status=$?
+    grep -q "state restored" "$logs/parking_server.log" || fail "the restarted server did not restore its state"
+    check_summary ""
+    ((status == 0)) || fail "the world exited $status"
+    ;;
+
+  *)
+    echo "unknown mode '$mode'" >&2
+    exit 64
+    ;;
+esac
+echo "PASS ($mode): $(json '"%d cars retrieved, %.0f s simulated in %.0f s" % (s["retrieved"], s["sim_s"], s["wall_s"])')"
+rm -rf "$work"
