@@ -360,11 +360,11 @@ class CarNode {
         spdlog::debug("{}: nearest mover {} at {:.2f} m, nearest static point ({:.2f}, {:.2f})", o_.id, nearest,
                       nearest_d, nearest_point.x(), nearest_point.y());
         spdlog::debug("{}: t {:.1f} at ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) sigma {:.2f} m, phase {}, path {}, "
-                      "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} retries {}, {} static points, {} movers, "
+                      "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} off track {} retries {}, {} static points, {} movers, "
                       "clearance static {:.2f} m moving {:.2f} m, max ms: model {:.1f} cycle {:.1f}",
                       o_.id, t, ego.x, ego.y, ego.heading, ego.speed, localisation_.positionSigma(),
                       static_cast<int>(navigator_->phase()), navigator_->driver().followingPath(), navigator_->remaining(),
-                      st.cycles, st.replaced, st.kept, st.emergencies, navigator_->retries(), static_points_,
+                      st.cycles, st.replaced, st.kept, st.emergencies, st.off_track, navigator_->retries(), static_points_,
                       future_->movingObstacles().size(), future_->staticClearance(ego.pose()),
                       future_->movingClearance(ego.pose(), t), model_ms_max_, cycle_ms_max_);
         model_ms_max_ = cycle_ms_max_ = 0.0;
@@ -495,6 +495,7 @@ class CarNode {
     if (navigator_) {
       d.counters["planning.cycles"] = static_cast<std::uint64_t>(navigator_->driver().stats().cycles);
       d.counters["planning.emergencies"] = static_cast<std::uint64_t>(navigator_->driver().stats().emergencies);
+      d.counters["planning.off_track"] = static_cast<std::uint64_t>(navigator_->driver().stats().off_track);
     }
     std::vector<std::string> problems;
     for (const auto& [source, health] : localisation_.sources()) {

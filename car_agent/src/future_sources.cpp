@@ -16,12 +16,15 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   std::vector<OrientedBox> cars;
   for (const auto& [id, s] : other_cars) {
     if (id == self_id || t - toSeconds(s.stamp) > c.status_max_age_s) continue;
-    cars.push_back(params.footprint(s.state.state.pose()));
+    // A moving car's trace in the WOG lags behind it and its status says
+    // more: those cells are not obstacles. A standing car's are, whatever
+    // its status says of where it is (its localisation may be off).
+    if (std::abs(s.state.state.speed) > c.standing_speed_mps) cars.push_back(params.footprint(s.state.state.pose()));
     PredictedObstacle p;
     p.id = id;
     p.body = carCover(params, 0.1);
     p.since = t;
-    p.spread = c.other_car_spread_m;
+    p.spread = s.mission == MissionState::kManoeuvring ? c.manoeuvring_car_spread_m : c.other_car_spread_m;
     p.spread_rate = c.other_car_spread_rate;
     for (const avp::TimedState& ts : s.trajectory) {
       const double at = toSeconds(ts.stamp);
@@ -34,8 +37,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   for (const MovingObject& o : tracked.objects) {
     const bool car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
     const bool vehicle = car || o.object_class == ObjectClass::kUnknown;
-    // Ours (named so, or a vehicle at our middle), or at our body, where our
-    // own laser is the better witness (own_body_margin_m).
+    // Ours: named so, a vehicle at our middle, or anything inside our body
+    // (own_body_margin_m).
     if (o.car_id == self_id || (vehicle && (o.pose.translation() - middle).norm() < c.own_track_radius_m) ||
         own_body.contains(o.pose.translation())) {
       continue;

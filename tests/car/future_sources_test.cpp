@@ -49,18 +49,23 @@ TEST(FutureSources, TheCarParksTracksAndOtherCarsBecomeTheRightMovingObstacles) 
       track(5, ObjectClass::kAvpCar, Vec2(45, 20), Vec2(1.0, 0.0), "car-1"),       // us, named: dropped
       track(6, ObjectClass::kAvpCar, Vec2(50, 20), Vec2(1.0, 0.0), "car-2"),       // car-2: its trajectory instead
       track(7, ObjectClass::kPedestrian, middle + Vec2(-1.0, 0.3), Vec2::Zero()),  // inside our body: us, misclassed
-      track(8, ObjectClass::kPedestrian, middle + Vec2(2.6, 0.0), Vec2::Zero()),   // 0.35 m ahead of us: our laser's
+      track(8, ObjectClass::kPedestrian, middle + Vec2(2.6, 0.0), Vec2::Zero()),   // 0.35 m ahead of us: kept
   };
-  const std::map<std::string, CarStatus> others{{"car-2", status("car-2", 9.9, Pose2(50, 20, 0))},
-                                                {"car-3", status("car-3", 7.0, Pose2(20, 30, 0))}};  // 3 s old
+  std::map<std::string, CarStatus> others{{"car-2", status("car-2", 9.9, Pose2(50, 20, 0))},
+                                          {"car-3", status("car-3", 7.0, Pose2(20, 30, 0))},  // 3 s old
+                                          {"car-4", status("car-4", 9.9, Pose2(30, 35, 0))}};
+  others["car-4"].mission = MissionState::kManoeuvring;
   updateFutureModel(future, perception, "car-1", params, self, 10.0, others, tracked);
   std::set<std::string> ids;
   for (const PredictedObstacle& p : future.movingObstacles()) ids.insert(p.id);
-  EXPECT_EQ(ids, (std::set<std::string>{"car-2", "track-2", "track-4"}));
+  EXPECT_EQ(ids, (std::set<std::string>{"car-2", "car-4", "track-2", "track-4", "track-8"}));
   for (const PredictedObstacle& p : future.movingObstacles()) {
     if (p.id == "car-2") {
       EXPECT_EQ(p.path.size(), 3u);  // the committed trajectory, as published
       EXPECT_DOUBLE_EQ(p.spread, 0.15);
+    }
+    if (p.id == "car-4") {
+      EXPECT_DOUBLE_EQ(p.spread, 1.5);  // manoeuvring: room kept around it
     }
     if (p.id == "track-4") {
       EXPECT_EQ(p.path.size(), 5u);  // now and the four predicted samples

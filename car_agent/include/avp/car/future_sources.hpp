@@ -15,6 +15,13 @@ struct FutureSourcesConfig {
   // a blob growing round a standing car would block everyone near it.
   double other_car_spread_m = 0.15;
   double other_car_spread_rate = 0.05;  // m/s
+  // A car manoeuvring into its place may need the aisle around it (it
+  // reverses at its cusps): others keep this much farther away, so that a
+  // car behind does not wall it in.
+  double manoeuvring_car_spread_m = 1.5;
+  // Another car slower than this (by its status) stands: what the laser
+  // sees of it stays in the model as static points.
+  double standing_speed_mps = 0.1;
   double status_max_age_s = 2.0;        // an older status is not a car any more
   // The car park's tracks: a car slower than this stands (its track's
   // velocity is noise) and is left to the WOG — as a moving obstacle its
@@ -23,11 +30,13 @@ struct FutureSourcesConfig {
   double standing_car_speed = 0.8;
   double track_spread_rate = 0.3;       // m/s
   double own_track_radius_m = 1.0;      // a vehicle track this near our middle is us
-  // A track of any class whose centre is within this of our body is left to
-  // our own laser (the BOF and the WOG see what stands or walks there): the
-  // car park's tracker makes stray tracks of a car's own detections, and as
-  // moving obstacles inside the car they held it in emergency.
-  double own_body_margin_m = 0.6;
+  // A track of any class whose centre is inside our body grown by this is
+  // us: the car park's tracker makes stray tracks of a car's own
+  // detections, and as moving obstacles inside the car they held it in
+  // emergency. Not more than 0: a person standing at the car must stay in
+  // the model (with 0.6 m, cars drove into people waiting at the pick-up
+  // zone, whom the BOF, seeing no motion, and the WOG, not yet, missed).
+  double own_body_margin_m = 0.0;
   // The BOF's movers count near the car only (its own short-range view;
   // farther, the car park's tracks say more), and away from the map's walls.
   double bof_mover_range_m = 10.0;

@@ -47,6 +47,7 @@ class PmpDriver {
     long replaced = 0;     // cycles whose plan was committed
     long kept = 0;         // cycles that kept what was committed
     long emergencies = 0;  // committed trajectories condemned by new predictions
+    long off_track = 0;    // the car so far from what was committed that it was started again from where it is
     long nodes = 0;
     std::vector<double> cycle_s;  // wall time per cycle
   };
@@ -62,6 +63,7 @@ class PmpDriver {
   const FutureModel& future_;
   PartialMotionPlanner planner_;
   TrajectoryTracker tracker_;
+  TrackerConfig tracker_config_;
   Trajectory committed_;
   double partial_end_ = 0.0;
   bool following_path_ = false;
