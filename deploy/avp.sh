@@ -4,6 +4,8 @@
 #
 #   deploy/avp.sh demo [ARGS...]   the valet parking demo (see README.md)
 #   deploy/avp.sh test             the whole test suite (ctest)
+#   deploy/avp.sh system-test [MODE...]  end-to-end runs of the whole system:
+#                                  loopback netns kill-car kill-server (README: Tests)
 #   deploy/avp.sh build            install and build only
 #   deploy/avp.sh mapcheck FILE    check a premises map
 #
@@ -16,7 +18,7 @@ BUILD_DIR=${AVP_BUILD_DIR:-$ROOT/build}
 JOBS=${AVP_JOBS:-$(nproc)}
 
 usage() {
-  sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
 }
 
 deps() {
@@ -115,11 +117,24 @@ run_demo() {
   return $rc
 }
 
+run_system_tests() {
+  build
+  local modes=("$@") status=0 domain=181
+  ((${#modes[@]})) || modes=(loopback netns kill-car kill-server)
+  for mode in "${modes[@]}"; do
+    echo "== system test: $mode"
+    "$ROOT/tests/system/valet_system_test.sh" "$mode" "$BUILD_DIR" "$ROOT" "$domain" || status=$?
+    domain=$((domain + 1))
+  done
+  return $status
+}
+
 cmd=${1:-}
 [[ $# -gt 0 ]] && shift
 case "$cmd" in
   demo) run_demo "$@" ;;
   test) run_tests "$@" ;;
+  system-test) run_system_tests "$@" ;;
   build) build ;;
   mapcheck) build; "$BUILD_DIR/tools/mapcheck/avp_mapcheck" "$@" ;;
   deps) deps ;;

@@ -122,13 +122,7 @@ void Navigator::cycle(const VehicleState& ego, double now) {
   const PlanGoal goal = follower_->localGoal(ego, now);
   // The recoveries below are not for a car that waits for someone: backing
   // out or turning among people is no remedy.
-  const double moving_clearance = future_.movingClearance(ego.pose(), now);
-  const bool alone = moving_clearance > config_.retry_clear_m;
-  if (moving_clearance < config_.people_near_m) {
-    // Waiting for people who pass is no stall: the stall clocks start again.
-    to_place_.restart(now);
-    along_.restart(now);
-  }
+  const bool alone = future_.movingClearance(ego.pose(), now) > config_.retry_clear_m;
   if (entry_ && !driver_->followingPath()) {
     // Near the place (on the manoeuvre's part of the itinerary, or close)
     // but no nearer it for a while (the car missed the manoeuvre's start,

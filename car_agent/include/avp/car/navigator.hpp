@@ -25,9 +25,6 @@ struct NavigatorConfig {
   double retry_within_m = 5.0;
   double retry_after_s = 5.0;
   double retry_clear_m = 4.0;
-  // Time spent with something moving this near does not count as a stall
-  // (for the back-out retry and the unstick below).
-  double people_near_m = 6.0;
   // Along the itinerary, no 0.2 m of progress for this long with nothing
   // moving near: a Reeds-Shepp path (cusps allowed) to the local goal.
   double unstick_after_s = 8.0;
