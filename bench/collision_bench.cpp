@@ -3,6 +3,11 @@
 // 1,024 poses along the aisles:
 //   BM_DistanceFieldCover   StaticObstacleField + the car's disc cover (what the planner uses)
 //   BM_FclBroadPhase        FCL: the car's box against a DynamicAABBTree of the static boxes
+//   BM_CoverWithPoints      the cover, plus perception's occupied points (the parked
+//                           cars' outlines every 0.125 m, as the WOG reports them) in
+//                           PointBuckets, what the car agent does
+//   BM_CoverWithPointsScan  the same points, every one visited per check (the agent
+//                           until 2026-12-15)
 // Counters: `collisions` (share of poses found in collision, so the two can
 // be compared: the cover is conservative, it finds a few more).
 //   build/bench/collision_bench --benchmark_format=json
@@ -57,6 +62,69 @@ void BM_DistanceFieldCover(benchmark::State& state) {
   state.counters["collisions"] = static_cast<double>(hits) / static_cast<double>(checks);
 }
 BENCHMARK(BM_DistanceFieldCover);
+
+// The parked cars' outlines, one point every 0.125 m.
+std::vector<avp::Vec2> outlinePoints(const Setup& s) {
+  std::vector<avp::Vec2> points;
+  for (const avp::Polygon& p : s.statics) {
+    const auto& v = p.vertices();
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const avp::Vec2 a = v[k], b = v[(k + 1) % v.size()];
+      const int n = std::max(1, static_cast<int>((b - a).norm() / 0.125));
+      for (int j = 0; j < n; ++j) points.push_back(a + (b - a) * (static_cast<double>(j) / n));
+    }
+  }
+  return points;
+}
+
+void BM_CoverWithPoints(benchmark::State& state) {
+  const Setup& s = setup();
+  avp::car::FutureModel future(avp::car::StaticObstacleField(s.premises.bounds, {}),
+                               avp::car::carCover(s.car, 0.1));
+  const std::vector<avp::Vec2> points = outlinePoints(s);
+  future.setOccupiedPoints(points, 0.09);
+  std::size_t i = 0;
+  long hits = 0, checks = 0;
+  for (auto _ : state) {
+    const bool c = future.collidesStatic(s.poses[i++ & 1023]);
+    benchmark::DoNotOptimize(c);
+    hits += c;
+    ++checks;
+  }
+  state.counters["collisions"] = static_cast<double>(hits) / static_cast<double>(checks);
+  state.counters["points"] = static_cast<double>(points.size());
+}
+BENCHMARK(BM_CoverWithPoints);
+
+void BM_CoverWithPointsScan(benchmark::State& state) {
+  const Setup& s = setup();
+  const avp::car::FutureModel future(avp::car::StaticObstacleField(s.premises.bounds, {}),
+                                     avp::car::carCover(s.car, 0.1));
+  const avp::car::DiscCover& cover = future.car();
+  const std::vector<avp::Vec2> points = outlinePoints(s);
+  const double radius = 0.09;
+  std::size_t i = 0;
+  long hits = 0, checks = 0;
+  for (auto _ : state) {
+    const avp::Pose2& pose = s.poses[i++ & 1023];
+    bool c = future.collidesStatic(pose);
+    for (std::size_t d = 0; d < cover.centres.size() && !c; ++d) {
+      const avp::Vec2 centre = pose.transformPoint(cover.centres[d]);
+      for (const avp::Vec2& p : points) {
+        if ((p - centre).norm() <= cover.radii[d] + radius) {
+          c = true;
+          break;
+        }
+      }
+    }
+    benchmark::DoNotOptimize(c);
+    hits += c;
+    ++checks;
+  }
+  state.counters["collisions"] = static_cast<double>(hits) / static_cast<double>(checks);
+  state.counters["points"] = static_cast<double>(points.size());
+}
+BENCHMARK(BM_CoverWithPointsScan);
 
 // An oriented box around a polygon: its own box when it has four corners at
 // right angles (walls, pillars, cars are boxes), else its bounding box.
