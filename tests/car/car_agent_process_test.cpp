@@ -132,8 +132,10 @@ TEST(CarAgentProcess, ParksAndIsRetrievedAmongPedestriansWithoutACollision) {
   Observer watch(kDomain);
   Processes run(kDomain, "mission",
           {"--pedestrians", "4", "--pedestrians-yield", "--occupied-places", "12", "--retrieve-after", "5", "--seed",
-           "3", "--duration", "240"});
-  EXPECT_EQ(run.world->wait(240s), 0);
+           "3", "--duration", "480", "--until-done"});
+  // The world ends once the car has been collected at the pick-up zone (a
+  // parking takes 15 to 120 simulated seconds: runs are not bit-reproducible).
+  EXPECT_EQ(run.world->wait(280s), 0);
   EXPECT_TRUE(watch.saw(MissionState::kRequesting));
   EXPECT_TRUE(watch.saw(MissionState::kDriving));
   EXPECT_TRUE(watch.saw(MissionState::kManoeuvring));
