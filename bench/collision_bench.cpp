@@ -47,19 +47,26 @@ const Setup& setup() {
   return s;
 }
 
-void BM_DistanceFieldCover(benchmark::State& state) {
+// `collides(pose)` at the 1,024 poses in turn; the share found in collision.
+template <typename Collides>
+void checkPoses(benchmark::State& state, Collides&& collides) {
   const Setup& s = setup();
-  const avp::car::FutureModel future(avp::car::StaticObstacleField(s.premises.bounds, s.statics),
-                                     avp::car::carCover(s.car, 0.1));
   std::size_t i = 0;
   long hits = 0, checks = 0;
   for (auto _ : state) {
-    const bool c = future.collidesStatic(s.poses[i++ & 1023]);
+    const bool c = collides(s.poses[i++ & 1023]);
     benchmark::DoNotOptimize(c);
     hits += c;
     ++checks;
   }
   state.counters["collisions"] = static_cast<double>(hits) / static_cast<double>(checks);
+}
+
+void BM_DistanceFieldCover(benchmark::State& state) {
+  const Setup& s = setup();
+  const avp::car::FutureModel future(avp::car::StaticObstacleField(s.premises.bounds, s.statics),
+                                     avp::car::carCover(s.car, 0.1));
+  checkPoses(state, [&](const avp::Pose2& pose) { return future.collidesStatic(pose); });
 }
 BENCHMARK(BM_DistanceFieldCover);
 
@@ -83,15 +90,7 @@ void BM_CoverWithPoints(benchmark::State& state) {
                                avp::car::carCover(s.car, 0.1));
   const std::vector<avp::Vec2> points = outlinePoints(s);
   future.setOccupiedPoints(points, 0.09);
-  std::size_t i = 0;
-  long hits = 0, checks = 0;
-  for (auto _ : state) {
-    const bool c = future.collidesStatic(s.poses[i++ & 1023]);
-    benchmark::DoNotOptimize(c);
-    hits += c;
-    ++checks;
-  }
-  state.counters["collisions"] = static_cast<double>(hits) / static_cast<double>(checks);
+  checkPoses(state, [&](const avp::Pose2& pose) { return future.collidesStatic(pose); });
   state.counters["points"] = static_cast<double>(points.size());
 }
 BENCHMARK(BM_CoverWithPoints);
@@ -103,25 +102,16 @@ void BM_CoverWithPointsScan(benchmark::State& state) {
   const avp::car::DiscCover& cover = future.car();
   const std::vector<avp::Vec2> points = outlinePoints(s);
   const double radius = 0.09;
-  std::size_t i = 0;
-  long hits = 0, checks = 0;
-  for (auto _ : state) {
-    const avp::Pose2& pose = s.poses[i++ & 1023];
-    bool c = future.collidesStatic(pose);
-    for (std::size_t d = 0; d < cover.centres.size() && !c; ++d) {
+  checkPoses(state, [&](const avp::Pose2& pose) {
+    if (future.collidesStatic(pose)) return true;
+    for (std::size_t d = 0; d < cover.centres.size(); ++d) {
       const avp::Vec2 centre = pose.transformPoint(cover.centres[d]);
       for (const avp::Vec2& p : points) {
-        if ((p - centre).norm() <= cover.radii[d] + radius) {
-          c = true;
-          break;
-        }
+        if ((p - centre).norm() <= cover.radii[d] + radius) return true;
       }
     }
-    benchmark::DoNotOptimize(c);
-    hits += c;
-    ++checks;
-  }
-  state.counters["collisions"] = static_cast<double>(hits) / static_cast<double>(checks);
+    return false;
+  });
   state.counters["points"] = static_cast<double>(points.size());
 }
 BENCHMARK(BM_CoverWithPointsScan);

@@ -338,22 +338,25 @@ class CarNode {
       model_ms_max_ = std::max(model_ms_max_, std::chrono::duration<double, std::milli>(t1 - t0).count());
       cycle_ms_max_ = std::max(cycle_ms_max_, std::chrono::duration<double, std::milli>(t2 - t1).count());
       report(ego);
-      if (t >= next_trace_) {
+      if (t >= next_trace_ && spdlog::should_log(spdlog::level::debug)) {
         next_trace_ = t + 2.0;
         const auto& st = navigator_->driver().stats();
+        // What is nearest the car's middle, moving and standing.
+        const Vec2 middle = params_.centreOf(ego.pose()).translation();
         std::string nearest = "-";
         double nearest_d = std::numeric_limits<double>::infinity();
         for (const PredictedObstacle& m : future_->movingObstacles()) {
-          const double d = (m.poseAt(t).translation() - params_.centreOf(ego.pose()).translation()).norm();
+          const double d = (m.poseAt(t).translation() - middle).norm();
           if (d < nearest_d) {
             nearest_d = d;
             nearest = m.id;
           }
         }
         Vec2 nearest_point = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-        const OrientedBox body = params_.footprint(ego.pose());
+        double nearest_point_d = std::numeric_limits<double>::infinity();
         for (const Vec2& p : future_->occupiedPoints()) {
-          if (!(body.pose().inverseTransformPoint(nearest_point).norm() <= body.pose().inverseTransformPoint(p).norm())) {
+          if ((p - middle).norm() < nearest_point_d) {
+            nearest_point_d = (p - middle).norm();
             nearest_point = p;
           }
         }

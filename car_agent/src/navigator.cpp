@@ -168,7 +168,7 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     // heading), from wherever it stands.
     const auto close_to = [&](const Pose2& p, double within_m, double within_rad) {
       return (ego.pose().translation() - p.translation()).norm() < within_m &&
-             std::abs(std::remainder(ego.heading - p.heading(), 2 * M_PI)) < within_rad;
+             std::abs(normalizeAngle(ego.heading - p.heading())) < within_rad;
     };
     // Or anywhere along the manoeuvre's own path, nearly on its heading: the
     // planner, steering toward local goals, took the car past the start;

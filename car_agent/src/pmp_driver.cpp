@@ -8,7 +8,7 @@
 namespace avp::car {
 
 PmpDriver::PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config, TrackerConfig tracker)
-    : model_(model), future_(future), planner_(model, future, config), tracker_(model, tracker), tracker_config_(tracker) {}
+    : model_(model), future_(future), planner_(model, future, config), tracker_(model, tracker) {}
 
 bool PmpDriver::stillFree(double from) const {
   for (std::size_t i = 0; i < committed_.size(); ++i) {
@@ -35,18 +35,12 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
     partial_end_ = t;
   } else if (!stillFree(t)) {
     ++stats_.emergencies;
-    committed_ = brakeFrom(actual, t);
-    partial_end_ = t;
-    following_path_ = false;
-  } else if (const VehicleState planned = stateAt(committed_, t, model_);
-             (planned.pose().translation() - actual.pose().translation()).norm() > tracker_config_.off_track_m ||
-             std::abs(std::remainder(planned.heading - actual.heading, 2 * M_PI)) > tracker_config_.off_track_rad) {
+    brake(actual, t);
+  } else if (offTrack(actual, t)) {
     // The committed trajectory was checked, not the car's real motion: from
     // here the escape and the plan start where the car is.
     ++stats_.off_track;
-    committed_ = brakeFrom(actual, t);
-    partial_end_ = t;
-    following_path_ = false;
+    brake(actual, t);
   }
   if (following_path_) {
     following_path_ = path_.back().t > t;  // until it has been driven
@@ -204,6 +198,13 @@ bool PmpDriver::commitPathPrefix(double t0) {
     return true;
   }
   return false;
+}
+
+bool PmpDriver::offTrack(const VehicleState& actual, double t) const {
+  const VehicleState planned = stateAt(committed_, t, model_);
+  const TrackerConfig& c = tracker_.config();
+  return (planned.pose().translation() - actual.pose().translation()).norm() > c.off_track_m ||
+         std::abs(normalizeAngle(planned.heading - actual.heading)) > c.off_track_rad;
 }
 
 void PmpDriver::brake(const VehicleState& actual, double t) {

@@ -49,7 +49,7 @@ RunSummary summariseRun(const World& world, const DemoReferee& referee, std::uin
   s.pedestrians_near_moving_cars = referee.pedestriansNearMovingCars();
   s.wall_s = wall_s;
   s.sim_s = w.sim_time_s;
-  const int done = world.config().retrieve_after_s && world.config().collect_after_s ? s.retrieved : s.parked;
+  const int done = world.missionEndsAtPickup() ? s.retrieved : s.parked;
   s.cars_per_hour = s.sim_s > 0 ? done * 3600.0 / s.sim_s : 0.0;
   s.per_car = world.timelines();
   for (const std::string& id : world.config().car_ids) {

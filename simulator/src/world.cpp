@@ -303,10 +303,6 @@ WorldSummary World::summary() const {
   return s;
 }
 
-}  // namespace avp::sim
-
-namespace avp::sim {
-
 std::vector<CarTimeline> World::timelines() const {
   std::vector<CarTimeline> out;
   const auto seconds = [](std::optional<TimeNs> t) { return t ? std::optional(toSeconds(*t)) : std::nullopt; };
@@ -322,7 +318,7 @@ bool World::missionDone(const std::string& car_id) const {
   const auto it = books_.find(car_id);
   if (it == books_.end()) return false;
   const CarBook& b = it->second;
-  return config_.retrieve_after_s && config_.collect_after_s ? b.retrieved_at.has_value() : b.ever_parked;
+  return missionEndsAtPickup() ? b.retrieved_at.has_value() : b.ever_parked;
 }
 
 bool World::allMissionsDone() const {

@@ -55,6 +55,9 @@ class PmpDriver {
 
  private:
   bool stillFree(double from) const;
+  // Farther from the committed trajectory's state at t than the tracker's
+  // off-track bounds.
+  bool offTrack(const VehicleState& actual, double t) const;
   // The escape from `actual` (the first free braking trajectory), or plain
   // braking when there is none or the ICS check is off.
   Trajectory brakeFrom(const VehicleState& actual, double t) const;
@@ -63,7 +66,6 @@ class PmpDriver {
   const FutureModel& future_;
   PartialMotionPlanner planner_;
   TrajectoryTracker tracker_;
-  TrackerConfig tracker_config_;
   Trajectory committed_;
   double partial_end_ = 0.0;
   bool following_path_ = false;

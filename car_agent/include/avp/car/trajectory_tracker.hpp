@@ -27,6 +27,7 @@ class TrajectoryTracker {
   TrajectoryTracker(const VehicleModel& model, TrackerConfig config = {});
 
   VehicleControl command(const Trajectory& plan, const VehicleState& actual, double t) const;
+  const TrackerConfig& config() const { return config_; }
 
  private:
   const VehicleModel& model_;

@@ -120,8 +120,10 @@ class World {
   WorldSummary summary() const;
   // Every AVP car that has arrived, in order of arrival.
   std::vector<CarTimeline> timelines() const;
-  // The car has arrived and, where retrievals are scheduled, been collected
-  // at the pick-up zone (parked, where they are not).
+  // Retrievals are scheduled and retrieved cars collected: a car's mission
+  // ends at the pick-up zone, else once it has parked.
+  bool missionEndsAtPickup() const { return config_.retrieve_after_s && config_.collect_after_s; }
+  // The car has arrived and its mission has ended (missionEndsAtPickup).
   bool missionDone(const std::string& car_id) const;
   // missionDone for every scheduled car.
   bool allMissionsDone() const;
