@@ -4,14 +4,15 @@
 // first 100).
 //   motion_eval --csv FILE --json       object_id,t,x,y,end (s, m; end = 1 on a trajectory's last row)
 //   motion_eval --generate N --seed S   walks of the simulator's pedestrian planner in the default map
-// Trajectories are resampled to 0.5 s. At 25, 50 and 75 % of each scored
-// trajectory: the most probable goal (correct within 2 m of the true end),
-// beside always guessing the most frequent end seen so far; and from the same
-// points, the mean displacement over the predicted steps up to 1, 2, 3 and
-// 5 s (ADE) and the displacement at 3 s (FDE), for the HMM and for constant
-// velocity fitted over the last 1.0 s. Prediction is exact forward filtering
-// (DESIGN.md 5.3 allows it): `predict_us_1000_particles` is null, its cost is
-// `predict_us_exact`.
+// Trajectories are resampled to 0.5 s and fed to a MotionFilter one
+// observation at a time, as the server does. At 25, 50 and 75 % of each
+// scored trajectory: the most probable goal (correct within 2 m of the true
+// end), beside always guessing the most frequent end seen so far; and from
+// the same points, the mean displacement over the predicted steps up to 1, 2,
+// 3 and 5 s (ADE) and the displacement at 3 s (FDE), for the HMM and for
+// constant velocity fitted over the last 1.0 s. `ghmm` is exact forward
+// filtering, `ghmm_particles` the particle filter with 1,000 particles; the
+// costs are one observation's update plus one prediction, per object.
 #include <chrono>
 #include <fstream>
 #include <map>
@@ -21,6 +22,8 @@
 #include <fmt/format.h>
 
 #include "avp/parking/growing_hmm.hpp"
+#include "avp/parking/motion_filter.hpp"
+#include "avp/parking/motion_prediction.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/walk_planner.hpp"
 #include "avp/util/command_line.hpp"
@@ -186,37 +189,67 @@ int run(int argc, char** argv) {
     return 64;
   }
   GrowingHmm hmm;
-  Scores ghmm, cv;
+  // Both filters on every scored trajectory: the exact one is scored as
+  // `ghmm`, the particle filter as `ghmm_particles`.
+  struct Method {
+    MotionFilterConfig config;
+    Scores scores;
+    double observe_us = 0.0, predict_us = 0.0;
+    long observations = 0, predictions = 0;
+    double costUs() const {
+      return (observations > 0 ? observe_us / static_cast<double>(observations) : 0.0) +
+             (predictions > 0 ? predict_us / static_cast<double>(predictions) : 0.0);
+    }
+  };
+  Method exact, particles;
+  particles.config.method = MotionFilterConfig::Method::kParticles;
+  particles.config.particles = 1000;
+  Scores cv;
   int majority_trials = 0, majority_hits = 0;
   std::vector<std::pair<Vec2, int>> ends;  // end points seen, clustered within 2 m, with counts
-  double learn_s = 0.0, predict_us = 0.0;
-  long learnt_observations = 0, predictions = 0;
+  double learn_s = 0.0;
+  long learnt_observations = 0;
   using Clock = std::chrono::steady_clock;
+  const MotionPredictionConfig prediction{kStep, static_cast<int>(5.0 / kStep)};
   for (std::size_t n = 0; n < trajectories.size(); ++n) {
     const Trajectory& tr = trajectories[n];
     if (static_cast<long>(n) >= warmup) {
       const Vec2 end = tr.back();
+      std::size_t checkpoints[3];
+      for (int f = 0; f < 3; ++f) checkpoints[f] = std::max<std::size_t>(2, tr.size() * (f + 1) / 4);
+      const auto model = hmm.model();
+      for (Method* method : {&exact, &particles}) {
+        method->config.seed = n + 1;
+        MotionFilter filter(model, method->config);
+        int f = 0;
+        for (std::size_t seen = 1; seen <= checkpoints[2]; ++seen) {
+          auto start = Clock::now();
+          filter.observe(tr[seen - 1]);
+          method->observe_us += std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+          ++method->observations;
+          if (seen != checkpoints[f]) continue;
+          start = Clock::now();
+          const auto ahead = predictMotion(filter, prediction);
+          method->predict_us += std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+          ++method->predictions;
+          const auto goals = filter.goalProbabilities();
+          const auto best = std::max_element(goals.begin(), goals.end());
+          ++method->scores.goal_trials[f];
+          method->scores.goal_hits[f] +=
+              best != goals.end() && (model->goal_centre[static_cast<std::size_t>(best - goals.begin())] - end).norm() <= 2.0;
+          std::vector<Vec2> mean;
+          for (const auto& p : ahead) mean.push_back(p.mean);
+          method->scores.displacement(mean, tr, seen - 1);
+          ++f;
+        }
+      }
       for (int f = 0; f < 3; ++f) {
-        const std::size_t seen = std::max<std::size_t>(2, tr.size() * (f + 1) / 4);
-        const std::vector<Vec2> prefix(tr.begin(), tr.begin() + static_cast<std::ptrdiff_t>(seen));
-        const auto start = Clock::now();
-        const auto belief = hmm.filter(prefix);
-        const auto goals = hmm.goalProbabilities(belief);
-        const auto ahead = hmm.predict(belief, prefix.back(), static_cast<int>(5.0 / kStep));
-        predict_us += std::chrono::duration<double, std::micro>(Clock::now() - start).count();
-        ++predictions;
-        const auto best = std::max_element(goals.begin(), goals.end(),
-                                           [](const auto& a, const auto& b) { return a.second < b.second; });
-        ++ghmm.goal_trials[f];
-        ghmm.goal_hits[f] += best != goals.end() && (hmm.goalCentre(best->first) - end).norm() <= 2.0;
-        std::vector<Vec2> mean;
-        for (const auto& p : ahead) mean.push_back(p.mean);
-        ghmm.displacement(mean, tr, seen - 1);
+        const std::size_t seen = checkpoints[f];
         // Constant velocity over the last 1.0 s (two steps).
         const std::size_t back = std::min<std::size_t>(seen - 1, 2);
-        const Vec2 v = (prefix.back() - prefix[seen - 1 - back]) / (kStep * static_cast<double>(back));
+        const Vec2 v = (tr[seen - 1] - tr[seen - 1 - back]) / (kStep * static_cast<double>(back));
         std::vector<Vec2> line;
-        for (int k = 1; k <= static_cast<int>(5.0 / kStep); ++k) line.push_back(prefix.back() + k * kStep * v);
+        for (int k = 1; k <= static_cast<int>(5.0 / kStep); ++k) line.push_back(tr[seen - 1] + k * kStep * v);
         cv.displacement(line, tr, seen - 1);
         if (f == 1) {
           ++majority_trials;
@@ -228,6 +261,7 @@ int run(int argc, char** argv) {
     }
     const auto start = Clock::now();
     hmm.learn(tr);
+    (void)hmm.model();  // the frozen copy predictions run on is part of learning's cost
     learn_s += std::chrono::duration<double>(Clock::now() - start).count();
     learnt_observations += static_cast<long>(tr.size());
     auto near = std::find_if(ends.begin(), ends.end(), [&](const auto& e) { return (e.first - tr.back()).norm() <= 2.0; });
@@ -240,19 +274,23 @@ int run(int argc, char** argv) {
   const std::string majority = majority_trials > 0 ? fmt::format("{:.3f}", static_cast<double>(majority_hits) / majority_trials)
                                                    : "null";
   const double obs_per_s = learn_s > 0 ? static_cast<double>(learnt_observations) / learn_s : 0.0;
-  const double predict_mean = predictions > 0 ? predict_us / static_cast<double>(predictions) : 0.0;
   if (cli.flag("json")) {
     fmt::print(
-        R"({{"trajectories": {}, "scored": {}, "ghmm": {}, "cv": {}, "majority_goal_acc_50": {}, "states": {}, "goals": {}, "edges": {}, )"
-        R"("learn_obs_per_s": {:.0f}, "predict_us_1000_particles": null, "predict_us_exact": {:.1f}}})"
+        R"({{"trajectories": {}, "scored": {}, "ghmm": {}, "ghmm_particles": {}, "cv": {}, "majority_goal_acc_50": {}, )"
+        R"("states": {}, "goals": {}, "edges": {}, "learn_obs_per_s": {:.0f}, "predict_us_1000_particles": {:.1f}, )"
+        R"("predict_us_exact": {:.1f}}})"
         "\n",
-        trajectories.size(), majority_trials, ghmm.json(true), cv.json(false), majority, hmm.states().nodes().size(),
-        hmm.goals().nodes().size(), hmm.states().edgeCount(), obs_per_s, predict_mean);
+        trajectories.size(), majority_trials, exact.scores.json(true), particles.scores.json(true), cv.json(false), majority,
+        hmm.states().nodes().size(), hmm.goals().nodes().size(), hmm.states().edgeCount(), obs_per_s, particles.costUs(),
+        exact.costUs());
   } else {
     fmt::print("{} trajectories, {} scored; {} states, {} goals, {} edges\n", trajectories.size(), majority_trials,
                hmm.states().nodes().size(), hmm.goals().nodes().size(), hmm.states().edgeCount());
-    fmt::print("ghmm {}\ncv   {}\nmajority goal accuracy at 50 %: {}\nlearning {:.0f} observations/s, prediction {:.1f} us\n",
-               ghmm.json(true), cv.json(false), majority, obs_per_s, predict_mean);
+    fmt::print(
+        "ghmm (exact)     {}\nghmm (particles) {}\ncv               {}\nmajority goal accuracy at 50 %: {}\n"
+        "learning {:.0f} observations/s; one update and prediction: {:.1f} us exact, {:.1f} us with 1000 particles\n",
+        exact.scores.json(true), particles.scores.json(true), cv.json(false), majority, obs_per_s, exact.costUs(),
+        particles.costUs());
   }
   return 0;
 }

@@ -16,6 +16,9 @@ add_library(avp_parking STATIC
   src/multi_target_tracker.cpp
   src/grow_when_required.cpp
   src/growing_hmm.cpp
+  src/motion_model.cpp
+  src/motion_filter.cpp
+  src/motion_prediction.cpp
 )
 add_library(avp::parking ALIAS avp_parking)
 target_include_directories(avp_parking PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

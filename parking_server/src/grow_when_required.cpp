@@ -53,7 +53,13 @@ double GrowWhenRequired::sigma(std::uint32_t id) const {
 }
 
 std::uint32_t GrowWhenRequired::learn(const Vec2& input) {
-  // The first two inputs are the first two nodes.
+  // The first two inputs are the first two nodes (unless the second is
+  // within the precision of the first: then it is the first again).
+  if (nodes_.size() == 1 && (nodes_.begin()->second.weight - input).norm() < config_.min_distance) {
+    Node& only = nodes_.begin()->second;
+    only.weight += config_.winner_rate * (input - only.weight);
+    return nodes_.begin()->first;
+  }
   if (nodes_.size() < 2) {
     const std::uint32_t id = next_id_++;
     nodes_[id] = {input, 1.0};
@@ -77,11 +83,13 @@ std::uint32_t GrowWhenRequired::learn(const Vec2& input) {
   connect(s, t);  // or refresh its age
   Node& best = nodes_.at(s);
   std::uint32_t winner = s;
+  const double share = config_.insert_at_input ? 1.0 : 0.5;
   if (ds > config_.insertion_distance && best.habituation < config_.habituation_threshold &&
-      0.5 * ds >= config_.min_distance) {
-    // Grow: a node halfway, joined to both, the old edge between them removed.
+      share * ds >= config_.min_distance) {
+    // Grow: a node halfway (or at the input), joined to both, the old edge
+    // between them removed.
     const std::uint32_t r = next_id_++;
-    nodes_[r] = {0.5 * (best.weight + input), 1.0};
+    nodes_[r] = {best.weight + share * (input - best.weight), 1.0};
     connect(r, s);
     connect(r, t);
     disconnect(s, t);
@@ -104,14 +112,14 @@ std::uint32_t GrowWhenRequired::learn(const Vec2& input) {
     if (++age_[key(s, n)] > config_.max_edge_age) old.push_back(n);
   }
   for (std::uint32_t n : old) disconnect(s, n);
-  // Nodes left without edges go (never the last two).
-  for (auto it = nodes_.begin(); it != nodes_.end() && nodes_.size() > 2;) {
-    if (neighbours(it->first).empty() && it->first != winner) {
-      removed_.push_back(it->first);
-      adjacency_.erase(it->first);
-      it = nodes_.erase(it);
-    } else {
-      ++it;
+  // Nodes left without edges go (never the last two): only the ones that
+  // just lost an edge can be such.
+  old.push_back(s);
+  for (std::uint32_t n : old) {
+    if (nodes_.size() > 2 && n != winner && neighbours(n).empty()) {
+      removed_.push_back(n);
+      adjacency_.erase(n);
+      nodes_.erase(n);
     }
   }
   return winner;

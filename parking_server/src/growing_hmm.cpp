@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace avp::parking {
 
@@ -23,10 +24,10 @@ double GrowingHmm::row(std::uint32_t goal, std::uint32_t from, std::vector<std::
                        std::vector<double>& weight) const {
   next = successors(from);
   weight.assign(next.size(), config_.pseudo_count);
-  const auto g = counts_.find(goal);
+  const auto g = counts_.transitions.find(goal);
   double total = 0.0;
   for (std::size_t k = 0; k < next.size(); ++k) {
-    if (g != counts_.end()) {
+    if (g != counts_.transitions.end()) {
       const auto c = g->second.find({from, next[k]});
       if (c != g->second.end()) weight[k] += c->second;
     }
@@ -48,11 +49,93 @@ double GrowingHmm::transition(std::uint32_t goal, std::uint32_t from, std::uint3
 void GrowingHmm::dropRemoved() {
   // Rows and columns of removed states go; so do the tables of removed goals.
   for (std::uint32_t removed : states_.takeRemoved()) {
-    for (auto& [goal, table] : counts_) {
+    for (auto& [goal, table] : counts_.transitions) {
       std::erase_if(table, [&](const auto& kv) { return kv.first.first == removed || kv.first.second == removed; });
     }
   }
-  for (std::uint32_t removed : goals_.takeRemoved()) counts_.erase(removed);
+  for (std::uint32_t removed : goals_.takeRemoved()) {
+    counts_.transitions.erase(removed);
+    counts_.ended.erase(removed);
+  }
+}
+
+std::vector<std::uint32_t> GrowingHmm::stateSequence(std::uint32_t goal, const std::vector<Vec2>& trajectory) const {
+  // Viterbi in log space over the states near each observation. A step that
+  // no edge explains (the graph has a hole there) closes the sequence so far
+  // and starts a new one; 0, never a GWR id, separates them.
+  struct Cell {
+    std::uint32_t state;
+    double score;
+    int back;  // index into the previous step's cells, -1 at a start
+    double log_emission = 0.0;
+  };
+  std::vector<std::vector<Cell>> lattice;
+  std::vector<std::uint32_t> out;
+  const auto candidates = [&](const Vec2& z) {
+    std::vector<Cell> cells;
+    const double r2 = config_.viterbi_radius * config_.viterbi_radius;
+    for (const auto& [id, n] : states_.nodes()) {
+      if ((n.weight - z).squaredNorm() <= r2) cells.push_back({id, -std::numeric_limits<double>::infinity(), -1});
+    }
+    if (cells.empty()) cells.push_back({states_.nearest(z), -std::numeric_limits<double>::infinity(), -1});
+    for (Cell& c : cells) c.log_emission = std::log(std::max(emission(c.state, z), 1e-300));
+    return cells;
+  };
+  const auto start = [&](const Vec2& z) {
+    auto cells = candidates(z);
+    for (Cell& c : cells) c.score = c.log_emission;
+    return cells;
+  };
+  const auto close = [&]() {
+    if (lattice.empty()) return;
+    std::vector<std::uint32_t> segment;
+    const auto& last = lattice.back();
+    int k = static_cast<int>(std::max_element(last.begin(), last.end(), [](const Cell& a, const Cell& b) {
+                               return a.score < b.score;
+                             }) - last.begin());
+    for (std::size_t t = lattice.size(); t-- > 0;) {
+      segment.push_back(lattice[t][static_cast<std::size_t>(k)].state);
+      k = lattice[t][static_cast<std::size_t>(k)].back;
+    }
+    if (!out.empty()) out.push_back(0);
+    out.insert(out.end(), segment.rbegin(), segment.rend());
+    lattice.clear();
+  };
+  std::vector<std::uint32_t> next;
+  std::vector<double> weight;
+  for (const Vec2& z : trajectory) {
+    if (lattice.empty()) {
+      lattice.push_back(start(z));
+      continue;
+    }
+    auto cells = candidates(z);
+    const auto& prev = lattice.back();
+    bool reached = false;
+    for (std::size_t i = 0; i < prev.size(); ++i) {
+      const double total = row(goal, prev[i].state, next, weight);
+      for (std::size_t k = 0; k < next.size(); ++k) {
+        for (Cell& c : cells) {
+          if (c.state != next[k]) continue;
+          const double s = prev[i].score + std::log(weight[k] / total);
+          if (s > c.score) {
+            c.score = s;
+            c.back = static_cast<int>(i);
+            reached = true;
+          }
+        }
+      }
+    }
+    if (!reached) {
+      close();
+      lattice.push_back(start(z));
+      continue;
+    }
+    std::erase_if(cells, [](const Cell& c) { return c.back < 0; });
+    for (Cell& c : cells) c.score += c.log_emission;
+    lattice.push_back(std::move(cells));
+  }
+  close();
+  return out;
 }
 
 void GrowingHmm::learn(const std::vector<Vec2>& trajectory) {
@@ -61,109 +144,85 @@ void GrowingHmm::learn(const std::vector<Vec2>& trajectory) {
   goals_.learn(trajectory.back());
   dropRemoved();
   const std::uint32_t goal = goals_.nearest(trajectory.back());
-  // The state sequence by the paper's greedy rule: the likeliest state, then
-  // at each step the likeliest successor given the goal (the nearest state
-  // when no successor explains the observation at all).
-  std::uint32_t q = 0;
-  double best = -1.0;
-  for (const auto& [id, node] : states_.nodes()) {
-    const double e = emission(id, trajectory.front());
-    if (e > best) {
-      best = e;
-      q = id;
-    }
+  auto& table = counts_.transitions[goal];
+  const auto sequence = stateSequence(goal, trajectory);
+  for (std::size_t t = 1; t < sequence.size(); ++t) {
+    if (sequence[t - 1] != 0 && sequence[t] != 0) table[{sequence[t - 1], sequence[t]}] += 1.0;
   }
-  auto& table = counts_[goal];
-  for (std::size_t t = 1; t < trajectory.size(); ++t) {
-    std::uint32_t next = 0;
-    double score = 0.0;
-    for (std::uint32_t j : successors(q)) {
-      const double s = transition(goal, q, j) * emission(j, trajectory[t]);
-      if (s > score) {
-        score = s;
-        next = j;
-      }
-    }
-    if (score < 1e-12) next = states_.nearest(trajectory[t]);
-    if (next != q && !states_.neighbours(q).contains(next)) {
-      q = next;  // a jump the graph has no edge for: no transition to count
-      continue;
-    }
-    table[{q, next}] += 1.0;
-    q = next;
-  }
+  counts_.ended[goal] += 1.0;
   ++learnt_;
+  model_.reset();
 }
 
-GrowingHmm::Belief GrowingHmm::step(const Belief& belief) const {
-  Belief out;
-  std::vector<std::uint32_t> next;
-  std::vector<double> weight;
-  for (const auto& [key, p] : belief) {
-    const auto [goal, i] = key;
-    const double total = row(goal, i, next, weight);
-    for (std::size_t k = 0; k < next.size(); ++k) out[{goal, next[k]}] += p * weight[k] / total;
+void GrowingHmm::restore(GrowWhenRequired states, GrowWhenRequired goals, Counts counts, std::size_t learnt) {
+  states_ = std::move(states);
+  goals_ = std::move(goals);
+  counts_ = std::move(counts);
+  learnt_ = learnt;
+  model_.reset();
+}
+
+std::shared_ptr<const MotionModel> GrowingHmm::model() const {
+  if (model_) return model_;
+  auto m = std::make_shared<MotionModel>();
+  std::vector<std::uint32_t> index(states_.nextId() + 1, MotionModel::kNone);
+  for (const auto& [id, n] : states_.nodes()) {
+    index[id] = static_cast<std::uint32_t>(m->state_ids.size());
+    m->state_ids.push_back(id);
+    m->centroid.push_back(n.weight);
+    m->sigma.push_back(states_.sigma(id));
   }
-  return out;
-}
-
-GrowingHmm::Belief GrowingHmm::filter(const std::vector<Vec2>& observations) const {
-  Belief b;
-  if (observations.empty() || goals_.nodes().empty() || states_.nodes().empty()) return b;
-  const double uniform_goal = 1.0 / static_cast<double>(goals_.nodes().size());
-  for (std::size_t t = 0; t < observations.size(); ++t) {
-    if (t == 0) {
-      for (const auto& [g, gn] : goals_.nodes()) {
-        for (const auto& [i, n] : states_.nodes()) b[{g, i}] = uniform_goal * emission(i, observations[0]);
+  m->first.push_back(0);
+  for (std::uint32_t id : m->state_ids) {
+    m->succ.push_back(index[id]);
+    for (std::uint32_t n : states_.neighbours(id)) m->succ.push_back(index[n]);
+    m->first.push_back(static_cast<std::uint32_t>(m->succ.size()));
+  }
+  double ended = 0.0;
+  for (const auto& [id, n] : goals_.nodes()) {
+    m->goal_ids.push_back(id);
+    m->goal_centre.push_back(n.weight);
+    const auto e = counts_.ended.find(id);
+    m->goal_prior.push_back(config_.learnt_goal_prior ? 1.0 + (e == counts_.ended.end() ? 0.0 : e->second) : 1.0);
+    ended += m->goal_prior.back();
+  }
+  for (double& p : m->goal_prior) p /= ended;
+  const std::size_t S = m->states(), E = m->succ.size();
+  m->prob.assign(m->goals() * E, config_.pseudo_count);
+  m->next_hop.assign(m->goals() * S, MotionModel::kNone);
+  m->flow.assign(m->goals() * S, Vec2::Zero());
+  std::vector<double> best(S);
+  for (std::uint32_t g = 0; g < m->goals(); ++g) {
+    double* p = m->prob.data() + g * E;
+    std::fill(best.begin(), best.end(), 0.0);
+    if (const auto table = counts_.transitions.find(m->goal_ids[g]); table != counts_.transitions.end()) {
+      for (const auto& [key, count] : table->second) {
+        const std::uint32_t i = key.first < index.size() ? index[key.first] : MotionModel::kNone;
+        const std::uint32_t j = key.second < index.size() ? index[key.second] : MotionModel::kNone;
+        if (i == MotionModel::kNone || j == MotionModel::kNone) continue;
+        for (std::uint32_t k = m->first[i]; k < m->first[i + 1]; ++k) {
+          if (m->succ[k] != j) continue;
+          p[k] += count;
+          if (j != i && count > best[i]) {
+            best[i] = count;
+            m->next_hop[g * S + i] = j;
+          }
+        }
       }
-    } else {
-      b = step(b);
-      for (auto& [key, p] : b) p *= emission(key.second, observations[t]);
     }
-    double total = 0.0;
-    for (const auto& [key, p] : b) total += p;
-    if (!(total > 0.0)) {
-      // Nothing explains it: start again from this observation.
-      b.clear();
-      for (const auto& [g, gn] : goals_.nodes()) {
-        const std::uint32_t i = states_.nearest(observations[t]);
-        b[{g, i}] = uniform_goal;
+    for (std::uint32_t i = 0; i < S; ++i) {
+      const std::uint32_t j = m->next_hop[g * S + i];
+      if (j != MotionModel::kNone && (m->centroid[j] - m->centroid[i]).norm() > 1e-9) {
+        m->flow[g * S + i] = (m->centroid[j] - m->centroid[i]).normalized();
       }
-      continue;
+      double total = 0.0;
+      for (std::uint32_t k = m->first[i]; k < m->first[i + 1]; ++k) total += p[k];
+      for (std::uint32_t k = m->first[i]; k < m->first[i + 1]; ++k) p[k] /= total;
     }
-    std::erase_if(b, [&](const auto& kv) { return kv.second / total < 1e-9; });  // keep it sparse
-    for (auto& [key, p] : b) p /= total;
   }
-  return b;
-}
-
-std::map<std::uint32_t, double> GrowingHmm::goalProbabilities(const Belief& belief) const {
-  std::map<std::uint32_t, double> out;
-  for (const auto& [key, p] : belief) out[key.first] += p;
-  return out;
-}
-
-std::vector<GrowingHmm::Prediction> GrowingHmm::predict(const Belief& belief, const Vec2& last, int steps) const {
-  std::vector<Prediction> out;
-  const auto moments = [&](const Belief& b) {
-    Vec2 mean = Vec2::Zero();
-    for (const auto& [key, p] : b) mean += p * states_.nodes().at(key.second).weight;
-    double second = 0.0;
-    for (const auto& [key, p] : b) {
-      const double s = states_.sigma(key.second);
-      second += p * ((states_.nodes().at(key.second).weight - mean).squaredNorm() + s * s);
-    }
-    return std::pair{mean, std::sqrt(second)};
-  };
-  // The walker's offset from the expected centroid now is carried along.
-  const Vec2 offset = belief.empty() ? Vec2::Zero() : Vec2(last - moments(belief).first);
-  Belief b = belief;
-  for (int k = 0; k < steps; ++k) {
-    b = step(b);
-    const auto [mean, spread] = moments(b);
-    out.push_back({mean + offset, spread});
-  }
-  return out;
+  m->buildGrid();
+  model_ = std::move(m);
+  return model_;
 }
 
 }  // namespace avp::parking

@@ -4,35 +4,43 @@
 #include <gtest/gtest.h>
 
 #include "avp/parking/growing_hmm.hpp"
+#include "avp/parking/motion_filter.hpp"
+#include "avp/parking/motion_prediction.hpp"
 
 namespace avp::parking {
 namespace {
 
-TEST(Gwr, RepresentsTheInputsAndNeverCrowdsBelowThePrecision) {
+TEST(Gwr, CoversThreeSegmentsAndStopsGrowingAtThePrecision) {
   GwrConfig c;
   GrowWhenRequired gwr(c);
   std::mt19937_64 rng(41);
-  std::uniform_real_distribution<double> u(0.0, 20.0);
   std::normal_distribution<double> jitter(0.0, 0.05);
-  // Points along an L-shaped corridor, over and over.
-  std::vector<Vec2> corridor;
-  for (double s = 0; s <= 20; s += 0.5) corridor.emplace_back(s, 0.0);
-  for (double s = 0.5; s <= 10; s += 0.5) corridor.emplace_back(20.0, s);
-  for (int round = 0; round < 30; ++round) {
-    for (const Vec2& p : corridor) gwr.learn(p + Vec2(jitter(rng), jitter(rng)));
+  // Points on three segments: along y = 0, up x = 20, and a separate one at y = 15.
+  std::vector<Vec2> shape;
+  for (double s = 0; s <= 20; s += 0.25) shape.emplace_back(s, 0.0);
+  for (double s = 0.25; s <= 10; s += 0.25) shape.emplace_back(20.0, s);
+  for (double s = 0; s <= 12; s += 0.25) shape.emplace_back(s, 15.0);
+  std::uniform_int_distribution<std::size_t> pick(0, shape.size() - 1);
+  for (int k = 0; k < 20000; ++k) gwr.learn(shape[pick(rng)] + Vec2(jitter(rng), jitter(rng)));
+  // Every point of the distribution is within about the insertion distance of a node...
+  for (const Vec2& p : shape) {
+    EXPECT_LT((gwr.nodes().at(gwr.nearest(p)).weight - p).norm(), c.insertion_distance + 0.2) << p.transpose();
   }
-  // Every input is within about the insertion distance of a node...
-  for (const Vec2& p : corridor) {
-    EXPECT_LT((gwr.nodes().at(gwr.nearest(p)).weight - p).norm(), c.insertion_distance + 0.2);
+  // ...every node lies on a segment (no node stranded between them)...
+  for (const auto& [id, n] : gwr.nodes()) {
+    const Vec2 w = n.weight;
+    const double off = std::min({std::abs(w.y()) + std::max(0.0, w.x() - 20.0), std::abs(w.x() - 20.0) + std::max(0.0, w.y() - 10.0),
+                                 std::abs(w.y() - 15.0) + std::max(0.0, w.x() - 12.0)});
+    EXPECT_LT(off, 0.5) << w.transpose();
   }
-  // ...and growth has stopped far short of a node per input.
-  EXPECT_LT(gwr.nodes().size(), corridor.size());
-  EXPECT_GT(gwr.nodes().size(), 15u);
+  // ...and growth has stopped: the precision bounds the number of nodes (the
+  // segments' 42 m at no closer than min_distance), and more of the same
+  // grows nothing.
+  EXPECT_LE(gwr.nodes().size(), static_cast<std::size_t>(42.0 / c.min_distance));
+  EXPECT_GT(gwr.nodes().size(), 20u);
   const std::size_t before = gwr.nodes().size();
-  for (const Vec2& p : corridor) gwr.learn(p);
+  for (int k = 0; k < 2000; ++k) gwr.learn(shape[pick(rng)] + Vec2(jitter(rng), jitter(rng)));
   EXPECT_LE(gwr.nodes().size(), before + 1);
-  // No node was inserted nearer than the precision to the node it grew from:
-  // no two nodes are much closer than that.
   int crowded = 0;
   for (const auto& [a, na] : gwr.nodes()) {
     for (const auto& [b, nb] : gwr.nodes()) crowded += a < b && (na.weight - nb.weight).norm() < 0.5 * c.min_distance;
@@ -41,9 +49,115 @@ TEST(Gwr, RepresentsTheInputsAndNeverCrowdsBelowThePrecision) {
   EXPECT_GE(gwr.sigma(gwr.nearest({5, 0})), c.min_sigma);
 }
 
+TEST(Gwr, ANodeWhoseEdgesAllAgeOutIsRemoved) {
+  // A - B - C on a line; inputs between B and C make B the winner and C the
+  // runner-up every time, so B-C is refreshed and B-A ages by one per input.
+  GwrConfig c;
+  c.insertion_distance = 100.0;  // nothing grows
+  c.max_edge_age = 5;
+  GrowWhenRequired gwr(c);
+  gwr.restore({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(2, 0)}}}, {{1, 2, 0}, {2, 3, 0}}, 4);
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(gwr.learn({1.4, 0.0}), 2u);
+  EXPECT_TRUE(gwr.nodes().contains(1)) << "age 5 is not beyond 5";
+  EXPECT_TRUE(gwr.takeRemoved().empty());
+  gwr.learn({1.4, 0.0});
+  EXPECT_FALSE(gwr.nodes().contains(1));
+  EXPECT_EQ(gwr.takeRemoved(), std::vector<std::uint32_t>{1});
+  EXPECT_EQ(gwr.edgeCount(), 1u);
+}
+
+// A state network that learning does not move: four states on a line 1 m
+// apart (ids 1..4), edges between neighbours.
+GrowingHmm fixedLine() {
+  GrowingHmmConfig c;
+  c.states.insertion_distance = 100.0;
+  c.states.winner_rate = 0.0;
+  c.states.neighbour_rate = 0.0;
+  c.states.max_edge_age = 1000000;
+  c.learnt_goal_prior = true;
+  GrowingHmm hmm(c);
+  GrowWhenRequired states(c.states);
+  states.restore({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(2, 0)}}, {4, {Vec2(3, 0)}}},
+                 {{1, 2, 0}, {2, 3, 0}, {3, 4, 0}}, 5);
+  hmm.restore(states, GrowWhenRequired(c.goals), {}, 0);
+  return hmm;
+}
+
+TEST(GrowingHmm, CountsTheTransitionsOfHandMadeTrajectories) {
+  GrowingHmm hmm = fixedLine();
+  const std::vector<Vec2> east{{0, 0}, {0, 0}, {1, 0}, {2, 0}, {2, 0}, {3, 0}};
+  EXPECT_EQ(hmm.stateSequence(0, east), (std::vector<std::uint32_t>{1, 1, 2, 3, 3, 4}));
+  hmm.learn(east);
+  hmm.learn(east);
+  ASSERT_EQ(hmm.goals().nodes().size(), 1u);
+  const std::uint32_t g = hmm.goals().nodes().begin()->first;
+  // Counts per learn: (1,1) (1,2) (2,3) (3,3) (3,4); alpha = 0.1.
+  EXPECT_NEAR(hmm.transition(g, 1, 1), 2.1 / 4.2, 1e-12);
+  EXPECT_NEAR(hmm.transition(g, 1, 2), 2.1 / 4.2, 1e-12);
+  EXPECT_NEAR(hmm.transition(g, 2, 3), 2.1 / 2.3, 1e-12);  // 2's successors: 2, 1, 3
+  EXPECT_NEAR(hmm.transition(g, 2, 1), 0.1 / 2.3, 1e-12);
+  EXPECT_NEAR(hmm.transition(g, 3, 3), 2.1 / 4.3, 1e-12);
+  EXPECT_NEAR(hmm.transition(g, 3, 4), 2.1 / 4.3, 1e-12);
+  EXPECT_NEAR(hmm.transition(g, 4, 4), 0.5, 1e-12) << "a row without counts is uniform";
+  EXPECT_EQ(hmm.transition(g, 1, 3), 0.0) << "no edge, no transition";
+  // The frozen model agrees, row by row.
+  const auto m = hmm.model();
+  ASSERT_EQ(m->states(), 4u);
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    const auto next = m->successors(i);
+    const auto p = m->row(0, i);
+    double total = 0.0;
+    for (std::size_t k = 0; k < next.size(); ++k) {
+      EXPECT_NEAR(p[k], hmm.transition(g, m->state_ids[i], m->state_ids[next[k]]), 1e-12);
+      total += p[k];
+    }
+    EXPECT_NEAR(total, 1.0, 1e-12);
+  }
+  // Where the walkers went next, self-loops aside: 1 -> 2 -> 3 -> 4, then nowhere.
+  EXPECT_EQ(m->next_hop[0], 1u);
+  EXPECT_EQ(m->next_hop[1], 2u);
+  EXPECT_EQ(m->next_hop[2], 3u);
+  EXPECT_EQ(m->next_hop[3], MotionModel::kNone);
+  EXPECT_TRUE(m->flow[1].isApprox(Vec2(1, 0)));
+}
+
+TEST(GrowingHmm, KeepsEachGoalsTransitionsApartAndLearnsHowOftenEachIsTheEnd) {
+  GrowingHmm hmm = fixedLine();
+  const std::vector<Vec2> east{{0, 0}, {1, 0}, {2, 0}, {3, 0}};
+  const std::vector<Vec2> west{{3, 0}, {2, 0}, {1, 0}, {0, 0}};
+  hmm.learn(east);
+  for (int k = 0; k < 3; ++k) hmm.learn(west);
+  ASSERT_EQ(hmm.goals().nodes().size(), 2u);
+  const std::uint32_t to_east = hmm.goals().nearest({3, 0}), to_west = hmm.goals().nearest({0, 0});
+  ASSERT_NE(to_east, to_west);
+  EXPECT_NEAR((hmm.goalCentre(to_west) - Vec2(0, 0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(hmm.transition(to_east, 2, 3), 1.1 / 1.3, 1e-12);
+  EXPECT_NEAR(hmm.transition(to_east, 2, 1), 0.1 / 1.3, 1e-12);
+  EXPECT_NEAR(hmm.transition(to_west, 2, 1), 3.1 / 3.3, 1e-12);
+  EXPECT_NEAR(hmm.transition(to_west, 2, 3), 0.1 / 3.3, 1e-12);
+  // p(goal): (ended + 1) / (learnt + goals) = 2/6 and 4/6.
+  const auto m = hmm.model();
+  for (std::uint32_t g = 0; g < m->goals(); ++g) {
+    EXPECT_NEAR(m->goal_prior[g], m->goal_ids[g] == to_east ? 2.0 / 6.0 : 4.0 / 6.0, 1e-12);
+  }
+}
+
+TEST(GrowingHmm, AStepNoEdgeExplainsSplitsTheStateSequence) {
+  GrowingHmmConfig c;
+  c.states.insertion_distance = 100.0;
+  c.states.winner_rate = 0.0;
+  c.states.neighbour_rate = 0.0;
+  GrowingHmm hmm(c);
+  GrowWhenRequired states(c.states);
+  // Two separate pairs: 1-2 at y = 0 and 3-4 at y = 10.
+  states.restore({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(0, 10)}}, {4, {Vec2(1, 10)}}}, {{1, 2, 0}, {3, 4, 0}}, 5);
+  hmm.restore(states, GrowWhenRequired(c.goals), {}, 0);
+  EXPECT_EQ(hmm.stateSequence(0, {{0, 0}, {1, 0}, {0, 10}, {1, 10}}), (std::vector<std::uint32_t>{1, 2, 0, 3, 4}));
+}
+
 // Walkers from (0, 0) along a corridor to a fork at (10, 0), then to B up at
 // (20, 8) or to C down at (20, -8), 0.5 s apart at 1.2 m/s.
-std::vector<Vec2> walk(bool to_b, double lateral) {
+std::vector<Vec2> forkWalk(bool to_b, double lateral) {
   std::vector<Vec2> out;
   const Vec2 fork(10, 0), end = to_b ? Vec2(20, 8) : Vec2(20, -8);
   for (double s = 0; s < 10; s += 0.6) out.emplace_back(s, lateral);
@@ -52,49 +166,115 @@ std::vector<Vec2> walk(bool to_b, double lateral) {
   return out;
 }
 
-TEST(GrowingHmm, LearnsWhereWalkersGoAndPredictsIt) {
+GrowingHmm learntFork() {
   GrowingHmm hmm;
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> lateral(-0.3, 0.3);
-  for (int k = 0; k < 40; ++k) hmm.learn(walk(k % 2 == 0, lateral(rng)));
+  for (int k = 0; k < 40; ++k) hmm.learn(forkWalk(k % 2 == 0, lateral(rng)));
+  return hmm;
+}
+
+double massNear(const MotionFilter& f, const Vec2& where) {
+  const auto p = f.goalProbabilities();
+  double sum = 0.0;
+  for (std::size_t g = 0; g < p.size(); ++g) sum += (f.model().goal_centre[g] - where).norm() < 2.0 ? p[g] : 0.0;
+  return sum;
+}
+
+class ForkFilter : public ::testing::TestWithParam<MotionFilterConfig::Method> {};
+
+TEST_P(ForkFilter, TheGoalBecomesCertainAfterTheFork) {
+  const GrowingHmm hmm = learntFork();
   EXPECT_EQ(hmm.learnt(), 40u);
-  EXPECT_GE(hmm.goals().nodes().size(), 2u);
-  // Rows of the transition matrix are distributions, per goal.
-  for (const auto& [g, gn] : hmm.goals().nodes()) {
-    for (const auto& [i, n] : hmm.states().nodes()) {
-      double total = hmm.transition(g, i, i);
-      for (std::uint32_t j : hmm.states().neighbours(i)) total += hmm.transition(g, i, j);
-      ASSERT_NEAR(total, 1.0, 1e-9);
-    }
-  }
-  const auto goal_near = [&](const std::map<std::uint32_t, double>& p, const Vec2& where) {
-    double sum = 0.0;
-    for (const auto& [g, q] : p) sum += (hmm.goalCentre(g) - where).norm() < 2.0 ? q : 0.0;
-    return sum;
-  };
+  EXPECT_EQ(hmm.goals().nodes().size(), 2u);
+  MotionFilterConfig config;
+  config.method = GetParam();
+  config.seed = 7;
+  MotionFilter filter(hmm.model(), config);
+  const auto walk = forkWalk(false, 0.1);
+  for (std::size_t k = 0; k < 12; ++k) filter.observe(walk[k]);  // up to x = 6.6
   // Before the fork both goals stay possible...
-  const auto c_walk = walk(false, 0.0);
-  std::vector<Vec2> seen(c_walk.begin(), c_walk.begin() + 12);  // up to x = 6.6
-  auto belief = hmm.filter(seen);
-  const auto before = hmm.goalProbabilities(belief);
-  EXPECT_GT(goal_near(before, {20, 8}), 0.15);
-  EXPECT_GT(goal_near(before, {20, -8}), 0.15);
+  EXPECT_GT(massNear(filter, {20, 8}), 0.15);
+  EXPECT_GT(massNear(filter, {20, -8}), 0.15);
+  double total = 0.0;
+  for (const auto& h : filter.hypotheses()) total += h.p;
+  EXPECT_NEAR(total, 1.0, 1e-9);
   // ...past it, the walker heading down goes to C.
-  seen.assign(c_walk.begin(), c_walk.begin() + 22);
-  belief = hmm.filter(seen);
-  const auto after = hmm.goalProbabilities(belief);
-  EXPECT_GT(goal_near(after, {20, -8}), 0.9);
-  // And 2 s (4 steps) ahead it is further down the C branch.
-  const auto ahead = hmm.predict(belief, seen.back(), 4);
-  ASSERT_EQ(ahead.size(), 4u);
-  const Vec2 truth = c_walk[std::min<std::size_t>(25, c_walk.size() - 1)];
-  // Self-loops make the mass lag a walker who keeps going: the prediction is
-  // asked to beat standing still by a clear margin, not to be exact.
-  const double standing = (seen.back() - truth).norm();
-  EXPECT_LT((ahead.back().mean - truth).norm(), 0.75 * standing)
-      << ahead.back().mean.transpose() << " vs " << truth.transpose();
-  EXPECT_LT(ahead.back().mean.y(), seen.back().y()) << "it keeps going down";
-  EXPECT_GT(ahead.back().spread, 0.0);
+  for (std::size_t k = 12; k < 22; ++k) filter.observe(walk[k]);
+  EXPECT_GT(massNear(filter, {20, -8}), 0.95);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, ForkFilter,
+                         ::testing::Values(MotionFilterConfig::Method::kExact, MotionFilterConfig::Method::kParticles));
+
+TEST(MotionFilter, TheParticleFilterIsReproducibleForASeed) {
+  const GrowingHmm hmm = learntFork();
+  MotionFilterConfig config;
+  config.method = MotionFilterConfig::Method::kParticles;
+  config.seed = 3;
+  MotionFilter a(hmm.model(), config), b(hmm.model(), config);
+  for (const Vec2& z : forkWalk(true, 0.0)) {
+    a.observe(z);
+    b.observe(z);
+  }
+  EXPECT_EQ(a.goalProbabilities(), b.goalProbabilities());
+}
+
+TEST(MotionPrediction, TheSpeedIsTheMeanOfTheRecentOneSecondChords) {
+  MotionPredictionConfig c;  // 0.5 s steps, 1 s chords, a 4 s (8-step) window
+  // x = 0, 1, ..., 5, then 5.5, 6, ..., 8: twelve observations, the chords
+  // ending at t = 11 down to 5 are the ones wholly inside the last 8 steps.
+  std::vector<Vec2> z;
+  for (int k = 0; k <= 5; ++k) z.emplace_back(k, 0.0);
+  for (int k = 1; k <= 6; ++k) z.emplace_back(5.0 + 0.5 * k, 0.0);
+  double sum = 0.0;
+  for (int t = 11; t >= 5; --t) sum += z[static_cast<std::size_t>(t)].x() - z[static_cast<std::size_t>(t - 2)].x();
+  EXPECT_NEAR(recentSpeed(z, c), sum / (7 * 1.0), 1e-12);
+  EXPECT_NEAR(recentSpeed(std::vector<Vec2>{{0, 0}, {0.6, 0}}, c), 1.2, 1e-12);
+  EXPECT_EQ(recentSpeed(std::vector<Vec2>{{0, 0}}, c), 0.0);
+}
+
+TEST(MotionPrediction, FollowsTheLearntTurnWhereConstantVelocityGoesStraight) {
+  // An L: east along y = 0 to (12, 0), then north to (12, 12), at 1.2 m/s.
+  const auto l_walk = [](double lateral) {
+    std::vector<Vec2> out;
+    for (double s = 0; s <= 24.0; s += 0.6) {
+      out.push_back(s <= 12.0 ? Vec2(s, lateral) : Vec2(12.0 - lateral, s - 12.0));
+    }
+    return out;
+  };
+  GrowingHmm hmm;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> lateral(-0.2, 0.2);
+  for (int k = 0; k < 30; ++k) hmm.learn(l_walk(lateral(rng)));
+  const auto walk = l_walk(0.0);
+  MotionFilter filter(hmm.model());
+  std::size_t k = 0;
+  for (; walk[k].x() < 9.0; ++k) filter.observe(walk[k]);  // 3 m before the corner
+  const auto ahead = predictMotion(filter);
+  ASSERT_EQ(ahead.size(), 10u);
+  const Vec2 now = walk[k - 1];
+  const Vec2 truth = walk[k - 1 + 10];  // 5 s on: 6 m on, 3 m up the north leg
+  const Vec2 straight = now + Vec2(6.0, 0.0);
+  EXPECT_GT(truth.y(), 2.5);
+  // On the north leg, a little further up than the walker (the GWR's corner
+  // nodes and the smoothing cut the corner); constant velocity is 4.2 m off.
+  EXPECT_NEAR(ahead[9].mean.x(), 12.0, 0.5) << ahead[9].mean.transpose() << " vs " << truth.transpose();
+  EXPECT_GT(ahead[9].mean.y(), 1.5);
+  EXPECT_LT((ahead[9].mean - truth).norm(), 0.3 * (straight - truth).norm());
+  EXPECT_GT(ahead[9].spread, ahead[0].spread);
+}
+
+TEST(MotionPrediction, WhereTheModelKnowsNothingItIsConstantVelocity) {
+  const GrowingHmm hmm = learntFork();
+  MotionFilter filter(hmm.model());
+  // Walking north-west 40 m away from every walk learnt, 1 m per step.
+  for (int k = 0; k < 6; ++k) filter.observe(Vec2(50.0 - 0.6 * k, 40.0 + 0.8 * k));
+  const auto ahead = predictMotion(filter);
+  ASSERT_EQ(ahead.size(), 10u);
+  for (int k = 1; k <= 10; ++k) {
+    EXPECT_LT((ahead[static_cast<std::size_t>(k - 1)].mean - Vec2(47.0 - 0.6 * k, 44.0 + 0.8 * k)).norm(), 1e-9) << k;
+  }
 }
 
 }  // namespace

@@ -19,6 +19,10 @@ struct GwrConfig {
   double kappa = 1.05;              // habituation floor 1 - 1 / kappa
   int max_edge_age = 50;
   double min_sigma = 0.3;           // m: sigma of a node without edges, and the floor of every sigma
+  // Where a new node goes: halfway between the best node and the input
+  // (Marsland), or at the input itself, for networks of separate clusters
+  // (goals) where halfway is in nobody's way.
+  bool insert_at_input = false;
 };
 
 // Marsland's Grow When Required network over 2-D points: nodes are added

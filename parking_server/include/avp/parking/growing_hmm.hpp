@@ -2,26 +2,38 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <vector>
 
 #include "avp/parking/grow_when_required.hpp"
+#include "avp/parking/motion_model.hpp"
 
 namespace avp::parking {
 
 struct GrowingHmmConfig {
   GwrConfig states;                      // over positions
-  GwrConfig goals{3.0, 1.5, 0.3, 0.2, 0.02, 0.3, 1.05, 200, 1.0};  // over end points: coarser
+  // Over end points: coarser, a new goal where the unexplained end is, and
+  // no pull between goals (they are separate places, not a surface); an
+  // end farther than 3 m from every goal is a new goal at once (dragging a
+  // young goal metres across the car park towards it would misplace both).
+  GwrConfig goals{3.0, 1.5, 1.01, 0.2, 0.0, 0.3, 1.05, 200, 1.0, true};
   double pseudo_count = 0.1;             // alpha: a new row is not 0/0
+  // p(goal): the share of learnt trajectories that ended at each goal
+  // (Laplace-smoothed), or uniform as in the paper. Walks share long
+  // stretches; how often each goal is the end is what tells them apart there.
+  bool learnt_goal_prior = true;
+  double viterbi_radius = 2.5;           // m: states considered for an observation when learning
 };
 
-// The growing HMM of DESIGN.md section 5.3: a state GWR over the positions
-// of finished trajectories and a goal GWR over their end points; per goal,
-// transition counts between states, sparse along the state GWR's edges plus
-// self-loops, P(j | goal, i) = (A + alpha) / sum over i's successors; the
-// emission N(mu_i, sigma_i^2 I). Trajectories are learnt as they end
-// (resampled to a fixed step by the caller) and predicted with the model
-// learnt so far: exact forward filtering over (goal, state) on the sparse
-// graph, so no goal is lost as a particle filter's last particle can be.
+// The learning half of the growing HMM of DESIGN.md section 5.3: a state
+// GWR over the positions of finished trajectories and a goal GWR over their
+// end points; per goal, transition counts between states, sparse along the
+// state GWR's edges plus self-loops, P(j | goal, i) = (A + alpha) / sum over
+// i's successors; the emission N(mu_i, sigma_i^2 I). A finished trajectory
+// (resampled to a fixed step by the caller) is learnt along its Viterbi state
+// sequence. Counts, not probabilities, are kept so that rows and columns come
+// and go with the GWRs' nodes. `model()` is the frozen copy that filtering
+// and prediction (motion_filter.hpp, motion_prediction.hpp) run on.
 class GrowingHmm {
  public:
   explicit GrowingHmm(GrowingHmmConfig config = {});
@@ -29,17 +41,9 @@ class GrowingHmm {
   // A finished trajectory (positions at the fixed step, its end last).
   void learn(const std::vector<Vec2>& trajectory);
 
-  // P(goal, state | the observations so far), sparse.
-  using Belief = std::map<std::pair<std::uint32_t, std::uint32_t>, double>;  // (goal, state) -> p
-  Belief filter(const std::vector<Vec2>& observations) const;
-  std::map<std::uint32_t, double> goalProbabilities(const Belief& belief) const;
-  struct Prediction {
-    Vec2 mean;
-    double spread;  // m: sqrt of the expected squared distance from the mean
-  };
-  // `steps` steps ahead; the walker's offset from the state centroids at the
-  // last observation is carried along.
-  std::vector<Prediction> predict(const Belief& belief, const Vec2& last_observation, int steps) const;
+  // The model learnt so far; rebuilt on the first call after a learn, shared
+  // by every filter until the next.
+  std::shared_ptr<const MotionModel> model() const;
 
   double transition(std::uint32_t goal, std::uint32_t from, std::uint32_t to) const;
   double emission(std::uint32_t state, const Vec2& z) const;
@@ -47,21 +51,34 @@ class GrowingHmm {
   const GrowWhenRequired& goals() const { return goals_; }
   Vec2 goalCentre(std::uint32_t goal) const { return goals_.nodes().at(goal).weight; }
   std::size_t learnt() const { return learnt_; }
+  const GrowingHmmConfig& config() const { return config_; }
+
+  // The Viterbi state sequence of a trajectory bound for `goal`, as learning
+  // sees it (GWR ids; a jump the graph has no edge for splits it: there the
+  // sequence starts again).
+  std::vector<std::uint32_t> stateSequence(std::uint32_t goal, const std::vector<Vec2>& trajectory) const;
+
+  // Everything learnt, for saving and loading.
+  struct Counts {
+    std::map<std::uint32_t, std::map<std::pair<std::uint32_t, std::uint32_t>, double>> transitions;  // [goal][(from, to)]
+    std::map<std::uint32_t, double> ended;  // trajectories per goal
+  };
+  const Counts& counts() const { return counts_; }
+  void restore(GrowWhenRequired states, GrowWhenRequired goals, Counts counts, std::size_t learnt);
 
  private:
   std::vector<std::uint32_t> successors(std::uint32_t state) const;
   // One row of goal's transition matrix: `from`'s successors and their
   // weights (count + alpha, each looked up once); returns the weights' sum.
   double row(std::uint32_t goal, std::uint32_t from, std::vector<std::uint32_t>& next, std::vector<double>& weight) const;
-  Belief step(const Belief& belief) const;  // one transition, no observation
   void dropRemoved();
 
   GrowingHmmConfig config_;
   GrowWhenRequired states_;
   GrowWhenRequired goals_;
-  // counts_[goal][(from, to)]
-  std::map<std::uint32_t, std::map<std::pair<std::uint32_t, std::uint32_t>, double>> counts_;
+  Counts counts_;
   std::size_t learnt_ = 0;
+  mutable std::shared_ptr<const MotionModel> model_;
 };
 
 }  // namespace avp::parking

@@ -1,0 +1,57 @@
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "avp/geometry/pose2.hpp"
+
+namespace avp::parking {
+
+// A frozen, densely indexed copy of what the growing HMM has learnt, built
+// after each learnt trajectory: filtering and prediction run on it many
+// times per second, and the GWRs' maps keyed by stable ids are too slow to
+// walk there. States and goals are numbered 0..n-1; `state_ids` and
+// `goal_ids` give the GWR ids back.
+struct MotionModel {
+  std::vector<std::uint32_t> state_ids, goal_ids;
+  std::vector<Vec2> centroid;          // per state
+  std::vector<double> sigma;           // per state, m
+  std::vector<Vec2> goal_centre;       // per goal
+  std::vector<double> goal_prior;      // per goal, sums to 1: the share of learnt trajectories that ended there
+  // Successors of state i: succ[first[i] .. first[i + 1]), i itself first.
+  std::vector<std::uint32_t> first, succ;
+  // prob[g * succ.size() + k]: P(succ[k] | goal g, its row's state).
+  std::vector<double> prob;
+  // Where walkers bound for g went next from state i, never i itself:
+  // next_hop[g * states + i], or kNone where no learnt walker went on.
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+  std::vector<std::uint32_t> next_hop;
+  // The unit direction from state i to next_hop (zero where there is none):
+  // which way the walkers bound for g went there.
+  std::vector<Vec2> flow;
+  // A coarse grid of states for the states near a point.
+  Vec2 grid_origin = Vec2::Zero();
+  double grid_cell = 2.0;
+  int grid_cols = 0, grid_rows = 0;
+  std::vector<std::uint32_t> cell_first, cell_states;
+
+  std::size_t states() const { return centroid.size(); }
+  std::size_t goals() const { return goal_centre.size(); }
+  bool empty() const { return states() == 0 || goals() == 0; }
+  std::span<const std::uint32_t> successors(std::uint32_t i) const {
+    return {succ.data() + first[i], succ.data() + first[i + 1]};
+  }
+  std::span<const double> row(std::uint32_t goal, std::uint32_t i) const {
+    return {prob.data() + goal * succ.size() + first[i], first[i + 1] - first[i]};
+  }
+  double emission(std::uint32_t i, const Vec2& z) const;
+  // States whose emission at z is not negligible (within `radius`); the
+  // nearest state when there are none.
+  void statesNear(const Vec2& z, double radius, std::vector<std::uint32_t>& out) const;
+  std::uint32_t nearestGoal(const Vec2& p) const;
+
+  void buildGrid();
+};
+
+}  // namespace avp::parking

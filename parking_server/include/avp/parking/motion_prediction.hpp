@@ -1,0 +1,46 @@
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "avp/parking/motion_filter.hpp"
+
+namespace avp::parking {
+
+struct MotionPredictionConfig {
+  double step_s = 0.5;          // the model's step: observations are this far apart
+  int steps = 10;               // predicted points, one per step (5 s)
+  double speed_window_s = 4.0;  // the object's speed: mean of its 1 s chords over this much of the past
+  int position_average = 3;     // the object is where the mean of its last observations says (noise)
+  double mass = 0.99;           // hypotheses taken, heaviest first, until this share of the belief
+  std::size_t max_hypotheses = 64;
+  double smoothing_m = 1.0;     // m along a route: its smoothing kernel's standard deviation (0: none)
+  double smoothing_spacing_m = 0.5;
+  double goal_reach_m = 3.0;    // a route that ends this near its goal ends there (the object stops)
+  double direction_kappa = 4.0; // a route heading off the object's motion by angle counts exp(kappa (cos - 1))
+  double spread_growth = 0.1;   // m per s of doubt on top of the mixture's scatter
+};
+
+struct PredictedPoint {
+  Vec2 mean;
+  double spread;  // m: sqrt of the expected squared distance from the mean
+};
+
+// Where the object will be every step_s up to steps * step_s. Each (goal,
+// state) hypothesis of the filter is a route: the chain of states that the
+// walkers bound for that goal went through next (the transition matrix's
+// strongest non-self successor: the model says where, not when), moved onto
+// the object (its offset from its state's centroid is carried along) and
+// smoothed, travelled at the object's own recent speed — the self-loops'
+// dwell times would spread the mass of a walker who keeps going and make it
+// lag. A route that heads away from the object's motion counts less, and so
+// does the whole model where the object is far from every state it knows;
+// what they lose goes to constant velocity, the mixture's last component. A
+// route the model cannot continue short of its goal goes on straight. The
+// prediction is the mixture's mean with its spread.
+std::vector<PredictedPoint> predictMotion(const MotionFilter& filter, const MotionPredictionConfig& config = {});
+
+// The object's speed as predictMotion takes it (m/s).
+double recentSpeed(std::span<const Vec2> observations, const MotionPredictionConfig& config);
+
+}  // namespace avp::parking

@@ -1,0 +1,202 @@
+#include "avp/parking/motion_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace avp::parking {
+
+namespace {
+
+// A dense (goal, state) accumulator reused across calls: touching a few
+// hundred of its G x S slots and clearing only those is far cheaper than a
+// map per step.
+struct Accumulator {
+  std::vector<double> mass;
+  std::vector<std::uint32_t> touched;
+  void reset(std::size_t size) {
+    if (mass.size() < size) mass.assign(size, 0.0);
+    touched.clear();
+  }
+  void add(std::uint32_t key, double p) {
+    if (mass[key] == 0.0) touched.push_back(key);
+    mass[key] += p;
+  }
+};
+thread_local Accumulator accumulator;
+
+}  // namespace
+
+MotionFilter::MotionFilter(std::shared_ptr<const MotionModel> model, MotionFilterConfig config)
+    : model_(std::move(model)), config_(config), rng_(config.seed) {}
+
+void MotionFilter::sortHypotheses() {
+  std::sort(hypotheses_.begin(), hypotheses_.end(), [](const Hypothesis& a, const Hypothesis& b) {
+    return a.p != b.p ? a.p > b.p : (a.goal != b.goal ? a.goal < b.goal : a.state < b.state);
+  });
+}
+
+void MotionFilter::start(const Vec2& z, const std::vector<double>* goal_weights) {
+  const MotionModel& m = *model_;
+  hypotheses_.clear();
+  std::vector<std::uint32_t> near;
+  m.statesNear(z, config_.start_radius, near);
+  std::vector<double> e(near.size());
+  double e_total = 0.0;
+  for (std::size_t k = 0; k < near.size(); ++k) e_total += e[k] = m.emission(near[k], z);
+  if (!(e_total > 0.0)) {
+    std::fill(e.begin(), e.end(), 1.0);
+    e_total = static_cast<double>(e.size());
+  }
+  const std::vector<double>& goals = goal_weights != nullptr ? *goal_weights : m.goal_prior;
+  if (config_.method == MotionFilterConfig::Method::kExact) {
+    for (std::uint32_t g = 0; g < m.goals(); ++g) {
+      for (std::size_t k = 0; k < near.size(); ++k) {
+        const double p = goals[g] * e[k] / e_total;
+        if (p > 0.0) hypotheses_.push_back({g, near[k], p});
+      }
+    }
+    double total = 0.0;
+    for (const Hypothesis& h : hypotheses_) total += h.p;
+    for (Hypothesis& h : hypotheses_) h.p /= total;
+    sortHypotheses();
+    return;
+  }
+  std::discrete_distribution<std::uint32_t> goal(goals.begin(), goals.end());
+  std::discrete_distribution<std::size_t> state(e.begin(), e.end());
+  particles_.resize(static_cast<std::size_t>(config_.particles));
+  for (Particle& p : particles_) p = {goal(rng_), near[state(rng_)]};
+  summariseParticles();
+}
+
+void MotionFilter::observe(const Vec2& z) {
+  if (observations_.size() >= config_.history) observations_.erase(observations_.begin());
+  observations_.push_back(z);
+  if (model_ == nullptr || model_->empty()) return;
+  if (hypotheses_.empty()) {
+    start(z, nullptr);
+  } else if (config_.method == MotionFilterConfig::Method::kExact) {
+    stepExact(z);
+  } else {
+    stepParticles(z);
+  }
+}
+
+void MotionFilter::rebase(std::shared_ptr<const MotionModel> model) {
+  model_ = std::move(model);
+  hypotheses_.clear();
+  particles_.clear();
+  const std::vector<Vec2> seen = std::move(observations_);
+  observations_.clear();
+  for (const Vec2& z : seen) observe(z);
+}
+
+std::vector<double> MotionFilter::goalProbabilities() const {
+  std::vector<double> out(model_ ? model_->goals() : 0, 0.0);
+  for (const Hypothesis& h : hypotheses_) out[h.goal] += h.p;
+  return out;
+}
+
+Vec2 MotionFilter::direction() const {
+  if (config_.direction_kappa <= 0.0 || observations_.size() <= config_.direction_steps) return Vec2::Zero();
+  const Vec2 moved = observations_.back() - observations_[observations_.size() - 1 - config_.direction_steps];
+  return moved.norm() >= config_.direction_min_m ? Vec2(moved.normalized()) : Vec2::Zero();
+}
+
+double MotionFilter::agreement(std::uint32_t goal, std::uint32_t state, const Vec2& direction) const {
+  if (direction.squaredNorm() == 0.0) return 1.0;
+  const Vec2& flow = model_->flow[goal * model_->states() + state];
+  const double c = flow.squaredNorm() > 0.0 ? flow.dot(direction) : config_.unlearnt_cos;
+  return std::exp(config_.direction_kappa * (c - 1.0));
+}
+
+void MotionFilter::stepExact(const Vec2& z) {
+  const MotionModel& m = *model_;
+  const std::size_t S = m.states();
+  Accumulator& acc = accumulator;
+  acc.reset(m.goals() * S);
+  for (const Hypothesis& h : hypotheses_) {
+    const auto next = m.successors(h.state);
+    const auto p = m.row(h.goal, h.state);
+    for (std::size_t k = 0; k < next.size(); ++k) {
+      acc.add(static_cast<std::uint32_t>(h.goal * S + next[k]), h.p * p[k]);
+    }
+  }
+  std::vector<double> goal_before = goalProbabilities();
+  hypotheses_.clear();
+  double total = 0.0;
+  const Vec2 heading = direction();
+  for (std::uint32_t key : acc.touched) {
+    const std::uint32_t g = static_cast<std::uint32_t>(key / S), s = static_cast<std::uint32_t>(key % S);
+    const double p = acc.mass[key] * m.emission(s, z) * agreement(g, s, heading);
+    acc.mass[key] = 0.0;
+    if (p > 0.0) {
+      hypotheses_.push_back({g, s, p});
+      total += p;
+    }
+  }
+  if (!(total > 0.0)) {
+    // Nothing the model knows explains it (a jump, a new place): start again
+    // from here, keeping what was known of the goal.
+    start(z, &goal_before);
+    return;
+  }
+  const double floor = config_.prune * total;
+  std::erase_if(hypotheses_, [&](const Hypothesis& h) { return h.p < floor; });
+  double kept = 0.0;
+  for (const Hypothesis& h : hypotheses_) kept += h.p;
+  for (Hypothesis& h : hypotheses_) h.p /= kept;
+  sortHypotheses();
+}
+
+void MotionFilter::stepParticles(const Vec2& z) {
+  const MotionModel& m = *model_;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> w(particles_.size());
+  double total = 0.0;
+  const Vec2 heading = direction();
+  for (std::size_t n = 0; n < particles_.size(); ++n) {
+    Particle& q = particles_[n];
+    const auto next = m.successors(q.state);
+    const auto p = m.row(q.goal, q.state);
+    double r = u(rng_);
+    std::size_t k = 0;
+    while (k + 1 < next.size() && r >= p[k]) r -= p[k++];
+    q.state = next[k];
+    total += w[n] = m.emission(q.state, z) * agreement(q.goal, q.state, heading);
+  }
+  if (!(total > 0.0)) {
+    const std::vector<double> goal_before = goalProbabilities();
+    start(z, &goal_before);
+    return;
+  }
+  // Systematic resampling: one uniform draw, N evenly spaced pointers.
+  std::vector<Particle> resampled;
+  resampled.reserve(particles_.size());
+  const double spacing = total / static_cast<double>(particles_.size());
+  double pointer = u(rng_) * spacing, cumulative = w[0];
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < particles_.size(); ++k) {
+    while (cumulative < pointer && n + 1 < particles_.size()) cumulative += w[++n];
+    resampled.push_back(particles_[n]);
+    pointer += spacing;
+  }
+  particles_.swap(resampled);
+  summariseParticles();
+}
+
+void MotionFilter::summariseParticles() {
+  const MotionModel& m = *model_;
+  const std::size_t S = m.states();
+  Accumulator& acc = accumulator;
+  acc.reset(m.goals() * S);
+  const double share = 1.0 / static_cast<double>(particles_.size());
+  for (const Particle& q : particles_) acc.add(static_cast<std::uint32_t>(q.goal * S + q.state), share);
+  hypotheses_.clear();
+  for (std::uint32_t key : acc.touched) {
+    hypotheses_.push_back({static_cast<std::uint32_t>(key / S), static_cast<std::uint32_t>(key % S), acc.mass[key]});
+    acc.mass[key] = 0.0;
+  }
+  sortHypotheses();
+}
+
+}  // namespace avp::parking

@@ -1,0 +1,181 @@
+#include "avp/parking/motion_prediction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace avp::parking {
+
+double recentSpeed(std::span<const Vec2> z, const MotionPredictionConfig& config) {
+  const std::size_t n = z.size();
+  if (n < 2) return 0.0;
+  const std::size_t chord = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(1.0 / config.step_s)));
+  if (n <= chord) return (z[n - 1] - z[0]).norm() / (config.step_s * static_cast<double>(n - 1));
+  const std::size_t window = std::max(chord, static_cast<std::size_t>(std::lround(config.speed_window_s / config.step_s)));
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t t = n - 1; t >= chord && t + window >= n - 1 + chord; --t) {
+    sum += (z[t] - z[t - chord]).norm();
+    ++count;
+  }
+  return sum / (static_cast<double>(count) * config.step_s * static_cast<double>(chord));
+}
+
+namespace {
+
+// A route as a polyline from the object, and whether it goes on straight
+// past its last point.
+struct Route {
+  std::vector<Vec2> points;
+  bool open_end = false;
+  Vec2 heading = Vec2::Zero();
+  Vec2 first_metre = Vec2::Zero();  // where the route is 1 m on, before smoothing, from its start
+
+  Vec2 at(double distance) const {
+    for (std::size_t k = 1; k < points.size(); ++k) {
+      const Vec2 d = points[k] - points[k - 1];
+      const double len = d.norm();
+      if (distance <= len) return points[k - 1] + (len > 0 ? distance / len : 0.0) * d;
+      distance -= len;
+    }
+    return open_end ? Vec2(points.back() + distance * heading) : points.back();
+  }
+};
+
+// The chain of centroids zigzags across an aisle (the GWR covers its width,
+// not one line): resampled every `smoothing_spacing_m` and smoothed along
+// its length, it is the walkers' path rather than its nodes.
+void smooth(std::vector<Vec2>& points, const MotionPredictionConfig& config) {
+  if (points.size() < 3 || config.smoothing_m <= 0.0) return;
+  std::vector<Vec2> even{points.front()};
+  double carried = 0.0;
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const Vec2 d = points[k] - points[k - 1];
+    const double len = d.norm();
+    double s = config.smoothing_spacing_m - carried;
+    for (; s <= len; s += config.smoothing_spacing_m) even.push_back(points[k - 1] + (s / len) * d);
+    carried = len - (s - config.smoothing_spacing_m);
+  }
+  if ((even.back() - points.back()).norm() > 1e-9) even.push_back(points.back());
+  // Repeated 3-point averages with the start held (the far end, beyond what
+  // is predicted, is free): a binomial kernel of standard deviation
+  // smoothing_m that keeps the route's start where the object is.
+  const double h = config.smoothing_spacing_m;
+  const int passes = static_cast<int>(std::lround(config.smoothing_m * config.smoothing_m / (2.0 / 3.0 * h * h)));
+  points = even;
+  std::vector<Vec2> next = even;
+  for (int pass = 0; pass < passes; ++pass) {
+    for (std::size_t k = 1; k + 1 < points.size(); ++k) next[k] = (points[k - 1] + points[k] + points[k + 1]) / 3.0;
+    next.back() = (points[points.size() - 2] + 2.0 * points.back()) / 3.0;
+    points.swap(next);
+  }
+}
+
+Route routeOf(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec2& z, const Vec2& direction,
+              double needed, const MotionPredictionConfig& config) {
+  Route r;
+  r.points.push_back(z);
+  const Vec2 offset = z - m.centroid[h.state];
+  const std::size_t S = m.states();
+  std::uint32_t state = h.state;
+  std::vector<std::uint32_t> visited{state};
+  double length = 0.0;
+  bool ended = false;
+  while (length < needed && visited.size() < 128) {
+    const std::uint32_t j = m.next_hop[h.goal * S + state];
+    if (j == MotionModel::kNone) {
+      ended = true;
+      break;
+    }
+    if (std::find(visited.begin(), visited.end(), j) != visited.end()) break;
+    visited.push_back(j);
+    r.points.push_back(m.centroid[j] + offset);
+    length += (r.points.back() - r.points[r.points.size() - 2]).norm();
+    state = j;
+  }
+  r.first_metre = r.at(1.0) - z;
+  smooth(r.points, config);
+  if (ended && (r.points.back() - m.goal_centre[h.goal]).norm() <= config.goal_reach_m) return r;
+  // Not at its goal and nothing learnt beyond: straight on.
+  r.open_end = true;
+  if (r.points.size() >= 2) {
+    r.heading = (r.points.back() - r.points[r.points.size() - 2]).normalized();
+  } else {
+    r.heading = direction;
+  }
+  return r;
+}
+
+// How well the model knows where the object is: 1 within one sigma of the
+// nearest state, falling off as a Gaussian beyond.
+double familiarity(const MotionModel& m, const Vec2& p) {
+  std::vector<std::uint32_t> near;
+  m.statesNear(p, 3.0, near);
+  double d = std::numeric_limits<double>::infinity(), sigma = 1.0;
+  for (std::uint32_t i : near) {
+    if (const double e = (m.centroid[i] - p).norm(); e < d) {
+      d = e;
+      sigma = m.sigma[i];
+    }
+  }
+  return std::exp(-0.5 * std::pow(std::max(0.0, d - sigma) / sigma, 2));
+}
+
+}  // namespace
+
+std::vector<PredictedPoint> predictMotion(const MotionFilter& filter, const MotionPredictionConfig& config) {
+  std::vector<PredictedPoint> out;
+  const auto& z = filter.observations();
+  if (z.empty()) return out;
+  const double speed = recentSpeed(z, config);
+  const std::size_t chord = std::min<std::size_t>(z.size() - 1, static_cast<std::size_t>(std::lround(1.0 / config.step_s)));
+  const Vec2 moved = z.back() - z[z.size() - 1 - chord];
+  const Vec2 direction = moved.norm() > 1e-9 ? Vec2(moved.normalized()) : Vec2::Zero();
+  const double horizon = config.step_s * config.steps;
+  // The mean of the last few observations is where the object was
+  // (n - 1) / 2 steps ago; moved on by the speed since, it is where the
+  // object is, with less of the sensor's noise than the last observation.
+  Vec2 here = z.back();
+  const auto n = static_cast<std::size_t>(std::max(1, config.position_average));
+  if (n > 1 && z.size() >= n) {
+    Vec2 sum = Vec2::Zero();
+    for (std::size_t k = 0; k < n; ++k) sum += z[z.size() - 1 - k];
+    here = sum / static_cast<double>(n) + 0.5 * static_cast<double>(n - 1) * config.step_s * speed * direction;
+  }
+  std::vector<std::pair<double, Route>> routes;  // (weight, route)
+  const MotionModel* m = filter.hypotheses().empty() ? nullptr : &filter.model();
+  const double known = m != nullptr ? familiarity(*m, here) : 0.0;
+  double taken = 0.0, model_weight = 0.0;
+  for (const MotionFilter::Hypothesis& h : filter.hypotheses()) {
+    if (taken >= config.mass || routes.size() >= config.max_hypotheses) break;
+    Route r = routeOf(*m, h, here, direction, speed * horizon + 1.0 + 3.0 * config.smoothing_m, config);
+    double agree = 1.0;
+    if (speed > 0.2 && direction.squaredNorm() > 0.0) {
+      const Vec2 ahead = r.first_metre;
+      if (ahead.norm() > 0.1) agree = std::exp(config.direction_kappa * (ahead.normalized().dot(direction) - 1.0));
+    }
+    taken += h.p;
+    routes.emplace_back(known * h.p * agree, std::move(r));
+    model_weight += routes.back().first;
+  }
+  if (const double rest = std::max(0.0, taken - model_weight); rest > 0.0 || routes.empty()) {
+    routes.emplace_back(routes.empty() ? 1.0 : rest, Route{{here}, true, direction});
+  }
+  taken = 0.0;
+  for (const auto& r : routes) taken += r.first;
+  std::vector<Vec2> at(routes.size());
+  for (int k = 1; k <= config.steps; ++k) {
+    const double t = config.step_s * k;
+    Vec2 mean = Vec2::Zero();
+    for (std::size_t r = 0; r < routes.size(); ++r) {
+      at[r] = routes[r].second.at(speed * t);
+      mean += routes[r].first / taken * at[r];
+    }
+    double second = 0.0;
+    for (std::size_t r = 0; r < routes.size(); ++r) second += routes[r].first / taken * (at[r] - mean).squaredNorm();
+    out.push_back({mean, std::sqrt(second + std::pow(config.spread_growth * t, 2))});
+  }
+  return out;
+}
+
+}  // namespace avp::parking
