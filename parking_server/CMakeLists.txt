@@ -1,5 +1,5 @@
 # avp_parking: the parking server's logic (no DDS inside); parking_server wires it to DDS.
-add_library(avp_parking_proto STATIC proto/journal.proto)
+add_library(avp_parking_proto STATIC proto/journal.proto proto/motion_patterns.proto)
 protobuf_generate(TARGET avp_parking_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
@@ -11,6 +11,7 @@ add_library(avp_parking STATIC
   src/parking_state.cpp
   src/place_allocator.cpp
   src/journal.cpp
+  src/durable_file.cpp
   src/parking_service.cpp
   src/assignment.cpp
   src/multi_target_tracker.cpp
@@ -19,6 +20,8 @@ add_library(avp_parking STATIC
   src/motion_model.cpp
   src/motion_filter.cpp
   src/motion_prediction.cpp
+  src/motion_patterns.cpp
+  src/growing_hmm_record.cpp
 )
 add_library(avp::parking ALIAS avp_parking)
 target_include_directories(avp_parking PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

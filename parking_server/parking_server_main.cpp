@@ -14,6 +14,7 @@
 #include "avp/dds/shutdown.hpp"
 #include "avp/dds/writer.hpp"
 #include "avp/parking/group_commit.hpp"
+#include "avp/parking/motion_patterns.hpp"
 #include "avp/parking/multi_target_tracker.hpp"
 #include "avp/parking/parking_service.hpp"
 #include "avp/premises/premises_loader.hpp"
@@ -38,11 +39,12 @@ using Message =
     std::variant<ParkingRequest, OperatorRequest, CarStatus, VehicleSightings, Detections, ClockTick, InvalidRequest>;
 
 // The tracks the server publishes on avp/moving_objects: confirmed ones (an
-// AVP car's with its id), with
-// constant-velocity predictions every 0.5 s up to 5 s whose spread comes from
-// the track's covariance (the motion-pattern model is not wired in yet).
-MovingObjects movingObjects(const MultiTargetTracker& tracker, const std::map<std::uint32_t, std::string>& car_of_track,
-                            TimeNs now) {
+// AVP car's with its id), with the motion patterns' predictions every 0.5 s
+// up to 5 s and goal probabilities where their class has a model, else
+// constant-velocity predictions whose spread comes from the track's
+// covariance.
+MovingObjects movingObjects(const MultiTargetTracker& tracker, const MotionPatterns& motion,
+                            const std::map<std::uint32_t, std::string>& car_of_track, TimeNs now) {
   MovingObjects out;
   out.stamp = now;
   for (const Track& t : tracker.tracks()) {
@@ -60,6 +62,13 @@ MovingObjects movingObjects(const MultiTargetTracker& tracker, const std::map<st
     o.covariance.setZero();
     o.covariance.topLeftCorner<2, 2>() = t.P.topLeftCorner<2, 2>();
     o.covariance(2, 2) = v.norm() > 0.2 ? std::min(10.0, t.P.bottomRightCorner<2, 2>().trace() / v.squaredNorm()) : 10.0;
+    if (const auto forecast = motion.forecast(t)) {
+      o.prediction = forecast->prediction;
+      const char* prefix = t.objectClass() == ObjectClass::kPedestrian ? "pedestrian-goal-" : "vehicle-goal-";
+      for (const auto& [goal, p] : forecast->goals) o.goals.emplace_back(fmt::format("{}{}", prefix, goal), p);
+      out.objects.push_back(std::move(o));
+      continue;
+    }
     for (int k = 1; k <= 10; ++k) {
       const double dt = 0.5 * k;
       Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
@@ -123,9 +132,10 @@ LocalisationFix fixOf(const Track& t, const std::string& car, TimeNs now) {
 class ServerNode {
  public:
   ServerNode(const Premises& premises, ParkingService& service, FileJournal& journal, dds::Participant& participant,
-             ClockMode clock, std::size_t snapshot_every, std::string process_id)
+             ClockMode clock, std::size_t snapshot_every, std::string process_id, MotionPatterns& motion,
+             std::optional<std::filesystem::path> motion_file)
       : premises_(premises), service_(service), journal_(journal), clock_mode_(clock), snapshot_every_(snapshot_every),
-        process_id_(std::move(process_id)) {
+        process_id_(std::move(process_id)), motion_(motion), motion_file_(std::move(motion_file)) {
     context_.premises = &premises;
     premises_writer_ = valueOrThrow(dds::Writer<avp_msg::Premises>::create(participant, dds::topics::kPremises));
     moving_ = valueOrThrow(dds::Writer<avp_msg::MovingObjects>::create(participant, dds::topics::kMovingObjects));
@@ -191,7 +201,9 @@ class ServerNode {
         checkSilentCars();
         publishDiagnostics();
       }
+      if (std::chrono::steady_clock::now() >= next_motion_save_) saveMotionPatterns();
     }
+    saveMotionPatterns();
     return 0;
   }
 
@@ -240,8 +252,12 @@ class ServerNode {
       if (auto* t = std::get_if<ClockTick>(&m)) ticks.push_back(*t);
     }
     if (tracked) {
+      for (const FinishedTrajectory& f : tracker_.takeFinished()) {
+        if (motion_.learn(f)) ++motion_learnt_since_save_;
+      }
+      motion_.observe(tracker_.tracks());
       const auto cars = carTracks(tracker_, statuses_, now());
-      moving_->write(dds::toIdl(movingObjects(tracker_, cars, now())));
+      moving_->write(dds::toIdl(movingObjects(tracker_, motion_, cars, now())));
       for (const auto& [track_id, car] : cars) {
         // At most 10 fixes a second per car: the sensors' frames come more often.
         TimeNs& last = last_fix_[car];
@@ -280,6 +296,18 @@ class ServerNode {
     commit.commit();
   }
 
+  // At most once a minute, and at the end: a crash loses a minute of
+  // learning at worst, never the model.
+  void saveMotionPatterns() {
+    next_motion_save_ = std::chrono::steady_clock::now() + 60s;
+    if (!motion_file_ || motion_learnt_since_save_ == 0) return;
+    if (auto ok = motion_.save(*motion_file_); !ok) {
+      spdlog::error("the motion patterns were not saved (learning goes on): {}", ok.error());
+      return;
+    }
+    motion_learnt_since_save_ = 0;
+  }
+
   void publishDiagnostics() {
     Diagnostics d;
     d.stamp = now();
@@ -290,6 +318,9 @@ class ServerNode {
     d.counters["liveliness_lost.car_status"] = liveliness_losses_.load();
     d.counters["journal.syncs"] = journal_.syncs();
     d.counters["journal.sync_p99_us"] = static_cast<std::uint64_t>(journal_.syncP99().count() / 1000);
+    d.counters["motion.learnt_pedestrian_trajectories"] = motion_.model(ObjectClass::kPedestrian)->learnt();
+    d.counters["motion.learnt_vehicle_trajectories"] = motion_.model(ObjectClass::kCar)->learnt();
+    d.counters["motion.followed_objects"] = motion_.filters();
     int silent = 0;
     for (const auto& [car, seen] : last_status_) silent += service_.unresponsive(car);
     d.health = silent > 0 ? Health::kDegraded : Health::kOk;
@@ -335,6 +366,10 @@ class ServerNode {
                                 return false;
                               }};
   std::unique_ptr<dds::Reader<avp_msg::ClockTick>> ticks_;
+  MotionPatterns& motion_;
+  std::optional<std::filesystem::path> motion_file_;
+  std::size_t motion_learnt_since_save_ = 0;
+  std::chrono::steady_clock::time_point next_motion_save_ = std::chrono::steady_clock::now() + 60s;
 };
 
 }  // namespace
@@ -347,6 +382,9 @@ int run(int argc, char** argv) {
   cli.addOption("traffic-penalty", "S", "extra cost per car already routed over a lane segment", "4");
   cli.addOption("snapshot-every", "N", "write a compacted snapshot after N changes", "1000");
   cli.addOption("clock", "MODE", "real, or lockstep (acknowledge the simulator's ticks)", "real");
+  cli.addOption("motion-patterns", "FILE",
+                "the learnt motion patterns, loaded at start and saved as they grow; 'none': learn afresh, save nothing",
+                "<state-dir>/motion_patterns.pb");
   cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
   dds::addParticipantOptions(cli);
   if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
@@ -376,8 +414,30 @@ int run(int argc, char** argv) {
     spdlog::info("state restored from {}: {} journal entries after the snapshot{}", (*journal)->directory().string(),
                  restored.entries.size(), restored.torn_tail_dropped ? " (a torn last record was dropped)" : "");
     auto participant = valueOrThrow(dds::Participant::create(valueOrThrow(dds::participantOptionsFrom(cli, "parking_server"))));
+    MotionPatterns motion;
+    std::optional<std::filesystem::path> motion_file;
+    if (const std::string f = *cli.value("motion-patterns"); f != "none") {
+      motion_file = f == "<state-dir>/motion_patterns.pb" ? (*journal)->directory() / "motion_patterns.pb"
+                                                          : std::filesystem::path(f);
+    }
+    if (motion_file && std::filesystem::exists(*motion_file)) {
+      if (auto ok = motion.load(*motion_file); ok) {
+        spdlog::info("motion patterns loaded from {}: {} pedestrian and {} vehicle trajectories learnt",
+                     motion_file->string(), motion.model(ObjectClass::kPedestrian)->learnt(),
+                     motion.model(ObjectClass::kCar)->learnt());
+      } else {
+        // Not worth refusing to start for: the model is learnt again. The
+        // bad file is kept aside for whoever wants to look at it.
+        auto aside = *motion_file;
+        aside += ".unreadable";
+        std::error_code ec;
+        std::filesystem::rename(*motion_file, aside, ec);
+        spdlog::warn("motion patterns not loaded, learning afresh ({} moved to {}): {}", motion_file->string(),
+                     aside.string(), ok.error());
+      }
+    }
     ServerNode node(*premises, service, **journal, *participant, clock, static_cast<std::size_t>(std::max(1LL, snapshot_every)),
-                    "parking_server");
+                    "parking_server", motion, motion_file);
     return node.run();
   } catch (const std::exception& e) {
     fmt::print(stderr, "parking_server: {}\n", e.what());

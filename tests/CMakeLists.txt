@@ -91,13 +91,14 @@ endif()
 
 # ---------------------------------------------------------------- parking server
 add_executable(avp_parking_tests parking/route_planner_test.cpp parking/journal_test.cpp
-  parking/parking_service_test.cpp parking/tracker_test.cpp parking/growing_hmm_test.cpp)
+  parking/parking_service_test.cpp parking/tracker_test.cpp parking/growing_hmm_test.cpp
+  parking/motion_patterns_test.cpp)
 target_link_libraries(avp_parking_tests PRIVATE avp::parking GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_parking_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
 gtest_discover_tests(avp_parking_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(avp_parking_process_tests parking/parking_server_process_test.cpp)
-target_link_libraries(avp_parking_process_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
+target_link_libraries(avp_parking_process_tests PRIVATE avp::dds avp::parking GTest::gtest_main avp::warnings)
 target_include_directories(avp_parking_process_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(avp_parking_process_tests PRIVATE
   AVP_PARKING_SERVER="$<TARGET_FILE:parking_server>"

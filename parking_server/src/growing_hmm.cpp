@@ -11,7 +11,13 @@ GrowingHmm::GrowingHmm(GrowingHmmConfig config)
 
 std::vector<std::uint32_t> GrowingHmm::successors(std::uint32_t state) const {
   std::vector<std::uint32_t> out{state};
-  for (std::uint32_t n : states_.neighbours(state)) out.push_back(n);
+  const auto& nb = states_.neighbours(state);
+  for (std::uint32_t n : nb) out.push_back(n);
+  if (const auto l = counts_.links.find(state); l != counts_.links.end()) {
+    for (std::uint32_t n : l->second) {
+      if (n != state && !nb.contains(n)) out.push_back(n);
+    }
+  }
   return out;
 }
 
@@ -52,6 +58,8 @@ void GrowingHmm::dropRemoved() {
     for (auto& [goal, table] : counts_.transitions) {
       std::erase_if(table, [&](const auto& kv) { return kv.first.first == removed || kv.first.second == removed; });
     }
+    counts_.links.erase(removed);
+    for (auto& [from, to] : counts_.links) to.erase(removed);
   }
   for (std::uint32_t removed : goals_.takeRemoved()) {
     counts_.transitions.erase(removed);
@@ -111,17 +119,26 @@ std::vector<std::uint32_t> GrowingHmm::stateSequence(std::uint32_t goal, const s
     auto cells = candidates(z);
     const auto& prev = lattice.back();
     bool reached = false;
+    // Along the row's successors, or to a state near enough that no edge
+    // joins yet, at the weight a new successor would get.
     for (std::size_t i = 0; i < prev.size(); ++i) {
       const double total = row(goal, prev[i].state, next, weight);
-      for (std::size_t k = 0; k < next.size(); ++k) {
-        for (Cell& c : cells) {
-          if (c.state != next[k]) continue;
-          const double s = prev[i].score + std::log(weight[k] / total);
-          if (s > c.score) {
-            c.score = s;
-            c.back = static_cast<int>(i);
-            reached = true;
-          }
+      const Vec2& from = states_.nodes().at(prev[i].state).weight;
+      for (Cell& c : cells) {
+        const auto k = std::find(next.begin(), next.end(), c.state);
+        double p = 0.0;
+        if (k != next.end()) {
+          p = weight[static_cast<std::size_t>(k - next.begin())] / total;
+        } else if ((states_.nodes().at(c.state).weight - from).norm() <= config_.max_link_m) {
+          p = config_.pseudo_count / (total + config_.pseudo_count);
+        } else {
+          continue;
+        }
+        const double score = prev[i].score + std::log(p);
+        if (score > c.score) {
+          c.score = score;
+          c.back = static_cast<int>(i);
+          reached = true;
         }
       }
     }
@@ -147,7 +164,11 @@ void GrowingHmm::learn(const std::vector<Vec2>& trajectory) {
   auto& table = counts_.transitions[goal];
   const auto sequence = stateSequence(goal, trajectory);
   for (std::size_t t = 1; t < sequence.size(); ++t) {
-    if (sequence[t - 1] != 0 && sequence[t] != 0) table[{sequence[t - 1], sequence[t]}] += 1.0;
+    if (sequence[t - 1] == 0 || sequence[t] == 0) continue;
+    table[{sequence[t - 1], sequence[t]}] += 1.0;
+    if (sequence[t - 1] != sequence[t] && !states_.neighbours(sequence[t - 1]).contains(sequence[t])) {
+      counts_.links[sequence[t - 1]].insert(sequence[t]);
+    }
   }
   counts_.ended[goal] += 1.0;
   ++learnt_;
@@ -174,8 +195,7 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
   }
   m->first.push_back(0);
   for (std::uint32_t id : m->state_ids) {
-    m->succ.push_back(index[id]);
-    for (std::uint32_t n : states_.neighbours(id)) m->succ.push_back(index[n]);
+    for (std::uint32_t n : successors(id)) m->succ.push_back(index[n]);
     m->first.push_back(static_cast<std::uint32_t>(m->succ.size()));
   }
   double ended = 0.0;

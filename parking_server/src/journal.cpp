@@ -13,6 +13,8 @@
 #include <sys/statfs.h>
 #include <unistd.h>
 
+#include "avp/parking/durable_file.hpp"
+
 namespace avp::parking {
 
 namespace {
@@ -33,22 +35,6 @@ std::uint32_t getU32(const std::string& in, std::size_t at) {
   std::uint32_t v = 0;
   for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(in[at + i])) << (8 * i);
   return v;
-}
-
-std::expected<std::string, std::string> readAll(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::unexpected(fmt::format("cannot read {}", path.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void syncDirectory(const std::filesystem::path& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
 }
 
 }  // namespace
@@ -185,17 +171,9 @@ std::chrono::nanoseconds FileJournal::syncP99() const {
 
 std::expected<void, std::string> FileJournal::writeSnapshot(const proto::Snapshot& snapshot) {
   sync();
-  const auto tmp = dir_ / "snapshot.pb.tmp";
-  const std::string frame = encodeFrame(snapshot);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return std::unexpected(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(errno)));
-  const bool ok = ::write(fd, frame.data(), frame.size()) == static_cast<ssize_t>(frame.size()) && ::fsync(fd) == 0;
-  ::close(fd);
-  if (!ok) return std::unexpected(fmt::format("cannot write {}", tmp.string()));
-  std::error_code ec;
-  std::filesystem::rename(tmp, dir_ / "snapshot.pb", ec);
-  if (ec) return std::unexpected(fmt::format("cannot install the snapshot: {}", ec.message()));
-  syncDirectory(dir_);
+  if (auto ok = writeDurably(dir_ / "snapshot.pb", encodeFrame(snapshot)); !ok) {
+    return std::unexpected(fmt::format("cannot install the snapshot: {}", ok.error()));
+  }
   // Everything in the journal is now in the snapshot.
   if (::ftruncate(fd_, 0) != 0 || ::fdatasync(fd_) != 0) {
     return std::unexpected(fmt::format("cannot empty the journal: {}", std::strerror(errno)));

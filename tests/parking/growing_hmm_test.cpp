@@ -155,6 +155,30 @@ TEST(GrowingHmm, AStepNoEdgeExplainsSplitsTheStateSequence) {
   EXPECT_EQ(hmm.stateSequence(0, {{0, 0}, {1, 0}, {0, 10}, {1, 10}}), (std::vector<std::uint32_t>{1, 2, 0, 3, 4}));
 }
 
+TEST(GrowingHmm, AStepAcrossAHoleInTheNetworkIsLearntAsALink) {
+  GrowingHmmConfig c;
+  c.states.insertion_distance = 100.0;
+  c.states.winner_rate = 0.0;
+  c.states.neighbour_rate = 0.0;
+  c.states.max_edge_age = 1000000;
+  GrowingHmm hmm(c);
+  GrowWhenRequired states(c.states);
+  // 1-2 and 3-4 on one line, 1 m apart, with no edge 2-3 (within max_link_m).
+  states.restore({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(2, 0)}}, {4, {Vec2(3, 0)}}}, {{1, 2, 0}, {3, 4, 0}}, 5);
+  hmm.restore(states, GrowWhenRequired(c.goals), {}, 0);
+  // Observations between the nodes keep the GWR from joining 2 and 3 itself
+  // (each one's best and second best are 1-2 or 3-4).
+  const std::vector<Vec2> east{{0.1, 0}, {0.9, 0}, {2.1, 0}, {2.9, 0}};
+  EXPECT_EQ(hmm.stateSequence(0, east), (std::vector<std::uint32_t>{1, 2, 3, 4}));
+  hmm.learn(east);
+  ASSERT_FALSE(hmm.states().neighbours(2).contains(3)) << "the GWR did not join them";
+  const std::uint32_t g = hmm.goals().nodes().begin()->first;
+  EXPECT_EQ(hmm.counts().links.at(2), std::set<std::uint32_t>{3});
+  // 2's successors are 2, 1 and the link to 3; counts (2,3) = 1.
+  EXPECT_NEAR(hmm.transition(g, 2, 3), 1.1 / 1.3, 1e-12);
+  EXPECT_EQ(hmm.model()->next_hop[1], 2u) << "the route goes on across the hole";
+}
+
 // Walkers from (0, 0) along a corridor to a fork at (10, 0), then to B up at
 // (20, 8) or to C down at (20, -8), 0.5 s apart at 1.2 m/s.
 std::vector<Vec2> forkWalk(bool to_b, double lateral) {
@@ -205,7 +229,10 @@ TEST_P(ForkFilter, TheGoalBecomesCertainAfterTheFork) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ForkFilter,
-                         ::testing::Values(MotionFilterConfig::Method::kExact, MotionFilterConfig::Method::kParticles));
+                         ::testing::Values(MotionFilterConfig::Method::kExact, MotionFilterConfig::Method::kParticles),
+                         [](const auto& info) {
+                           return std::string(info.param == MotionFilterConfig::Method::kExact ? "Exact" : "Particles");
+                         });
 
 TEST(MotionFilter, TheParticleFilterIsReproducibleForASeed) {
   const GrowingHmm hmm = learntFork();

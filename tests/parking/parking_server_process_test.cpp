@@ -17,6 +17,7 @@
 #include "avp/dds/reader.hpp"
 #include "avp/dds/writer.hpp"
 #include "avp/util/child_process.hpp"
+#include "avp/parking/motion_patterns.hpp"
 
 namespace avp::parking {
 namespace {
@@ -287,6 +288,98 @@ TEST(ParkingServerProcess, TracksAWalkerFromTheInfrastructureDetections) {
   ASSERT_EQ(o.prediction.size(), 10u);
   EXPECT_LT((o.prediction.back().position - (o.pose.translation() + 5.0 * o.velocity)).norm(), 1e-6);
   EXPECT_GT(o.prediction.back().spread, o.prediction.front().spread) << "the spread grows";
+}
+
+// A walker east from (12, 6) at 1.2 m/s for 4 m, then north 6 m.
+FinishedTrajectory turningWalk(std::uint32_t id, double lateral) {
+  FinishedTrajectory f{id, ObjectClass::kPedestrian, TrajectoryEnd::kStopped, {}};
+  double t = 0.0;
+  for (double s = 0.0; s <= 10.0; s += 0.12, t += 0.1) {
+    f.points.push_back({fromSeconds(t), s <= 4.0 ? Vec2(12.0 + s, 6.0 + lateral) : Vec2(16.0 + lateral, 6.0 + (s - 4.0))});
+  }
+  return f;
+}
+
+struct MovingObjectsListener {
+  MovingObjectsListener(Client& client)
+      : reader(made(dds::Reader<avp_msg::MovingObjects>::create(
+            *client.p, dds::topics::kMovingObjects,
+            {.on_sample = dds::validated<avp_msg::MovingObjects>("moving_objects", client.rejected, nullptr,
+                                                                 [this](const MovingObjects& m, const dds::SampleMeta&) {
+                                                                   std::lock_guard lock(mutex);
+                                                                   last = m;
+                                                                 })}))) {}
+  std::optional<MovingObjects> latest() {
+    std::lock_guard lock(mutex);
+    return last;
+  }
+  std::mutex mutex;
+  std::optional<MovingObjects> last;
+  std::unique_ptr<dds::Reader<avp_msg::MovingObjects>> reader;
+};
+
+// A pedestrian seen by the west camera of aisle 1 at 10 Hz from `from`, at
+// `v`, for `walk_s`, then standing for `stand_s`; stamps from `t0`.
+void sendWalker(dds::Writer<avp_msg::Detections>& writer, const Vec2& from, const Vec2& v, double walk_s, double stand_s,
+                TimeNs t0 = 0) {
+  for (int k = 0; k * 0.1 <= walk_s + stand_s + 1e-9; ++k) {
+    const double t = 0.1 * k;
+    const TimeNs stamp = t0 + fromSeconds(t);
+    const Vec2 p = from + std::min(t, walk_s) * v;
+    writer.write(dds::toIdl(Detections{stamp, "cam-aisle-1-west", 0, stamp,
+                                       {{ObjectClass::kPedestrian, p, 0.01 * Eigen::Matrix2d::Identity()}}}));
+    std::this_thread::sleep_for(30ms);
+  }
+}
+
+TEST(ParkingServerProcess, LoadsItsLearntMotionPatternsAndPredictsAlongThem) {
+  constexpr int kDomain = 158;
+  const auto dir = stateDir("motion_load");
+  std::filesystem::create_directories(dir);
+  MotionPatterns learnt;
+  for (std::uint32_t k = 0; k < 40; ++k) learnt.learn(turningWalk(k, 0.05 * (static_cast<double>(k % 9) - 4.0)));
+  ASSERT_TRUE(learnt.save(std::filesystem::path(dir) / "motion_patterns.pb"));
+  auto server = startServer(kDomain, dir);
+  Client client(kDomain);
+  MovingObjectsListener moving(client);
+  auto detections = made(dds::Writer<avp_msg::Detections>::create(*client.p, dds::topics::kSimDetections));
+  ASSERT_TRUE(client.requestUntilAnswered({"car-1"}, 1, 20s)) << "the server is up";
+  sendWalker(*detections, {12, 6}, {1.2, 0}, 2.0, 0.0);  // to 1.6 m before the corner
+  ASSERT_TRUE(eventually([&] {
+    const auto m = moving.latest();
+    return m && m->objects.size() == 1 && !m->objects.front().goals.empty();
+  }, 10s)) << "the loaded model gives the walker goals";
+  const MovingObject o = moving.latest()->objects.front();
+  EXPECT_TRUE(o.goals.front().first.starts_with("pedestrian-goal-")) << o.goals.front().first;
+  EXPECT_GT(o.goals.front().second, 0.8);
+  ASSERT_EQ(o.prediction.size(), 10u);
+  // Round the learnt corner (constant velocity would be near (21, 6)).
+  const Vec2 last = o.prediction.back().position;
+  EXPECT_NEAR(last.x(), 16.0, 0.8) << last.transpose();
+  EXPECT_GT(last.y(), 8.5) << last.transpose();
+  EXPECT_TRUE(eventually([&] { return client.counter("motion.learnt_pedestrian_trajectories") == 40; }, 5s));
+}
+
+TEST(ParkingServerProcess, LearnsAFinishedWalkAndSavesItAndSetsAnUnreadableModelAside) {
+  constexpr int kDomain = 159;
+  const auto dir = stateDir("motion_learn");
+  std::filesystem::create_directories(dir);
+  const auto file = std::filesystem::path(dir) / "motion_patterns.pb";
+  std::ofstream(file) << "not a model";
+  auto server = startServer(kDomain, dir);
+  Client client(kDomain);
+  auto detections = made(dds::Writer<avp_msg::Detections>::create(*client.p, dds::topics::kSimDetections));
+  ASSERT_TRUE(client.requestUntilAnswered({"car-1"}, 1, 20s)) << "an unreadable model does not stop the server";
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / "motion_patterns.pb.unreadable"));
+  // Walks 3 s, then stands: after 5 s standing its trajectory has ended.
+  sendWalker(*detections, {12, 6}, {1.0, 0.5}, 3.0, 6.5);
+  ASSERT_TRUE(eventually([&] { return client.counter("motion.learnt_pedestrian_trajectories") == 1; }, 10s));
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait(20s), 0);
+  MotionPatterns saved;
+  ASSERT_TRUE(saved.load(file)) << "saved at shutdown";
+  EXPECT_EQ(saved.model(ObjectClass::kPedestrian)->learnt(), 1u);
+  EXPECT_EQ(saved.model(ObjectClass::kCar)->learnt(), 0u);
 }
 
 TEST(ParkingServerProcess, KilledMidStreamAndRestartedItKeepsEveryAcknowledgedAssignment) {

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <set>
 #include <vector>
 
 #include "avp/parking/grow_when_required.hpp"
@@ -23,12 +24,17 @@ struct GrowingHmmConfig {
   // stretches; how often each goal is the end is what tells them apart there.
   bool learnt_goal_prior = true;
   double viterbi_radius = 2.5;           // m: states considered for an observation when learning
+  // A step between states the GWR has not (or no longer) joined by an edge
+  // is learnt as a link of its own when they are at most this far apart
+  // (the network has holes where it is young); farther, the sequence splits.
+  double max_link_m = 2.0;
 };
 
 // The learning half of the growing HMM of DESIGN.md section 5.3: a state
 // GWR over the positions of finished trajectories and a goal GWR over their
 // end points; per goal, transition counts between states, sparse along the
-// state GWR's edges plus self-loops, P(j | goal, i) = (A + alpha) / sum over
+// state GWR's edges plus self-loops (and the links walkers were seen to take
+// where the network has no edge), P(j | goal, i) = (A + alpha) / sum over
 // i's successors; the emission N(mu_i, sigma_i^2 I). A finished trajectory
 // (resampled to a fixed step by the caller) is learnt along its Viterbi state
 // sequence. Counts, not probabilities, are kept so that rows and columns come
@@ -62,11 +68,14 @@ class GrowingHmm {
   struct Counts {
     std::map<std::uint32_t, std::map<std::pair<std::uint32_t, std::uint32_t>, double>> transitions;  // [goal][(from, to)]
     std::map<std::uint32_t, double> ended;  // trajectories per goal
+    // Steps walkers took between states the GWR had not joined (from -> to).
+    std::map<std::uint32_t, std::set<std::uint32_t>> links;
   };
   const Counts& counts() const { return counts_; }
   void restore(GrowWhenRequired states, GrowWhenRequired goals, Counts counts, std::size_t learnt);
 
  private:
+  // i itself, its GWR neighbours, then its links.
   std::vector<std::uint32_t> successors(std::uint32_t state) const;
   // One row of goal's transition matrix: `from`'s successors and their
   // weights (count + alpha, each looked up once); returns the weights' sum.
