@@ -230,8 +230,8 @@ TEST_P(ForkFilter, TheGoalBecomesCertainAfterTheFork) {
 
 INSTANTIATE_TEST_SUITE_P(Methods, ForkFilter,
                          ::testing::Values(MotionFilterConfig::Method::kExact, MotionFilterConfig::Method::kParticles),
-                         [](const auto& info) {
-                           return std::string(info.param == MotionFilterConfig::Method::kExact ? "Exact" : "Particles");
+                         [](const ::testing::TestParamInfo<MotionFilterConfig::Method>& param) {
+                           return std::string(param.param == MotionFilterConfig::Method::kExact ? "Exact" : "Particles");
                          });
 
 TEST(MotionFilter, TheParticleFilterIsReproducibleForASeed) {
