@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 namespace avp::parking {
 
@@ -79,6 +80,7 @@ std::vector<std::uint32_t> GrowingHmm::stateSequence(std::uint32_t goal, const s
   };
   std::vector<std::vector<Cell>> lattice;
   std::vector<std::uint32_t> out;
+  std::unordered_map<std::uint32_t, double> sigma;
   const auto candidates = [&](const Vec2& z) {
     std::vector<Cell> cells;
     const double r2 = config_.viterbi_radius * config_.viterbi_radius;
@@ -86,7 +88,14 @@ std::vector<std::uint32_t> GrowingHmm::stateSequence(std::uint32_t goal, const s
       if ((n.weight - z).squaredNorm() <= r2) cells.push_back({id, -std::numeric_limits<double>::infinity(), -1});
     }
     if (cells.empty()) cells.push_back({states_.nearest(z), -std::numeric_limits<double>::infinity(), -1});
-    for (Cell& c : cells) c.log_emission = std::log(std::max(emission(c.state, z), 1e-300));
+    for (Cell& c : cells) {
+      // sigma walks the node's edges: once per state per trajectory.
+      auto [it, fresh] = sigma.try_emplace(c.state, 0.0);
+      if (fresh) it->second = states_.sigma(c.state);
+      const double s2 = it->second * it->second;
+      const double d2 = (states_.nodes().at(c.state).weight - z).squaredNorm();
+      c.log_emission = -0.5 * d2 / s2 - std::log(2.0 * M_PI * s2);
+    }
     return cells;
   };
   const auto start = [&](const Vec2& z) {
