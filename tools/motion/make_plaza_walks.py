@@ -11,6 +11,13 @@ more often than others) along the walkway graph's shortest path, through
 Catmull-Rom curves, at its own speed (1.0-1.7 m/s) that drifts by +-10 %,
 sometimes pausing on the way; observed every 0.4 s (not the model's 0.5 s)
 with 0.08 m of noise, in a frame far from the origin (x ~ 1250, y ~ -430).
+
+    tools/motion/make_plaza_walks.py --goal-bound
+
+prints the best goal accuracy any predictor can reach on these walks at 25,
+50 and 75 % of their length without knowing their length: the most frequent
+destination among those whose walkway path from the walker's origin begins
+with the path walked so far.
 """
 import argparse
 import heapq
@@ -72,13 +79,47 @@ def curve(points, rng):
     return out
 
 
+def length(path):
+    return sum(math.dist(NODES[path[i]], NODES[path[i - 1]]) for i in range(1, len(path)))
+
+
+def walked(path, fraction):
+    """The walkway nodes passed, up to the end of the edge the walker is on."""
+    s, acc = fraction * length(path), 0.0
+    for i in range(1, len(path)):
+        d = math.dist(NODES[path[i]], NODES[path[i - 1]])
+        if acc + d >= s:
+            return tuple(path[:i + 1])
+        acc += d
+    return tuple(path)
+
+
+def goal_bound(weights):
+    w = dict(zip(PLACES, weights))
+    paths = {(a, b): shortest(a, b) for a in PLACES for b in PLACES if a != b}
+    for fraction in (0.25, 0.5, 0.75):
+        hit = total = 0.0
+        for (a, b), path in paths.items():
+            p = w[a] * w[b]
+            so_far = walked(path, fraction)
+            consistent = [c for c in PLACES if c != a and tuple(paths[(a, c)][:len(so_far)]) == so_far]
+            guess = max(consistent, key=lambda c: w[c])
+            total += p
+            hit += p * (guess == b)
+        print(f"goal accuracy bound at {int(fraction * 100)} %: {hit / total:.3f}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--walks", type=int, default=600)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--goal-bound", action="store_true", help="print the best reachable goal accuracy and exit")
     args = ap.parse_args()
-    rng = random.Random(args.seed)
     weights = [1.0 / (1 + i) for i in range(len(PLACES))]
+    if args.goal_bound:
+        goal_bound(weights)
+        return
+    rng = random.Random(args.seed)
     print("object_id,t,x,y,end")
     t0 = 0.0
     made = 0
