@@ -1,6 +1,7 @@
 // parking_server: place allocation, routes, monitoring and the AVP protocol
 // over DDS, with a durable journal. See README.md "Parking server".
 #include <condition_variable>
+#include <limits>
 #include <deque>
 #include <mutex>
 #include <thread>
@@ -251,7 +252,11 @@ class ServerNode {
       }
       if (auto* t = std::get_if<ClockTick>(&m)) ticks.push_back(*t);
     }
-    if (tracked) {
+    // The tracks go out at most 10 times a second: six sensors' frames at
+    // 10 Hz each would otherwise send every track 60 times a second to every
+    // car, for planning cycles of 10 Hz.
+    if (tracked && now() - last_moving_ >= fromSeconds(0.1)) {
+      last_moving_ = now();
       for (const FinishedTrajectory& f : tracker_.takeFinished()) {
         if (motion_.learn(f)) ++motion_learnt_since_save_;
       }
@@ -357,6 +362,7 @@ class ServerNode {
   std::unique_ptr<dds::Writer<avp_msg::LocalisationFix>> fixes_;
   std::map<std::string, CarStatus> statuses_;  // the latest of each car
   std::map<std::string, TimeNs> last_fix_;
+  TimeNs last_moving_ = std::numeric_limits<TimeNs>::min() / 2;
   // Tracks of everything the car park's sensors see; a track out of a
   // sensor's coverage has no chance in that sensor's frames.
   MultiTargetTracker tracker_{TrackerConfig{}, premises_.bounds, [this](const std::string& sensor, const Vec2& p) {
