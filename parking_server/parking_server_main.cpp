@@ -1,5 +1,6 @@
 // parking_server: place allocation, routes, monitoring and the AVP protocol
 // over DDS, with a durable journal. See README.md "Parking server".
+#include <cmath>
 #include <condition_variable>
 #include <limits>
 #include <deque>
@@ -386,6 +387,9 @@ int run(int argc, char** argv) {
   cli.addOption("state-dir", "DIR", "journal and snapshots (durable state; keep it across restarts)", "avp-state");
   cli.addOption("policy", "NAME", "route-cost (nearest by driving time) or nearest-exit", "route-cost");
   cli.addOption("traffic-penalty", "S", "extra cost per car already routed over a lane segment", "4");
+  cli.addOption("spacing-penalty", "S",
+                "extra cost of a place within --spacing-radius of one reserved for a car on its way (0: none)", "30");
+  cli.addOption("spacing-radius", "M", "see --spacing-penalty", "8");
   cli.addOption("snapshot-every", "N", "write a compacted snapshot after N changes", "1000");
   cli.addOption("clock", "MODE", "real, or lockstep (acknowledge the simulator's ticks)", "real");
   cli.addOption("motion-patterns", "FILE",
@@ -408,6 +412,13 @@ int run(int argc, char** argv) {
     ServerConfig config;
     config.policy = valueOrThrow(parseAllocationPolicy(*cli.value("policy")));
     config.traffic_penalty_s = valueOrThrow(cli.number("traffic-penalty"));
+    config.spacing.penalty_s = valueOrThrow(cli.number("spacing-penalty"));
+    config.spacing.radius_m = valueOrThrow(cli.number("spacing-radius"));
+    for (const auto& [name, v] : {std::pair{"--traffic-penalty", config.traffic_penalty_s},
+                                  std::pair{"--spacing-penalty", config.spacing.penalty_s},
+                                  std::pair{"--spacing-radius", config.spacing.radius_m}}) {
+      if (!std::isfinite(v) || v < 0.0) throw std::runtime_error(fmt::format("{} must be a number >= 0, not {}", name, v));
+    }
     const auto snapshot_every = valueOrThrow(cli.integer("snapshot-every"));
     const ClockMode clock = valueOrThrow(parseClockMode(*cli.value("clock")));
     RestoredState restored;

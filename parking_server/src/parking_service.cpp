@@ -20,7 +20,7 @@ ParkingService::ParkingService(const Premises& premises, ServerConfig config, Jo
       journal_(journal),
       state_(premises),
       planner_(premises.lane_graph, config.traffic_penalty_s),
-      allocator_(premises, planner_, config.policy) {
+      allocator_(premises, planner_, config.policy, config.spacing) {
   if (restored.snapshot) state_.restore(*restored.snapshot);
   for (const auto& entry : restored.entries) state_.apply(entry);
   for (const auto& [car, c] : state_.commands()) next_command_id_ = std::max(next_command_id_, c.command_id + 1);

@@ -18,8 +18,9 @@ bool fits(const Place& place, const VehicleParams& vehicle) {
   return place.width >= vehicle.width + kPlaceWidthMargin && place.length >= vehicle.length + kPlaceLengthMargin;
 }
 
-PlaceAllocator::PlaceAllocator(const Premises& premises, const RoutePlanner& planner, AllocationPolicy policy)
-    : premises_(premises), planner_(planner), policy_(policy) {
+PlaceAllocator::PlaceAllocator(const Premises& premises, const RoutePlanner& planner, AllocationPolicy policy,
+                               AllocationSpacing spacing)
+    : premises_(premises), planner_(planner), policy_(policy), spacing_(spacing) {
   for (const Place& place : premises_.places) {
     double exit_distance = std::numeric_limits<double>::infinity();
     for (const auto& exit : premises_.exits) {
@@ -37,14 +38,32 @@ std::optional<Allocation> PlaceAllocator::allocate(const ParkingState& state, co
   // state's (also id-ordered) map, and only a strictly better score replaces
   // the best so far: ties go to the smaller id.
   const std::vector<double> cost = planner_.costsFrom(from_node, traffic);
+  const auto stateOf = [&](const Candidate& c, auto& hold) -> const PlaceHold* {
+    while (hold != state.places().end() && hold->first < c.place->id) ++hold;
+    return hold == state.places().end() || hold->first != c.place->id ? nullptr : &hold->second;
+  };
+  // Where a car manoeuvres into a place: in front of it, at its approach
+  // node (the places facing each other across the aisle share it).
+  const auto approachOf = [&](const Candidate& c) { return premises_.lane_graph.nodes()[c.node].position; };
+  std::vector<Vec2> reserved;
+  if (policy_ == AllocationPolicy::kLowestRouteCost && spacing_.penalty_s > 0.0) {
+    auto hold = state.places().begin();
+    for (const Candidate& c : by_id_) {
+      const auto* s = stateOf(c, hold);
+      if (s != nullptr && s->state == PlaceState::kReserved) reserved.push_back(approachOf(c));
+    }
+  }
   const Candidate* best = nullptr;
   double best_score = std::numeric_limits<double>::infinity();
   auto hold = state.places().begin();
   for (const Candidate& c : by_id_) {
-    while (hold != state.places().end() && hold->first < c.place->id) ++hold;
-    if (hold == state.places().end() || hold->first != c.place->id) continue;
-    if (hold->second.state != PlaceState::kFree || !fits(*c.place, vehicle) || !std::isfinite(cost[c.node])) continue;
-    const double score = policy_ == AllocationPolicy::kNearestExit ? c.exit_distance : cost[c.node];
+    const auto* s = stateOf(c, hold);
+    if (s == nullptr) continue;
+    if (s->state != PlaceState::kFree || !fits(*c.place, vehicle) || !std::isfinite(cost[c.node])) continue;
+    double score = policy_ == AllocationPolicy::kNearestExit ? c.exit_distance : cost[c.node];
+    for (const Vec2& r : reserved) {
+      if ((r - approachOf(c)).norm() <= spacing_.radius_m) score += spacing_.penalty_s;
+    }
     if (score < best_score - 1e-6) {
       best = &c;
       best_score = score;

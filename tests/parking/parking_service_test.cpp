@@ -75,6 +75,40 @@ TEST(ParkingService, AssignsTheNearestFittingPlaceWithARouteAndRetriesGetTheSame
   EXPECT_EQ(again.assignments.at(0).request_id, 2u);
 }
 
+TEST(ParkingService, SuccessiveArrivalsParkApartUntilTheFirstHasParked) {
+  const Premises& map = loadMap("default.textproto");
+  const auto places = [&](ServerConfig config, bool park_first) {
+    MemoryJournal journal;
+    ParkingService service(map, config, journal);
+    std::vector<std::string> ids;
+    for (int k = 1; k <= 3; ++k) {
+      const std::string car = fmt::format("car-{}", k);
+      const Effects fx = service.onRequest(request(car, 1), 10 * k);
+      EXPECT_EQ(fx.assignments.size(), 1u);
+      ids.push_back(fx.assignments.at(0).place_id);
+      if (park_first) service.onCarStatus(parkedAt(map, car, ids.back()), 10 * k + 5);
+    }
+    return ids;
+  };
+  const auto centre = [&](const std::string& id) {
+    return map.lane_graph.nodes()[*map.lane_graph.nodeIndex(map.findPlace(id)->approach_node)].position;
+  };
+  ServerConfig spaced;  // 30 s per reserved place within 8 m
+  const auto apart = places(spaced, false);
+  for (std::size_t a = 0; a < apart.size(); ++a) {
+    for (std::size_t b = a + 1; b < apart.size(); ++b) {
+      EXPECT_GT((centre(apart[a]) - centre(apart[b])).norm(), spaced.spacing.radius_m) << apart[a] << " " << apart[b];
+    }
+  }
+  // Without the penalty the three nearest places go, side by side or face to face.
+  ServerConfig unspaced;
+  unspaced.spacing.penalty_s = 0.0;
+  const auto packed = places(unspaced, false);
+  EXPECT_LT((centre(packed[0]) - centre(packed[1])).norm(), spaced.spacing.radius_m);
+  // Once a car has parked its neighbours are no longer held back.
+  EXPECT_EQ(places(spaced, true), packed);
+}
+
 TEST(ParkingService, FullCarParkIsRefusedWithFull) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;

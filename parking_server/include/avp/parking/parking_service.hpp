@@ -16,6 +16,7 @@ namespace avp::parking {
 struct ServerConfig {
   AllocationPolicy policy = AllocationPolicy::kLowestRouteCost;
   double traffic_penalty_s = 4.0;      // per car already routed over a lane edge
+  AllocationSpacing spacing;           // successive arrivals park apart (place_allocator.hpp)
   double standing_vehicle_s = 5.0;     // infrastructure: a vehicle this long in a place occupies it
   double detection_gap_s = 1.0;        // ...seen again within this counts as still there
   double own_car_radius_m = 1.5;       // a vehicle detected this near an AVP car's reported middle is that car

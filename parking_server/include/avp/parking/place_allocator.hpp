@@ -26,11 +26,23 @@ struct Allocation {
   Route route;  // drop-off node to the place's approach node
 };
 
+// Cars that park near each other at the same time manoeuvre in the same
+// stretch of aisle and wall each other in (A01 and B01 face each other
+// across it): with the route-cost policy, a free place whose approach node
+// is within `radius_m` of that of a place reserved for a car still on its
+// way costs `penalty_s` more per such place, so that successive arrivals
+// spread along the aisles.
+struct AllocationSpacing {
+  double radius_m = 8.0;
+  double penalty_s = 30.0;
+};
+
 // Chooses a free place that fits the vehicle, by policy; ties go to the
 // smaller place id, so the choice is deterministic.
 class PlaceAllocator {
  public:
-  PlaceAllocator(const Premises& premises, const RoutePlanner& planner, AllocationPolicy policy);
+  PlaceAllocator(const Premises& premises, const RoutePlanner& planner, AllocationPolicy policy,
+                 AllocationSpacing spacing = {});
 
   std::optional<Allocation> allocate(const ParkingState& state, const VehicleParams& vehicle, std::size_t from_node,
                                      const TrafficLoad* traffic) const;
@@ -45,6 +57,7 @@ class PlaceAllocator {
   const Premises& premises_;
   const RoutePlanner& planner_;
   AllocationPolicy policy_;
+  AllocationSpacing spacing_;
   std::vector<Candidate> by_id_;  // every place, in id order (the state's order)
 };
 
