@@ -234,10 +234,46 @@ Effects ParkingService::onOperator(const OperatorRequest& r, TimeNs now) {
         count("summon_unknown_car");
         break;
       }
+      if (const auto other = manoeuvringNear(r.car_id)) {
+        spdlog::info("summon of {} waits: {} manoeuvres near its place", r.car_id, *other);
+        count("summons_held");
+        held_summons_.try_emplace(r.car_id, now);
+        break;
+      }
       retrieve(r.car_id, std::nullopt, now, fx);
       break;
   }
   return fx;
+}
+
+std::optional<std::string> ParkingService::manoeuvringNear(const std::string& car_id) const {
+  if (config_.summon_hold_radius_m <= 0.0) return std::nullopt;
+  const auto place_id = state_.placeOf(car_id);
+  const Place* place = place_id ? premises_.findPlace(*place_id) : nullptr;
+  const auto node = place ? premises_.lane_graph.nodeIndex(place->approach_node) : std::nullopt;
+  if (!node) return std::nullopt;
+  const Vec2 at = premises_.lane_graph.nodes()[*node].position;
+  for (const auto& [other, info] : cars_) {
+    if (other == car_id || info.mission != MissionState::kManoeuvring || !info.position) continue;
+    if ((*info.position - at).norm() <= config_.summon_hold_radius_m) return other;
+  }
+  return std::nullopt;
+}
+
+void ParkingService::releaseHeldSummons(TimeNs now, Effects& fx) {
+  for (auto it = held_summons_.begin(); it != held_summons_.end();) {
+    const bool overdue = toSeconds(now - it->second) >= config_.summon_hold_max_s;
+    if (!state_.placeOf(it->first)) {
+      it = held_summons_.erase(it);  // its place went meanwhile (operation stop, a move)
+    } else if (overdue || !manoeuvringNear(it->first)) {
+      if (overdue) count("summons_held_too_long");
+      const std::string car = it->first;
+      it = held_summons_.erase(it);
+      retrieve(car, std::nullopt, now, fx);
+    } else {
+      ++it;
+    }
+  }
 }
 
 Effects ParkingService::onCarStatus(const CarStatus& s, TimeNs now) {
@@ -274,6 +310,7 @@ Effects ParkingService::onCarStatus(const CarStatus& s, TimeNs now) {
     traffic_.remove(*car.route);
     car.route.reset();
   }
+  if (!held_summons_.empty()) releaseHeldSummons(now, fx);
   return fx;
 }
 

@@ -162,6 +162,41 @@ TEST(ParkingService, RetrievalFreesThePlaceOnceTheCarHasLeft) {
   ASSERT_EQ(left.places.size(), 1u);
 }
 
+TEST(ParkingService, ASummonWaitsWhileAnotherCarManoeuvresNearTheCarsPlace) {
+  const Premises& map = loadMap("default.textproto");
+  const auto run = [&](bool second_parks) {
+    MemoryJournal journal;
+    ParkingService service(map, {}, journal);
+    const std::string place = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
+    service.onCarStatus(parkedAt(map, "car-1", place), 2);
+    const std::string other = service.onRequest(request("car-2", 1), 3).assignments.at(0).place_id;
+    // car-2 manoeuvres 3 m from car-1's place's approach node.
+    const auto& g = map.lane_graph;
+    const Vec2 approach = g.nodes()[*g.nodeIndex(map.findPlace(place)->approach_node)].position;
+    CarStatus manoeuvring;
+    manoeuvring.car_id = "car-2";
+    manoeuvring.mission = MissionState::kManoeuvring;
+    const Pose2 rear(approach.x() + 3.0 - VehicleParams{}.centreAhead(), approach.y(), 0.0);  // middle 3 m east
+    manoeuvring.state.state = {rear.x(), rear.y(), rear.heading(), 0.5, 0.0};
+    service.onCarStatus(manoeuvring, fromSeconds(4));
+    const Effects summon = service.onOperator({5, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, fromSeconds(5));
+    EXPECT_TRUE(summon.assignments.empty()) << "held while car-2 manoeuvres";
+    EXPECT_TRUE(summon.commands.empty());
+    EXPECT_EQ(service.counters().at("summons_held"), 1u);
+    EXPECT_TRUE(service.onCarStatus(manoeuvring, fromSeconds(30)).assignments.empty()) << "still manoeuvring";
+    const Effects next = second_parks ? service.onCarStatus(parkedAt(map, "car-2", other), fromSeconds(40))
+                                      : service.onCarStatus(manoeuvring, fromSeconds(96));  // 91 s after the summon
+    return next;
+  };
+  const Effects after_parking = run(true);
+  ASSERT_EQ(after_parking.assignments.size(), 1u);
+  EXPECT_EQ(after_parking.assignments[0].car_id, "car-1");
+  EXPECT_EQ(after_parking.assignments[0].kind, AssignmentKind::kRetrieval);
+  const Effects overdue = run(false);
+  ASSERT_EQ(overdue.assignments.size(), 1u) << "sent after 90 s whatever happens";
+  EXPECT_EQ(overdue.assignments[0].kind, AssignmentKind::kRetrieval);
+}
+
 TEST(ParkingService, OperationStopAndResumeCommandEveryCar) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;

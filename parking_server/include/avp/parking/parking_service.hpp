@@ -17,6 +17,11 @@ struct ServerConfig {
   AllocationPolicy policy = AllocationPolicy::kLowestRouteCost;
   double traffic_penalty_s = 4.0;      // per car already routed over a lane edge
   AllocationSpacing spacing;           // successive arrivals park apart (place_allocator.hpp)
+  // A summoned car is not sent out while another car manoeuvres within this
+  // of its place's approach node (the two would wall each other in), for at
+  // most summon_hold_max_s. 0: sent at once.
+  double summon_hold_radius_m = 12.0;
+  double summon_hold_max_s = 90.0;
   double standing_vehicle_s = 5.0;     // infrastructure: a vehicle this long in a place occupies it
   double detection_gap_s = 1.0;        // ...seen again within this counts as still there
   double own_car_radius_m = 1.5;       // a vehicle detected this near an AVP car's reported middle is that car
@@ -81,6 +86,9 @@ class ParkingService {
   void occupiedBy(const std::string& place_id, const std::string& occupant, TimeNs now, Effects& fx);
   void command(const std::string& car_id, CommandKind kind, std::string reason, TimeNs now, Effects& fx);
   std::size_t nearestNode(const Vec2& p) const;
+  // The car manoeuvring near `car_id`'s place, if any (a summon waits for it).
+  std::optional<std::string> manoeuvringNear(const std::string& car_id) const;
+  void releaseHeldSummons(TimeNs now, Effects& fx);
   PlaceStatus statusOf(const std::string& place_id, TimeNs now) const;
   void count(const std::string& name) { ++counters_[name]; }
 
@@ -96,6 +104,9 @@ class ParkingService {
   std::set<std::string> unresponsive_;
   std::map<std::string, std::uint64_t> counters_;
   bool operation_stopped_ = false;
+  // Summons waiting for a manoeuvre nearby to end: car -> when summoned.
+  // Not journaled: after a restart the operator summons again.
+  std::map<std::string, TimeNs> held_summons_;
   std::uint64_t next_command_id_ = 1;
 };
 
