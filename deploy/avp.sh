@@ -70,7 +70,7 @@ mission, a collision happened or a place was given twice.
                        directory)
 Other options go to avp_world (its --help follows), e.g. --pedestrians 20,
 --duration S (simulated seconds before giving up), --pedestrians-yield is on.
-Environment: AVP_DEMO_CAR_ARGS (extra car_agent options).
+Environment: AVP_DEMO_CAR_ARGS, AVP_DEMO_SERVER_ARGS (extra car_agent, parking_server options).
 USAGE
 }
 
@@ -108,7 +108,7 @@ run_demo() {
   echo "AVP demo: $cars car(s), seed $seed, $clock clock; logs, recording, summary and picture in $logs"
   local rc=0
   "$ROOT/deploy/run_valet.sh" --bin "$BUILD_DIR" --logs "$logs" --cars "$cars" --domain "$domain" --clock "$clock" \
-    --map "$map" --car-args "${AVP_DEMO_CAR_ARGS:-}" -- \
+    --map "$map" --car-args "${AVP_DEMO_CAR_ARGS:-}" --server-args "${AVP_DEMO_SERVER_ARGS:-}" -- \
     --seed "$seed" --pedestrians 10 --pedestrians-yield --occupied-places 12 \
     --first-arrival 6 --arrival-interval 30 --retrieve-after 10 --duration "$duration" --progress 10 \
     --until-done --strict --record "$logs/recording.pb" --picture "$logs/run.svg" \

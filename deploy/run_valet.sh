@@ -15,13 +15,14 @@
 #                     PREFIX-server, PREFIX-world, PREFIX-car-K (made by the
 #                     caller; needs root)
 #   --car-args "..."  extra car_agent options
+#   --server-args "..." extra parking_server options
 #
 # In DIR: parking_server.log, car-K.log, pids ("name pid" per line, for
 # tests that kill a process), server.cmd (the server's command line, to
 # restart it), state/ (the server's journal).
 set -euo pipefail
 
-bin="" logs="" cars=4 domain=90 clock=lockstep map="" transport=udp-loopback netns="" car_args=""
+bin="" logs="" cars=4 domain=90 clock=lockstep map="" transport=udp-loopback netns="" car_args="" server_args=""
 while (($#)); do
   case "$1" in
     --bin) bin=$2; shift ;;
@@ -33,6 +34,7 @@ while (($#)); do
     --transport) transport=$2; shift ;;
     --netns) netns=$2; shift ;;
     --car-args) car_args=$2; shift ;;
+    --server-args) server_args=$2; shift ;;
     --) shift; break ;;
     *) echo "run_valet: unknown option '$1'" >&2; exit 64 ;;
   esac
@@ -68,7 +70,8 @@ common=(--domain "$domain" --transport "$transport" --clock "$clock")
 map_args=()
 [[ -n "$map" ]] && map_args=(--map "$map")
 
-server_cmd=("$bin/parking_server/parking_server" "${common[@]}" "${map_args[@]}" --state-dir "$logs/state")
+# shellcheck disable=SC2206  # extra options are words, as typed
+server_cmd=("$bin/parking_server/parking_server" "${common[@]}" "${map_args[@]}" --state-dir "$logs/state" $server_args)
 printf '%q ' "${server_cmd[@]}" >"$logs/server.cmd"
 run_in server "${server_cmd[@]}" >>"$logs/parking_server.log" 2>&1 &
 PIDS+=($!)

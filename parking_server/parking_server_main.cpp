@@ -5,6 +5,7 @@
 #include <limits>
 #include <deque>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <variant>
 
@@ -64,7 +65,10 @@ MovingObjects movingObjects(const MultiTargetTracker& tracker, const MotionPatte
     o.covariance.setZero();
     o.covariance.topLeftCorner<2, 2>() = t.P.topLeftCorner<2, 2>();
     o.covariance(2, 2) = v.norm() > 0.2 ? std::min(10.0, t.P.bottomRightCorner<2, 2>().trace() / v.squaredNorm()) : 10.0;
-    if (const auto forecast = motion.forecast(t)) {
+    // An AVP car's intentions are its own published trajectory, not a
+    // pattern: its track keeps constant velocity.
+    const auto forecast = o.object_class == ObjectClass::kAvpCar ? std::nullopt : motion.forecast(t);
+    if (forecast) {
       o.prediction = forecast->prediction;
       const char* prefix = t.objectClass() == ObjectClass::kPedestrian ? "pedestrian-goal-" : "vehicle-goal-";
       for (const auto& [goal, p] : forecast->goals) o.goals.emplace_back(fmt::format("{}{}", prefix, goal), p);
@@ -258,11 +262,15 @@ class ServerNode {
     // car, for planning cycles of 10 Hz.
     if (tracked && now() - last_moving_ >= fromSeconds(0.1)) {
       last_moving_ = now();
+      const auto cars = carTracks(tracker_, statuses_, now());
+      for (const auto& [track_id, car] : cars) avp_car_tracks_.insert(track_id);
       for (const FinishedTrajectory& f : tracker_.takeFinished()) {
+        // AVP cars stop and go as they are told, and wait for each other:
+        // no motion pattern of anybody's.
+        if (avp_car_tracks_.erase(f.track_id) > 0) continue;
         if (motion_.learn(f)) ++motion_learnt_since_save_;
       }
       motion_.observe(tracker_.tracks());
-      const auto cars = carTracks(tracker_, statuses_, now());
       moving_->write(dds::toIdl(movingObjects(tracker_, motion_, cars, now())));
       for (const auto& [track_id, car] : cars) {
         // At most 10 fixes a second per car: the sensors' frames come more often.
@@ -364,6 +372,7 @@ class ServerNode {
   std::map<std::string, CarStatus> statuses_;  // the latest of each car
   std::map<std::string, TimeNs> last_fix_;
   TimeNs last_moving_ = std::numeric_limits<TimeNs>::min() / 2;
+  std::set<std::uint32_t> avp_car_tracks_;  // tracks that were an AVP car's: not learnt from
   // Tracks of everything the car park's sensors see; a track out of a
   // sensor's coverage has no chance in that sensor's frames.
   MultiTargetTracker tracker_{TrackerConfig{}, premises_.bounds, [this](const std::string& sensor, const Vec2& p) {
@@ -397,6 +406,9 @@ int run(int argc, char** argv) {
   cli.addOption("motion-patterns", "FILE",
                 "the learnt motion patterns, loaded at start and saved as they grow; 'none': learn afresh, save nothing",
                 "<state-dir>/motion_patterns.pb");
+  cli.addOption("motion-min-learnt", "N",
+                "trajectories a class must have learnt before its predictions follow the model (constant velocity until then)",
+                "20");
   cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
   dds::addParticipantOptions(cli);
   if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
@@ -435,7 +447,11 @@ int run(int argc, char** argv) {
     spdlog::info("state restored from {}: {} journal entries after the snapshot{}", (*journal)->directory().string(),
                  restored.entries.size(), restored.torn_tail_dropped ? " (a torn last record was dropped)" : "");
     auto participant = valueOrThrow(dds::Participant::create(valueOrThrow(dds::participantOptionsFrom(cli, "parking_server"))));
-    MotionPatterns motion;
+    MotionPatternsConfig motion_config;
+    const auto min_learnt = valueOrThrow(cli.integer("motion-min-learnt"));
+    if (min_learnt < 0) throw std::runtime_error(fmt::format("--motion-min-learnt must be >= 0, not {}", min_learnt));
+    motion_config.min_learnt = static_cast<std::size_t>(min_learnt);
+    MotionPatterns motion(motion_config);
     std::optional<std::filesystem::path> motion_file;
     if (const std::string f = *cli.value("motion-patterns"); f != "none") {
       motion_file = f == "<state-dir>/motion_patterns.pb" ? (*journal)->directory() / "motion_patterns.pb"
