@@ -23,6 +23,7 @@
 
 #include "avp/parking/growing_hmm.hpp"
 #include "avp/parking/motion_filter.hpp"
+#include "avp/parking/motion_patterns.hpp"
 #include "avp/parking/motion_prediction.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/walk_planner.hpp"
@@ -68,17 +69,9 @@ std::expected<std::vector<Trajectory>, std::string> readCsv(const std::string& p
     }
     rows.emplace_back(tv, Vec2(xv, yv));
     if (end == "1" || end == "1\r") {
-      Trajectory tr;  // resampled to kStep by linear interpolation
-      for (double s = rows.front().first; s <= rows.back().first + 1e-9; s += kStep) {
-        auto it = std::lower_bound(rows.begin(), rows.end(), s, [](const auto& r, double v) { return r.first < v; });
-        if (it == rows.begin()) {
-          tr.push_back(it->second);
-        } else {
-          const auto& a = *(it - 1);
-          const auto& b = *it;
-          tr.push_back(a.second + (s - a.first) / (b.first - a.first) * (b.second - a.second));
-        }
-      }
+      std::vector<TimedPoint> points;
+      for (const auto& [when, where] : rows) points.push_back({fromSeconds(when), where});
+      Trajectory tr = resample(points, kStep);  // as the server resamples the tracker's trajectories
       if (tr.size() >= 4) out.push_back(std::move(tr));
       open.erase(id);
     }
