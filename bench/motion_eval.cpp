@@ -76,6 +76,10 @@ std::expected<std::vector<Trajectory>, std::string> readCsv(const std::string& p
       open.erase(id);
     }
   }
+  if (!open.empty()) {
+    fmt::print(stderr, "motion_eval: {}: {} trajectories have no row with end = 1 and are left out (e.g. '{}')\n", path,
+               open.size(), open.begin()->first);
+  }
   return out;
 }
 
