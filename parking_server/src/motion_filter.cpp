@@ -109,6 +109,11 @@ double MotionFilter::agreement(std::uint32_t goal, std::uint32_t state, const Ve
   return std::exp(config_.direction_kappa * (c - 1.0));
 }
 
+double MotionFilter::likelihood(std::uint32_t goal, std::uint32_t state, const Vec2& z, const Vec2& direction) const {
+  const double l = model_->emission(state, z) * agreement(goal, state, direction);
+  return config_.likelihood_power == 1.0 ? l : std::pow(l, config_.likelihood_power);
+}
+
 void MotionFilter::stepExact(const Vec2& z) {
   const MotionModel& m = *model_;
   const std::size_t S = m.states();
@@ -127,7 +132,7 @@ void MotionFilter::stepExact(const Vec2& z) {
   const Vec2 heading = direction();
   for (std::uint32_t key : acc.touched) {
     const std::uint32_t g = static_cast<std::uint32_t>(key / S), s = static_cast<std::uint32_t>(key % S);
-    const double p = acc.mass[key] * m.emission(s, z) * agreement(g, s, heading);
+    const double p = acc.mass[key] * likelihood(g, s, z, heading);
     acc.mass[key] = 0.0;
     if (p > 0.0) {
       hypotheses_.push_back({g, s, p});
@@ -162,7 +167,7 @@ void MotionFilter::stepParticles(const Vec2& z) {
     std::size_t k = 0;
     while (k + 1 < next.size() && r >= p[k]) r -= p[k++];
     q.state = next[k];
-    total += w[n] = m.emission(q.state, z) * agreement(q.goal, q.state, heading);
+    total += w[n] = likelihood(q.goal, q.state, z, heading);
   }
   if (!(total > 0.0)) {
     const std::vector<double> goal_before = goalProbabilities();

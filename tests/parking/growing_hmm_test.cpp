@@ -234,6 +234,21 @@ INSTANTIATE_TEST_SUITE_P(Methods, ForkFilter,
                            return std::string(param.param == MotionFilterConfig::Method::kExact ? "Exact" : "Particles");
                          });
 
+TEST(MotionFilter, TemperedLikelihoodsMakeALessCertainButStillRightGoal) {
+  const GrowingHmm hmm = learntFork();
+  const auto walk = forkWalk(false, 0.0);
+  const auto certainty = [&](double power) {
+    MotionFilterConfig config;
+    config.likelihood_power = power;
+    MotionFilter filter(hmm.model(), config);
+    for (std::size_t k = 0; k < 21; ++k) filter.observe(walk[k]);  // 2.4 m past the fork
+    return massNear(filter, {20, -8});
+  };
+  const double full = certainty(1.0), tempered = certainty(0.5);
+  EXPECT_GT(tempered, 0.5);
+  EXPECT_LT(tempered, full);
+}
+
 TEST(MotionFilter, TheParticleFilterIsReproducibleForASeed) {
   const GrowingHmm hmm = learntFork();
   MotionFilterConfig config;

@@ -29,6 +29,14 @@ struct MotionFilterConfig {
   double unlearnt_cos = 0.5;
   std::size_t direction_steps = 2;
   double direction_min_m = 0.2;
+  // Each observation's likelihood is raised to this power (tempering):
+  // successive observations are far from independent given the state, so
+  // the full product makes the belief over goals overconfident. motion_eval
+  // with 0.5: ADE at 5 s 0.36 instead of 0.37 m on the car park's walks and
+  // 0.77 instead of 0.80 m on the plaza's, goal at half way 0.53 instead of
+  // 0.49 there; but a young, coarse model's belief spreads over states
+  // behind and ahead and its routes round a corner late (the turn tests).
+  double likelihood_power = 1.0;
 };
 
 // Where one tracked object is in the growing HMM and where it is going: the
@@ -63,6 +71,7 @@ class MotionFilter {
   // The observed direction of motion, or zero when it is not known.
   Vec2 direction() const;
   double agreement(std::uint32_t goal, std::uint32_t state, const Vec2& direction) const;
+  double likelihood(std::uint32_t goal, std::uint32_t state, const Vec2& z, const Vec2& direction) const;
 
   std::shared_ptr<const MotionModel> model_;
   MotionFilterConfig config_;
