@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "avp/geometry/polyline.hpp"
+
 namespace avp::parking {
 
 double recentSpeed(std::span<const Vec2> z, const MotionPredictionConfig& config) {
@@ -23,58 +25,44 @@ double recentSpeed(std::span<const Vec2> z, const MotionPredictionConfig& config
 
 namespace {
 
-// A route as a polyline from the object, and whether it goes on straight
-// past its last point.
+// A route from the object, and whether it goes on straight past its end.
 struct Route {
-  std::vector<Vec2> points;
+  Polyline line;
   bool open_end = false;
   Vec2 heading = Vec2::Zero();
   Vec2 first_metre = Vec2::Zero();  // where the route is 1 m on, before smoothing, from its start
 
   Vec2 at(double distance) const {
-    for (std::size_t k = 1; k < points.size(); ++k) {
-      const Vec2 d = points[k] - points[k - 1];
-      const double len = d.norm();
-      if (distance <= len) return points[k - 1] + (len > 0 ? distance / len : 0.0) * d;
-      distance -= len;
-    }
-    return open_end ? Vec2(points.back() + distance * heading) : points.back();
+    if (!open_end || distance <= line.length()) return line.pointAt(distance);
+    return line.points().back() + (distance - line.length()) * heading;
   }
 };
 
 // The chain of centroids zigzags across an aisle (the GWR covers its width,
 // not one line): resampled every `smoothing_spacing_m` and smoothed along
 // its length, it is the walkers' path rather than its nodes.
-void smooth(std::vector<Vec2>& points, const MotionPredictionConfig& config) {
-  if (points.size() < 3 || config.smoothing_m <= 0.0) return;
-  std::vector<Vec2> even{points.front()};
-  double carried = 0.0;
-  for (std::size_t k = 1; k < points.size(); ++k) {
-    const Vec2 d = points[k] - points[k - 1];
-    const double len = d.norm();
-    double s = config.smoothing_spacing_m - carried;
-    for (; s <= len; s += config.smoothing_spacing_m) even.push_back(points[k - 1] + (s / len) * d);
-    carried = len - (s - config.smoothing_spacing_m);
-  }
-  if ((even.back() - points.back()).norm() > 1e-9) even.push_back(points.back());
+std::vector<Vec2> smooth(const Polyline& raw, const MotionPredictionConfig& config) {
+  if (raw.size() < 3 || config.smoothing_m <= 0.0) return raw.points();
+  std::vector<Vec2> even;
+  for (double s = 0.0; s <= raw.length(); s += config.smoothing_spacing_m) even.push_back(raw.pointAt(s));
+  if ((even.back() - raw.points().back()).norm() > 1e-9) even.push_back(raw.points().back());
   // Repeated 3-point averages with the start held (the far end, beyond what
   // is predicted, is free): a binomial kernel of standard deviation
   // smoothing_m that keeps the route's start where the object is.
   const double h = config.smoothing_spacing_m;
   const int passes = static_cast<int>(std::lround(config.smoothing_m * config.smoothing_m / (2.0 / 3.0 * h * h)));
-  points = even;
   std::vector<Vec2> next = even;
   for (int pass = 0; pass < passes; ++pass) {
-    for (std::size_t k = 1; k + 1 < points.size(); ++k) next[k] = (points[k - 1] + points[k] + points[k + 1]) / 3.0;
-    next.back() = (points[points.size() - 2] + 2.0 * points.back()) / 3.0;
-    points.swap(next);
+    for (std::size_t k = 1; k + 1 < even.size(); ++k) next[k] = (even[k - 1] + even[k] + even[k + 1]) / 3.0;
+    next.back() = (even[even.size() - 2] + 2.0 * even.back()) / 3.0;
+    even.swap(next);
   }
+  return even;
 }
 
 Route routeOf(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec2& z, const Vec2& direction,
               double needed, const MotionPredictionConfig& config) {
-  Route r;
-  r.points.push_back(z);
+  std::vector<Vec2> points{z};
   const Vec2 offset = z - m.centroid[h.state];
   const std::size_t S = m.states();
   std::uint32_t state = h.state;
@@ -89,17 +77,19 @@ Route routeOf(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec
     }
     if (std::find(visited.begin(), visited.end(), j) != visited.end()) break;
     visited.push_back(j);
-    r.points.push_back(m.centroid[j] + offset);
-    length += (r.points.back() - r.points[r.points.size() - 2]).norm();
+    points.push_back(m.centroid[j] + offset);
+    length += (points.back() - points[points.size() - 2]).norm();
     state = j;
   }
-  r.first_metre = r.at(1.0) - z;
-  smooth(r.points, config);
-  if (ended && (r.points.back() - m.goal_centre[h.goal]).norm() <= config.goal_reach_m) return r;
+  const Polyline raw(std::move(points));
+  Route r{Polyline(smooth(raw, config))};
+  r.first_metre = raw.pointAt(1.0) - z;
+  const auto& smoothed = r.line.points();
+  if (ended && (smoothed.back() - m.goal_centre[h.goal]).norm() <= config.goal_reach_m) return r;
   // Not at its goal and nothing learnt beyond: straight on.
   r.open_end = true;
-  if (r.points.size() >= 2) {
-    r.heading = (r.points.back() - r.points[r.points.size() - 2]).normalized();
+  if (smoothed.size() >= 2) {
+    r.heading = (smoothed.back() - smoothed[smoothed.size() - 2]).normalized();
   } else {
     r.heading = direction;
   }
@@ -159,7 +149,7 @@ std::vector<PredictedPoint> predictMotion(const MotionFilter& filter, const Moti
     model_weight += routes.back().first;
   }
   if (const double rest = std::max(0.0, taken - model_weight); rest > 0.0 || routes.empty()) {
-    routes.emplace_back(routes.empty() ? 1.0 : rest, Route{{here}, true, direction});
+    routes.emplace_back(routes.empty() ? 1.0 : rest, Route{Polyline({here}), true, direction});
   }
   taken = 0.0;
   for (const auto& r : routes) taken += r.first;
