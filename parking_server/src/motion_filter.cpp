@@ -114,6 +114,13 @@ double MotionFilter::likelihood(std::uint32_t goal, std::uint32_t state, const V
   return config_.likelihood_power == 1.0 ? l : std::pow(l, config_.likelihood_power);
 }
 
+void MotionFilter::restart(const Vec2& z) {
+  // Nothing the model knows explains z (a jump, a new place): start again
+  // from here, keeping what was known of the goal.
+  const std::vector<double> goals = goalProbabilities();
+  start(z, &goals);
+}
+
 void MotionFilter::stepExact(const Vec2& z) {
   const MotionModel& m = *model_;
   const std::size_t S = m.states();
@@ -126,8 +133,8 @@ void MotionFilter::stepExact(const Vec2& z) {
       acc.add(static_cast<std::uint32_t>(h.goal * S + next[k]), h.p * p[k]);
     }
   }
-  std::vector<double> goal_before = goalProbabilities();
-  hypotheses_.clear();
+  std::vector<Hypothesis> before;
+  before.swap(hypotheses_);
   double total = 0.0;
   const Vec2 heading = direction();
   for (std::uint32_t key : acc.touched) {
@@ -140,9 +147,8 @@ void MotionFilter::stepExact(const Vec2& z) {
     }
   }
   if (!(total > 0.0)) {
-    // Nothing the model knows explains it (a jump, a new place): start again
-    // from here, keeping what was known of the goal.
-    start(z, &goal_before);
+    hypotheses_.swap(before);
+    restart(z);
     return;
   }
   const double floor = config_.prune * total;
@@ -170,8 +176,7 @@ void MotionFilter::stepParticles(const Vec2& z) {
     total += w[n] = likelihood(q.goal, q.state, z, heading);
   }
   if (!(total > 0.0)) {
-    const std::vector<double> goal_before = goalProbabilities();
-    start(z, &goal_before);
+    restart(z);
     return;
   }
   // Systematic resampling: one uniform draw, N evenly spaced pointers.

@@ -66,16 +66,4 @@ void MotionModel::statesNear(const Vec2& z, double radius, std::vector<std::uint
   out.push_back(best);
 }
 
-std::uint32_t MotionModel::nearestGoal(const Vec2& p) const {
-  std::uint32_t best = 0;
-  double d = std::numeric_limits<double>::infinity();
-  for (std::uint32_t g = 0; g < goal_centre.size(); ++g) {
-    if (const double e = (goal_centre[g] - p).squaredNorm(); e < d) {
-      d = e;
-      best = g;
-    }
-  }
-  return best;
-}
-
 }  // namespace avp::parking

@@ -64,6 +64,7 @@ class MotionFilter {
 
  private:
   void start(const Vec2& z, const std::vector<double>* goal_weights);
+  void restart(const Vec2& z);  // from z, with the current goal marginal
   void stepExact(const Vec2& z);
   void stepParticles(const Vec2& z);
   void summariseParticles();

@@ -49,7 +49,6 @@ struct MotionModel {
   // States whose emission at z is not negligible (within `radius`); the
   // nearest state when there are none.
   void statesNear(const Vec2& z, double radius, std::vector<std::uint32_t>& out) const;
-  std::uint32_t nearestGoal(const Vec2& p) const;
 
   void buildGrid();
 };
