@@ -66,21 +66,27 @@ TEST(Gwr, ANodeWhoseEdgesAllAgeOutIsRemoved) {
   EXPECT_EQ(gwr.edgeCount(), 1u);
 }
 
-// A state network that learning does not move: four states on a line 1 m
-// apart (ids 1..4), edges between neighbours.
-GrowingHmm fixedLine() {
+// A growing HMM whose state network learning does not change: these nodes
+// and edges, ids as given.
+GrowingHmm onFixedStates(std::map<std::uint32_t, GrowWhenRequired::Node> nodes,
+                         const std::vector<GrowWhenRequired::Edge>& edges) {
   GrowingHmmConfig c;
-  c.states.insertion_distance = 100.0;
-  c.states.winner_rate = 0.0;
+  c.states.insertion_distance = 100.0;  // nothing grows
+  c.states.winner_rate = 0.0;           // nothing moves
   c.states.neighbour_rate = 0.0;
-  c.states.max_edge_age = 1000000;
-  c.learnt_goal_prior = true;
+  c.states.max_edge_age = 1000000;      // nothing ages out
   GrowingHmm hmm(c);
   GrowWhenRequired states(c.states);
-  states.restore({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(2, 0)}}, {4, {Vec2(3, 0)}}},
-                 {{1, 2, 0}, {2, 3, 0}, {3, 4, 0}}, 5);
+  const std::uint32_t next_id = nodes.empty() ? 1 : nodes.rbegin()->first + 1;
+  states.restore(std::move(nodes), edges, next_id);
   hmm.restore(states, GrowWhenRequired(c.goals), {}, 0);
   return hmm;
+}
+
+// Four states on a line 1 m apart (ids 1..4), edges between neighbours.
+GrowingHmm fixedLine() {
+  return onFixedStates({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(2, 0)}}, {4, {Vec2(3, 0)}}},
+                       {{1, 2, 0}, {2, 3, 0}, {3, 4, 0}});
 }
 
 TEST(GrowingHmm, CountsTheTransitionsOfHandMadeTrajectories) {
@@ -143,29 +149,16 @@ TEST(GrowingHmm, KeepsEachGoalsTransitionsApartAndLearnsHowOftenEachIsTheEnd) {
 }
 
 TEST(GrowingHmm, AStepNoEdgeExplainsSplitsTheStateSequence) {
-  GrowingHmmConfig c;
-  c.states.insertion_distance = 100.0;
-  c.states.winner_rate = 0.0;
-  c.states.neighbour_rate = 0.0;
-  GrowingHmm hmm(c);
-  GrowWhenRequired states(c.states);
   // Two separate pairs: 1-2 at y = 0 and 3-4 at y = 10.
-  states.restore({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(0, 10)}}, {4, {Vec2(1, 10)}}}, {{1, 2, 0}, {3, 4, 0}}, 5);
-  hmm.restore(states, GrowWhenRequired(c.goals), {}, 0);
+  const GrowingHmm hmm =
+      onFixedStates({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(0, 10)}}, {4, {Vec2(1, 10)}}}, {{1, 2, 0}, {3, 4, 0}});
   EXPECT_EQ(hmm.stateSequence(0, {{0, 0}, {1, 0}, {0, 10}, {1, 10}}), (std::vector<std::uint32_t>{1, 2, 0, 3, 4}));
 }
 
 TEST(GrowingHmm, AStepAcrossAHoleInTheNetworkIsLearntAsALink) {
-  GrowingHmmConfig c;
-  c.states.insertion_distance = 100.0;
-  c.states.winner_rate = 0.0;
-  c.states.neighbour_rate = 0.0;
-  c.states.max_edge_age = 1000000;
-  GrowingHmm hmm(c);
-  GrowWhenRequired states(c.states);
   // 1-2 and 3-4 on one line, 1 m apart, with no edge 2-3 (within max_link_m).
-  states.restore({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(2, 0)}}, {4, {Vec2(3, 0)}}}, {{1, 2, 0}, {3, 4, 0}}, 5);
-  hmm.restore(states, GrowWhenRequired(c.goals), {}, 0);
+  GrowingHmm hmm =
+      onFixedStates({{1, {Vec2(0, 0)}}, {2, {Vec2(1, 0)}}, {3, {Vec2(2, 0)}}, {4, {Vec2(3, 0)}}}, {{1, 2, 0}, {3, 4, 0}});
   // Observations between the nodes keep the GWR from joining 2 and 3 itself
   // (each one's best and second best are 1-2 or 3-4).
   const std::vector<Vec2> east{{0.1, 0}, {0.9, 0}, {2.1, 0}, {2.9, 0}};
