@@ -76,16 +76,25 @@ void MotionPatterns::observe(const std::vector<Track>& tracks) {
       // A new object, or a new trajectory of it: a fresh belief.
       MotionFilterConfig fc = config_.filter;
       fc.seed = config_.filter.seed + t.id;
-      Follow f{c, t.trajectory.front().t, t.time, 0, std::make_unique<MotionFilter>(hmm->model(), fc)};
+      Follow f{c, t.trajectory.front().t, t.time, 0, std::make_unique<MotionFilter>(hmm->model(), fc), {}};
       it = filters_.insert_or_assign(t.id, std::move(f)).first;
     }
     Follow& f = it->second;
-    if (f.filter->sharedModel() != hmm->model()) f.filter->rebase(hmm->model());  // learnt meanwhile
-    if (t.time < f.next_step) continue;
-    f.filter->observe(t.position());
-    f.last_step = t.time;
-    // Steps stay on their grid unless the track fell a whole step behind.
-    f.next_step = t.time - f.next_step < step ? f.next_step + step : t.time + step;
+    bool changed = false;
+    if (f.filter->sharedModel() != hmm->model()) {
+      f.filter->rebase(hmm->model());  // learnt meanwhile
+      changed = true;
+    }
+    if (t.time >= f.next_step) {
+      f.filter->observe(t.position());
+      f.last_step = t.time;
+      // Steps stay on their grid unless the track fell a whole step behind.
+      f.next_step = t.time - f.next_step < step ? f.next_step + step : t.time + step;
+      changed = true;
+    }
+    // Forecasts go out ten times a second, the belief changes twice: the
+    // prediction is made when it does.
+    if (changed) f.ahead = predictMotion(*f.filter, config_.prediction);
   }
 }
 
@@ -95,7 +104,7 @@ std::optional<MotionForecast> MotionPatterns::forecast(const Track& track) const
   const Follow& f = it->second;
   MotionForecast out;
   const double track_spread2 = track.P.topLeftCorner<2, 2>().trace();
-  const auto ahead = predictMotion(*f.filter, config_.prediction);
+  const auto& ahead = f.ahead;
   for (std::size_t k = 0; k < ahead.size(); ++k) {
     out.prediction.push_back({f.last_step + fromSeconds(config_.prediction.step_s * static_cast<double>(k + 1)),
                               ahead[k].mean, std::sqrt(ahead[k].spread * ahead[k].spread + track_spread2)});

@@ -67,6 +67,7 @@ class MotionPatterns {
     TimeNs next_step;
     TimeNs last_step = 0;  // of the filter's last observation
     std::unique_ptr<MotionFilter> filter;
+    std::vector<PredictedPoint> ahead;  // predictMotion of the filter as it is now
   };
   bool usable(const GrowingHmm* hmm) const { return hmm != nullptr && hmm->learnt() >= config_.min_learnt; }
 
