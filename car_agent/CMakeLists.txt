@@ -19,6 +19,7 @@ add_library(avp_car STATIC
   src/itinerary_follower.cpp
   src/parking_manoeuvre.cpp
   src/place_manoeuvres.cpp
+  src/zone_stop.cpp
   src/navigator.cpp
   src/localisation_filter.cpp
   src/mission.cpp

@@ -16,6 +16,7 @@
 #include "avp/car/localisation_filter.hpp"
 #include "avp/car/mission.hpp"
 #include "avp/car/navigator.hpp"
+#include "avp/car/zone_stop.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/shutdown.hpp"
 #include "avp/dds/writer.hpp"
@@ -407,9 +408,8 @@ class CarNode {
       if (navigator_->stopped() && destination_ == "pick-up") {
         navigator_->resume();
       } else {
-        PlanGoal goal;
-        goal.pose = points.back();
-        goal.tolerance_m = 1.0;
+        const PlanGoal goal = zoneStop(premises_->pick_up, points.back().heading(), params_, kZoneMargin);
+        points = itineraryIntoZone(std::move(points), premises_->pick_up);
         const Place* from = premises_->findPlace(mission_.placeId());
         const bool in_place = from != nullptr && from->footprint().contains(params_.centreOf(ego.pose()).translation());
         navigator_->toPose(points, goal, in_place ? from : nullptr, ego.pose());
@@ -420,9 +420,10 @@ class CarNode {
   }
 
   void report(const VehicleState& ego) {
-    // In the pick-up zone and at rest is there, wherever the planner's goal.
+    // In the pick-up zone (the middle far enough inside for the world to
+    // agree) and at rest is there, whatever the navigator says.
     if (driving_ == Drive::kToPickup && mission_.state() != MissionState::kAtPickup && std::abs(ego.speed) < 0.2 &&
-        premises_->pick_up.area.contains(params_.centreOf(ego.pose()).translation())) {
+        middleInZone(premises_->pick_up, ego.pose(), params_, kZoneMargin)) {
       spdlog::info("{}: at the pick-up zone", o_.id);
       mission_.atPickup();
       return;
@@ -443,9 +444,11 @@ class CarNode {
           // the server marks the place occupied.
           publishStatus(MissionState::kParked);
           if (mission_.drive() == Drive::kToPickup) destination_changed_ = true;
-        } else if (driving_ == Drive::kToPickup && mission_.state() != MissionState::kAtPickup) {
-          spdlog::info("{}: at the pick-up zone", o_.id);
-          mission_.atPickup();
+        } else if (driving_ == Drive::kToPickup && mission_.state() != MissionState::kAtPickup && !warned_outside_) {
+          // The stop's tolerances keep its middle inside the zone; a car
+          // here stands short of it, and says so rather than arriving.
+          spdlog::warn("{}: stopped at the pick-up goal but not inside the zone", o_.id);
+          warned_outside_ = true;
         }
         break;
       case NavPhase::kIdle:
@@ -545,6 +548,10 @@ class CarNode {
   std::size_t static_points_ = 0;
   TimeNs next_status_ = 0, next_diagnostics_ = 0;
   MissionState last_reported_ = MissionState::kArrived;
+  bool warned_outside_ = false;
+  // m: how far inside the pick-up zone the estimated middle must be (the
+  // world judges the true one; the localisation's error stays well below).
+  static constexpr double kZoneMargin = 0.5;
   std::map<FixOutcome, std::uint64_t> fix_outcomes_;
   std::unique_ptr<dds::Writer<avp_msg::CarStatus>> status_;
   std::unique_ptr<dds::Writer<avp_msg::ParkingRequest>> requests_;

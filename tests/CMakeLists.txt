@@ -118,7 +118,8 @@ add_executable(avp_car_tests car/bof_test.cpp car/bof_outputs_test.cpp car/bof_r
   car/navigator_test.cpp car/future_sources_test.cpp car/point_buckets_test.cpp)
 target_link_libraries(avp_car_tests PRIVATE avp::car avp::sim GTest::gtest_main avp::warnings)
 target_include_directories(avp_car_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/car)
-target_compile_definitions(avp_car_tests PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
+target_compile_definitions(avp_car_tests PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto"
+  AVP_SMALL_MAP="${AVP_SOURCE_ROOT}/deploy/maps/small.textproto")
 gtest_discover_tests(avp_car_tests DISCOVERY_TIMEOUT 60)
 # The car agent as a process, with avp_world and parking_server. Domains 170..179.
 add_executable(avp_car_process_tests car/car_agent_process_test.cpp)

@@ -4,7 +4,10 @@
 // parked).
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "avp/car/navigator.hpp"
+#include "avp/car/zone_stop.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/world.hpp"
 
@@ -111,6 +114,62 @@ TEST(Navigator, LeavesAPlaceInReverseAndDrivesDownTheAisle) {
   ASSERT_TRUE(loop.run(90.0));
   EXPECT_LT(loop.min_speed, -0.2);  // it reversed out
   EXPECT_LT((loop.world.car("ego")->state().pose().translation() - goal.pose.translation()).norm(), 1.0);
+  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+}
+
+// Every pose the pick-up stop accepts (drawn at random within its
+// tolerances, and its four extreme corners) has the car's middle 0.5 m or
+// more inside the zone, on both maps' zones.
+TEST(ZoneStop, EveryAcceptedPoseHasTheMiddleInsideTheZoneByTheMargin) {
+  const VehicleParams params;
+  for (const char* map : {AVP_DEFAULT_MAP, AVP_SMALL_MAP}) {
+    const Zone zone = loadPremisesFile(map)->pick_up;
+    const PlanGoal goal = zoneStop(zone, M_PI, params, 0.5);
+    ASSERT_TRUE(goal.heading_matters);
+    EXPECT_TRUE(middleInZone(zone, goal.pose, params, 0.5));
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    int accepted = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const bool extreme = k < 4;
+      const double r = extreme ? goal.tolerance_m : goal.tolerance_m * std::abs(unit(rng));
+      const double bearing = extreme ? (k % 2) * M_PI / 2 : M_PI * unit(rng);
+      const double dh = extreme ? (k < 2 ? 1 : -1) * goal.tolerance_rad : goal.tolerance_rad * unit(rng);
+      const Pose2 p(goal.pose.x() + r * std::cos(bearing), goal.pose.y() + r * std::sin(bearing),
+                    goal.pose.heading() + dh);
+      if (!goalSatisfied(goal, p)) continue;
+      ++accepted;
+      ASSERT_TRUE(middleInZone(zone, p, params, 0.5)) << map << ": " << p.x() << ", " << p.y() << ", " << p.heading();
+    }
+    EXPECT_GT(accepted, 19000);
+    // Not vacuous: 1.1 m to the side of the stop is outside.
+    EXPECT_FALSE(middleInZone(zone, goal.pose * Pose2(0.0, 1.1, 0.0), params, 0.5));
+  }
+}
+
+TEST(ZoneStop, TheItineraryEndsWhereItEntersTheZone) {
+  const Zone zone = loadPremisesFile(AVP_DEFAULT_MAP)->pick_up;  // x 0.5..6.5, y 24.15..27.15
+  std::vector<Pose2> itinerary;
+  for (double x = 12.0; x >= 3.0; x -= 1.0) itinerary.emplace_back(x, 25.65, M_PI);
+  const std::vector<Pose2> into = itineraryIntoZone(itinerary, zone);
+  ASSERT_EQ(into.size(), 6u);  // 12 .. 7
+  EXPECT_DOUBLE_EQ(into.back().x(), 7.0);
+  EXPECT_EQ(itineraryIntoZone({Pose2(3.0, 25.65, M_PI)}, zone).size(), 1u);
+}
+
+// Down the northern aisle to the pick-up: the car stops with its true middle
+// inside the zone, as the world would collect it.
+TEST(Navigator, StopsInThePickUpZoneFromTheAisle) {
+  Loop loop(VehicleState{20.0, 25.65, M_PI, 0.0, 0.0});
+  const Zone& zone = loop.premises.pick_up;
+  std::vector<Pose2> itinerary;
+  for (double x = 20.0; x >= 3.5; x -= 0.5) itinerary.emplace_back(x, 25.65, M_PI);
+  const PlanGoal goal = zoneStop(zone, M_PI, loop.config.vehicle, 0.5);
+  loop.navigator->toPose(itineraryIntoZone(itinerary, zone), goal);
+  ASSERT_TRUE(loop.run(90.0));
+  const sim::SimCar& car = *loop.world.car("ego");
+  EXPECT_TRUE(zone.area.shrunk(0.5).contains(car.footprint().pose().translation()))
+      << car.footprint().pose().x() << ", " << car.footprint().pose().y();
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
