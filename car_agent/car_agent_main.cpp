@@ -16,6 +16,7 @@
 #include "avp/car/localisation_filter.hpp"
 #include "avp/car/mission.hpp"
 #include "avp/car/navigator.hpp"
+#include "avp/car/premises_obstacles.hpp"
 #include "avp/car/zone_stop.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/shutdown.hpp"
@@ -185,12 +186,7 @@ class CarNode {
     if (premises_) return;  // the map does not change under a running car
     premises_ = std::move(p);
     context_.premises = &*premises_;
-    std::vector<Polygon> statics;
-    for (const Wall& wall : premises_->walls) {
-      for (const OrientedBox& segment : wall.segments()) statics.push_back(segment.toPolygon());
-    }
-    for (const Obstacle& obstacle : premises_->obstacles) statics.push_back(obstacle.shape);
-    future_ = std::make_unique<FutureModel>(StaticObstacleField(premises_->bounds, statics, 0.025),
+    future_ = std::make_unique<FutureModel>(StaticObstacleField(premises_->bounds, premisesObstacles(*premises_), 0.025),
                                             carCover(params_, kCarMargin));
     future_->setSpeedMargin(kSpeedMargin);
     PmpConfig pc;

@@ -131,7 +131,8 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     const double d = (ego.pose().translation() - final_.pose.translation()).norm();
     to_place_.observe(d, now, 0.1);
     const bool near_place = follower_->inPrecisePart() || d < config_.retry_within_m;
-    if (near_place && to_place_.stalledFor(now) > config_.retry_after_s && alone) {
+    const double stalled = to_place_.stalledFor(now);
+    if (near_place && stalled > config_.retry_after_s && (alone || stalled > config_.crowd_patience_s)) {
       const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
       if (driver_->commitPath(back.path, config_.manoeuvre_speed, ego, now, true)) {
         ++retries_;
@@ -154,7 +155,8 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     // car faces the wrong way, or is wedged): a Reeds-Shepp path, cusps and
     // all, to the local goal on the itinerary's heading (a three-point turn).
     along_.observe(follower_->remaining(), now, 0.2);
-    if (along_.stalledFor(now) > config_.unstick_after_s && alone) {
+    const double stalled = along_.stalledFor(now);
+    if (stalled > config_.unstick_after_s && (alone || stalled > config_.crowd_patience_s)) {
       const auto turn = reedsShepp(ego.pose(), goal.pose, 1.02 * model_.params().minTurningRadius(), 0.25);
       if (driver_->commitPath(turn.path, config_.manoeuvre_speed, ego, now, true)) ++unsticks_;
       along_.restart(now);

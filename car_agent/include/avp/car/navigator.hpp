@@ -28,6 +28,11 @@ struct NavigatorConfig {
   // Along the itinerary, no 0.2 m of progress for this long with nothing
   // moving near: a Reeds-Shepp path (cusps allowed) to the local goal.
   double unstick_after_s = 8.0;
+  // Stalled this long with people about, the remedies above go ahead all the
+  // same: near a crowd's path (the drop-off's door) someone is always within
+  // `retry_clear_m`, and waiting got the car nowhere. Their paths are
+  // committed only where the model of the future finds them free.
+  double crowd_patience_s = 30.0;
   // The manoeuvre is planned again (with what the car has seen of the
   // place's neighbours) once the car is this near the place (0: never).
   double refresh_within_m = 10.0;
