@@ -249,5 +249,47 @@ TEST(Navigator, LeavesAPlaceForThePickUpWithoutTakingTheFootpath) {
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
+// Facing the wrong way down aisle 1 with someone standing in an empty place
+// 3 m off: the Reeds-Shepp turn waits while that person might move, and
+// goes ahead after 30 s without progress (someone near a door always is).
+TEST(Navigator, TurnsRoundAfterWaitingThirtySecondsWithSomeoneNear) {
+  for (const bool patient : {true, false}) {
+    Loop loop(VehicleState{30.0, 8.55, M_PI, 0.0, 0.0});
+    if (!patient) {
+      NavigatorConfig nc;
+      nc.crowd_patience_s = std::numeric_limits<double>::infinity();
+      PmpConfig pc;
+      pc.max_nodes = 150;
+      pc.max_wall_s = 0.0;
+      pc.horizon_s = 8.0;
+      loop.navigator = std::make_unique<Navigator>(loop.model, *loop.future, pc, nc);
+    }
+    PredictedObstacle person;
+    person.id = "someone";
+    person.body = DiscCover::ofDisc(0.35);
+    person.path = {{0.0, Pose2(28.0, 13.5, 0.0)}, {1e6, Pose2(28.0, 13.5, 0.0)}};
+    loop.future->setMovingObstacles({person});
+    std::vector<Pose2> itinerary;
+    for (double x = 30.0; x <= 50.0; x += 1.0) itinerary.emplace_back(x, 8.55, 0.0);
+    PlanGoal goal;
+    goal.pose = itinerary.back();
+    loop.navigator->toPose(itinerary, goal);
+    double first_unstick_s = -1.0;
+    loop.watch = [&](const sim::SimCar&) {
+      if (first_unstick_s < 0.0 && loop.navigator->unsticks() > 0) first_unstick_s = toSeconds(loop.world.now());
+    };
+    const bool arrived = loop.run(patient ? 90.0 : 60.0);
+    if (patient) {
+      const VehicleState end = loop.world.car("ego")->state();
+      ASSERT_TRUE(arrived) << "at " << end.x << ", " << end.y << ", " << end.heading;
+      EXPECT_GE(first_unstick_s, 30.0);
+      EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+    } else {
+      EXPECT_FALSE(arrived);
+      EXPECT_EQ(loop.navigator->unsticks(), 0);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace avp::car
