@@ -97,6 +97,15 @@ class CarPropagator : public oc::StatePropagator {
   double step_;
 };
 
+// The speeds one plan allows, read by whichever sampler OMPL holds: its
+// RRT drops the sampler at clear() and allocates another in solve(), so
+// limits set on the sampler itself before a solve were lost (they went to
+// one already freed).
+struct SamplerLimits {
+  double forward = 2.0;  // m/s
+  double reverse = 2.0;  // m/s, a positive number
+};
+
 struct SamplerStats {
   long nodes = 0;
   long attempts = 0;
@@ -110,16 +119,20 @@ struct SamplerStats {
 class NineControlSampler : public oc::DirectedControlSampler {
  public:
   NineControlSampler(const oc::SpaceInformation* si, const VehicleModel& model, const FutureModel& future,
-                     const IcsChecker& ics, const PmpConfig& config, SamplerStats& stats)
-      : oc::DirectedControlSampler(si), model_(model), future_(future), ics_(ics), config_(config), stats_(stats) {
+                     const IcsChecker& ics, const PmpConfig& config, SamplerStats& stats, const SamplerLimits& limits)
+      : oc::DirectedControlSampler(si),
+        model_(model),
+        future_(future),
+        ics_(ics),
+        config_(config),
+        stats_(stats),
+        limits_(limits) {
     const VehicleParams& p = model.params();
     int i = 0;
     for (double a : {p.max_acceleration, 0.0, -p.max_deceleration}) {
       for (double g : {0.0, p.max_steering_rate, -p.max_steering_rate}) controls_[i++] = {a, g};
     }
   }
-
-  void setSpeedLimit(double v) { speed_limit_ = v; }
 
   unsigned int sampleTo(oc::Control* control, const ob::State* source, ob::State* dest) override {
     return sampleTo(control, nullptr, source, dest);
@@ -151,8 +164,9 @@ class NineControlSampler : public oc::DirectedControlSampler {
       for (int k = 1; k <= steps && valid; ++k) {
         s = model_.stepMidpoint(s, controls_[i], h);
         // Above the planner's speed only while slowing down to it.
-        valid = (s.speed <= speed_limit_ + 1e-9 || s.speed < s0.speed) && s.speed >= -speed_limit_ - 1e-9 &&
-                s.speed >= -p.max_reverse_speed - 1e-9 &&
+        // Likewise in reverse.
+        valid = (s.speed <= limits_.forward + 1e-9 || s.speed < s0.speed) &&
+                (s.speed >= -limits_.reverse - 1e-9 || s.speed > s0.speed) && s.speed >= -p.max_reverse_speed - 1e-9 &&
                 !future_.collides(s.pose(), t0 + k * h, s.speed);
       }
       if (!valid || t_end + model_.brakingTime(s.speed) > ics_.horizonEnd()) continue;
@@ -181,7 +195,7 @@ class NineControlSampler : public oc::DirectedControlSampler {
   const PmpConfig& config_;
   SamplerStats& stats_;
   std::array<VehicleControl, 9> controls_;
-  double speed_limit_ = 2.0;
+  const SamplerLimits& limits_;
 };
 
 class LocalGoal : public ob::GoalSampleableRegion {
@@ -239,7 +253,7 @@ struct PartialMotionPlanner::Ompl {
   oc::SpaceInformationPtr si;
   std::shared_ptr<oc::RRT> rrt;
   SamplerStats stats;
-  NineControlSampler* sampler = nullptr;  // owned by the planner
+  SamplerLimits limits;
   long ics_checks_total = 0;
   double ics_us_total = 0.0;
 };
@@ -285,9 +299,7 @@ PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const Futu
   o.si->setPropagationStepSize(config_.edge_s);
   o.si->setMinMaxControlDuration(1, 1);
   o.si->setDirectedControlSamplerAllocator([this](const oc::SpaceInformation* si) {
-    auto sampler = std::make_shared<NineControlSampler>(si, model_, future_, ics_, config_, ompl_->stats);
-    ompl_->sampler = sampler.get();
-    return sampler;
+    return std::make_shared<NineControlSampler>(si, model_, future_, ics_, config_, ompl_->stats, ompl_->limits);
   });
   o.si->setup();
   o.rrt = std::make_shared<oc::RRT>(o.si);
@@ -335,8 +347,9 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   pdef->setGoal(std::make_shared<LocalGoal>(o.si, goal, t0 + 0.5 * config_.horizon_s, 0.7 * config_.max_speed));
   o.rrt->clear();
   o.rrt->setProblemDefinition(pdef);
-  o.rrt->setup();  // allocates the sampler
-  if (o.sampler) o.sampler->setSpeedLimit(std::min(config_.max_speed, goal.max_speed));
+  o.rrt->setup();
+  o.limits.forward = std::min(config_.max_speed, goal.max_speed);
+  o.limits.reverse = o.limits.forward;
 
   o.stats = {};
   const long max_nodes = config_.max_nodes;

@@ -169,5 +169,37 @@ TEST(Pmp, ReachesAGoalInOpenSpace) {
   EXPECT_LT(plan->goal_distance, 1.0);
 }
 
+// A goal's speed limit holds in every plan of a planner, its first and those
+// after (OMPL drops the planner's sampler at each clear() and allocates
+// another: limits once set on the old one were lost), forward and reverse.
+TEST(Pmp, AGoalsSpeedLimitHoldsInEveryPlan) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  const FutureModel f(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 20)), {}), carCover(p, kMargin));
+  PmpConfig config;
+  config.max_nodes = 2000;
+  config.max_wall_s = 0.0;
+  PartialMotionPlanner pmp(model, f, config);
+  double fastest_free = 0.0;
+  for (const Pose2& goal : {Pose2(45, 10, 0), Pose2(5, 10, 0)}) {  // ahead, and behind
+    for (const double limit : {std::numeric_limits<double>::infinity(), 0.6}) {
+      PlanGoal g{goal};
+      g.max_speed = limit;
+      for (int k = 0; k < 3; ++k) {
+        const auto plan = pmp.plan({20, 10, 0, 0, 0}, 0.0, g);
+        ASSERT_TRUE(plan.has_value());
+        for (const TimedState& s : plan->trajectory) {
+          if (std::isinf(limit)) {
+            fastest_free = std::max(fastest_free, std::abs(s.state.speed));
+          } else {
+            ASSERT_LE(std::abs(s.state.speed), limit + 1e-9) << "plan " << k << " at t " << s.t;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(fastest_free, 0.9);  // not vacuous: unlimited, the plans go faster
+}
+
 }  // namespace
 }  // namespace avp::car
