@@ -76,7 +76,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   };
   for (PredictedObstacle& p : perception.movingObstacles(t, not_a_mover)) moving.push_back(std::move(p));
   future.setMovingObstacles(std::move(moving));
-  auto points = perception.occupiedPoints(self, told_of);
+  const OrientedBox inside_us = params.footprint(self).shrunk(c.own_body_point_inset_m);
+  auto points = perception.occupiedPoints(self, [&](const Vec2& q) { return told_of(q) || inside_us.contains(q); });
   const std::size_t n = points.size();
   future.setOccupiedPoints(std::move(points), perception.pointRadius());
   return n;

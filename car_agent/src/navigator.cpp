@@ -131,8 +131,7 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     const double d = (ego.pose().translation() - final_.pose.translation()).norm();
     to_place_.observe(d, now, 0.1);
     const bool near_place = follower_->inPrecisePart() || d < config_.retry_within_m;
-    const double stalled = to_place_.stalledFor(now);
-    if (near_place && stalled > config_.retry_after_s && (alone || stalled > config_.crowd_patience_s)) {
+    if (near_place && to_place_.stalledFor(now) > config_.retry_after_s && alone) {
       const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
       if (driver_->commitPath(back.path, config_.manoeuvre_speed, ego, now, true)) {
         ++retries_;

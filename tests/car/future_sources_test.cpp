@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "avp/car/future_sources.hpp"
+#include "avp/sim/laser_scanner.hpp"
 
 namespace avp::car {
 namespace {
@@ -73,6 +74,44 @@ TEST(FutureSources, TheCarParksTracksAndOtherCarsBecomeTheRightMovingObstacles) 
   }
   // The person beside the car is a moving obstacle the car touches if it turns into them.
   EXPECT_LT(future.movingClearance(self, 10.0), 1.0);
+}
+
+// Two posts the laser saw from afar; then the car stands where one of them
+// was (someone who stood there and left, the WOG not yet told): inside its
+// body it cannot be, and is dropped; the other, 0.3 m beside the car, stays.
+TEST(FutureSources, WhatTheWogHoldsInsideTheCarsOwnBodyIsNotAnObstacle) {
+  const VehicleParams params;
+  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {}, 0.05),
+                     carCover(params, 0.04));
+  CarPerception perception;
+  const Pose2 self(20.0, 10.0, 0.0);  // the body: x 19.1 .. 23.6, y 9.1 .. 10.9
+  const Vec2 under(21.0, 10.2), beside(21.0, 11.4);
+  sim::LaserConfig lc;
+  lc.range_sigma = 0.0;
+  const sim::LaserScanner laser(lc);
+  sim::Scene scene;
+  scene.circles.push_back({"under", under, 0.15, Vec2::Zero()});
+  scene.circles.push_back({"beside", beside, 0.15, Vec2::Zero()});
+  const Pose2 sensor(14.0, 14.0, 0.0);
+  for (int k = 0; k < 10; ++k) {
+    LaserObservation scan{sensor, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
+    for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
+    perception.onScan(scan, 0.1 * k);
+  }
+  const auto nearest = [&](const Vec2& q) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Vec2& p : future.occupiedPoints()) d = std::min(d, (p - q).norm());
+    return d;
+  };
+  // Seen from elsewhere, both are there.
+  updateFutureModel(future, perception, "car-1", params, Pose2(25.0, 16.0, 0.0), 1.0, {}, {});
+  ASSERT_LT(nearest(under), 0.3);
+  ASSERT_LT(nearest(beside), 0.3);
+  updateFutureModel(future, perception, "car-1", params, self, 1.0, {}, {});
+  const OrientedBox inside = params.footprint(self).shrunk(0.1);
+  for (const Vec2& p : future.occupiedPoints()) EXPECT_FALSE(inside.contains(p)) << p.x() << ", " << p.y();
+  EXPECT_GT(nearest(under), 0.3);
+  EXPECT_LT(nearest(beside), 0.3);
 }
 
 }  // namespace

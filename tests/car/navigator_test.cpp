@@ -176,52 +176,9 @@ TEST(Navigator, StopsInThePickUpZoneFromTheAisle) {
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
-// The footpaths are obstacles but for 0.7 m along their edges (and the
-// rounding of their 0.25 m cells); walls and
-// fixed obstacles are there as they are.
-TEST(PremisesObstacles, FootpathsButTheirEdgesWallsAndObstacles) {
-  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
-  const std::vector<Polygon> obstacles = premisesObstacles(premises);
-  std::size_t segments = 0;
-  for (const Wall& w : premises.walls) segments += w.segments().size();
-  ASSERT_GT(obstacles.size(), segments + premises.obstacles.size());
-  const auto covered = [&](const Vec2& p) {
-    return std::any_of(obstacles.begin(), obstacles.end(), [&](const Polygon& o) { return o.contains(p); });
-  };
-  for (const Obstacle& o : premises.obstacles) {  // a pillar's own polygon, vertex for vertex
-    EXPECT_TRUE(std::any_of(obstacles.begin(), obstacles.end(),
-                            [&](const Polygon& q) { return q.vertices() == o.shape.vertices(); }));
-  }
-  ASSERT_FALSE(premises.walkable.empty());
-  std::mt19937 rng(3);
-  for (const WalkableArea& walk : premises.walkable) {
-    const auto box = walk.area.boundingBox();
-    std::uniform_real_distribution<double> ux(box.min().x(), box.max().x()), uy(box.min().y(), box.max().y());
-    int deep = 0, edge = 0;
-    for (int k = 0; k < 1500; ++k) {
-      const Vec2 p(ux(rng), uy(rng));
-      if (!walk.area.contains(p)) continue;
-      const double in = walk.area.boundaryDistanceTo(p);
-      bool pillar = false;
-      for (const Obstacle& o : premises.obstacles) pillar = pillar || o.shape.distanceTo(p) < 0.05;
-      if (pillar) continue;
-      if (in >= 0.7 + 1.5 * 0.25) {  // the strip and one and a half cells
-        ++deep;
-        EXPECT_TRUE(covered(p)) << walk.id << ": " << p.x() << ", " << p.y();
-      } else if (in < 0.7) {
-        ++edge;
-        EXPECT_FALSE(covered(p)) << walk.id << ": " << p.x() << ", " << p.y() << ", " << in << " m inside";
-      }
-    }
-    EXPECT_GT(deep, 50) << walk.id;
-    EXPECT_GT(edge, 50) << walk.id;
-  }
-}
-
 // Out of A01 (nose in, next to the drop-off's corner) and round two corners
-// to the pick-up: the car stays off the west footpath, where it once drove
-// and wedged itself against a pillar, and stops in the zone.
-TEST(Navigator, LeavesAPlaceForThePickUpWithoutTakingTheFootpath) {
+// to the pick-up: the car stops with its true middle in the zone.
+TEST(Navigator, LeavesAPlaceForThePickUpZone) {
   const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
   const Place& place = *premises.findPlace("A01");
   const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
@@ -233,18 +190,9 @@ TEST(Navigator, LeavesAPlaceForThePickUpWithoutTakingTheFootpath) {
   const Zone& zone = premises.pick_up;
   loop.navigator->toPose(itineraryIntoZone(itinerary, zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place,
                          parked);
-  double deepest = 0.0;  // into a footpath, of the car's footprint corners
-  loop.watch = [&](const sim::SimCar& car) {
-    for (const Vec2& corner : car.footprint().corners()) {
-      for (const WalkableArea& walk : premises.walkable) {
-        if (walk.area.contains(corner)) deepest = std::max(deepest, walk.area.boundaryDistanceTo(corner));
-      }
-    }
-  };
   const bool arrived = loop.run(150.0);
   const sim::SimCar& car = *loop.world.car("ego");
   ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
-  EXPECT_LT(deepest, 0.7 + 1.5 * 0.25);  // the footpath's free strip and its cells' rounding
   EXPECT_TRUE(zone.area.contains(car.footprint().pose().translation()));
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }

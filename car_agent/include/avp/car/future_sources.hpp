@@ -37,6 +37,11 @@ struct FutureSourcesConfig {
   // the model (with 0.6 m, cars drove into people waiting at the pick-up
   // zone, whom the BOF, seeing no motion, and the WOG, not yet, missed).
   double own_body_margin_m = 0.0;
+  // What the WOG holds inside the car's own body, this far from its sides
+  // or more, is not there (the car would have hit it): cells marked before
+  // the car came, by someone who stood there. Kept, they put the car in
+  // collision with its own model, where no plan starts, for good.
+  double own_body_point_inset_m = 0.1;
   // The BOF's movers count near the car only (its own short-range view;
   // farther, the car park's tracks say more), and away from the map's walls.
   double bof_mover_range_m = 10.0;

@@ -28,10 +28,12 @@ struct NavigatorConfig {
   // Along the itinerary, no 0.2 m of progress for this long with nothing
   // moving near: a Reeds-Shepp path (cusps allowed) to the local goal.
   double unstick_after_s = 8.0;
-  // Stalled this long with people about, the remedies above go ahead all the
-  // same: near a crowd's path (the drop-off's door) someone is always within
-  // `retry_clear_m`, and waiting got the car nowhere. Their paths are
-  // committed only where the model of the future finds them free.
+  // Stalled this long along the itinerary with people about, the Reeds-Shepp
+  // remedy goes ahead all the same: near a crowd's path (the drop-off's
+  // door) someone is always within `retry_clear_m`, and waiting got the car
+  // nowhere. Its path is committed only where the model of the future finds
+  // it free. (Not the retry into a place: backing out among people with
+  // this patience, a car was walked into at 0.09 m/s.)
   double crowd_patience_s = 30.0;
   // The manoeuvre is planned again (with what the car has seen of the
   // place's neighbours) once the car is this near the place (0: never).
