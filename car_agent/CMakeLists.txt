@@ -20,7 +20,6 @@ add_library(avp_car STATIC
   src/parking_manoeuvre.cpp
   src/place_manoeuvres.cpp
   src/zone_stop.cpp
-  src/premises_obstacles.cpp
   src/navigator.cpp
   src/localisation_filter.cpp
   src/mission.cpp

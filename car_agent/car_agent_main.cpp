@@ -16,7 +16,6 @@
 #include "avp/car/localisation_filter.hpp"
 #include "avp/car/mission.hpp"
 #include "avp/car/navigator.hpp"
-#include "avp/car/premises_obstacles.hpp"
 #include "avp/car/zone_stop.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/shutdown.hpp"
@@ -186,7 +185,7 @@ class CarNode {
     if (premises_) return;  // the map does not change under a running car
     premises_ = std::move(p);
     context_.premises = &*premises_;
-    future_ = std::make_unique<FutureModel>(StaticObstacleField(premises_->bounds, premisesObstacles(*premises_), 0.025),
+    future_ = std::make_unique<FutureModel>(StaticObstacleField(premises_->bounds, premises_->solids(), 0.025),
                                             carCover(params_, kCarMargin));
     future_->setSpeedMargin(kSpeedMargin);
     PmpConfig pc;

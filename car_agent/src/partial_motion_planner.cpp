@@ -97,13 +97,12 @@ class CarPropagator : public oc::StatePropagator {
   double step_;
 };
 
-// The speeds one plan allows, read by whichever sampler OMPL holds: its
-// RRT drops the sampler at clear() and allocates another in solve(), so
-// limits set on the sampler itself before a solve were lost (they went to
-// one already freed).
+// The speed one plan allows (m/s, either way), read by whichever sampler
+// OMPL holds: its RRT drops the sampler at clear() and allocates another in
+// solve(), so a limit set on the sampler itself before a solve was lost (it
+// went to one already freed).
 struct SamplerLimits {
-  double forward = 2.0;  // m/s
-  double reverse = 2.0;  // m/s, a positive number
+  double speed = 2.0;
 };
 
 struct SamplerStats {
@@ -165,8 +164,8 @@ class NineControlSampler : public oc::DirectedControlSampler {
         s = model_.stepMidpoint(s, controls_[i], h);
         // Above the planner's speed only while slowing down to it.
         // Likewise in reverse.
-        valid = (s.speed <= limits_.forward + 1e-9 || s.speed < s0.speed) &&
-                (s.speed >= -limits_.reverse - 1e-9 || s.speed > s0.speed) && s.speed >= -p.max_reverse_speed - 1e-9 &&
+        valid = (s.speed <= limits_.speed + 1e-9 || s.speed < s0.speed) &&
+                (s.speed >= -limits_.speed - 1e-9 || s.speed > s0.speed) && s.speed >= -p.max_reverse_speed - 1e-9 &&
                 !future_.collides(s.pose(), t0 + k * h, s.speed);
       }
       if (!valid || t_end + model_.brakingTime(s.speed) > ics_.horizonEnd()) continue;
@@ -348,8 +347,7 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   o.rrt->clear();
   o.rrt->setProblemDefinition(pdef);
   o.rrt->setup();
-  o.limits.forward = std::min(config_.max_speed, goal.max_speed);
-  o.limits.reverse = o.limits.forward;
+  o.limits.speed = std::min(config_.max_speed, goal.max_speed);
 
   o.stats = {};
   const long max_nodes = config_.max_nodes;

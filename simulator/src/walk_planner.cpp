@@ -15,11 +15,7 @@ WalkPlanner::WalkPlanner(const Premises& premises, const std::vector<OrientedBox
   width_ = static_cast<int>(std::ceil(size.x() / resolution));
   height_ = static_cast<int>(std::ceil(size.y() / resolution));
   free_.assign(static_cast<std::size_t>(width_) * height_, 1);
-  std::vector<Polygon> solids;
-  for (const Wall& wall : premises.walls) {
-    for (const OrientedBox& s : wall.segments()) solids.push_back(s.toPolygon());
-  }
-  for (const Obstacle& o : premises.obstacles) solids.push_back(o.shape);
+  std::vector<Polygon> solids = premises.solids();
   for (const OrientedBox& car : parked_cars) solids.push_back(car.toPolygon());
   // A cell is blocked when its centre is within `radius` of a solid.
   for (const Polygon& solid : solids) {

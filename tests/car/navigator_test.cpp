@@ -8,7 +8,6 @@
 #include <random>
 
 #include "avp/car/navigator.hpp"
-#include "avp/car/premises_obstacles.hpp"
 #include "avp/car/zone_stop.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/world.hpp"
@@ -33,17 +32,17 @@ struct Loop {
   std::vector<NavPhase> phases;
   std::function<void(const sim::SimCar&)> watch;  // after every physics step
 
-  explicit Loop(const VehicleState& start) {
+  explicit Loop(const VehicleState& start, NavigatorConfig nc = {}) {
     world.spawnCar("ego", start);
     // What the car agent keeps out of (the world has no parked cars here).
-    future = std::make_unique<FutureModel>(StaticObstacleField(premises.bounds, premisesObstacles(premises), 0.025),
+    future = std::make_unique<FutureModel>(StaticObstacleField(premises.bounds, premises.solids(), 0.025),
                                            carCover(config.vehicle, 0.04));
     future->setSpeedMargin(0.08);
     PmpConfig pc;
     pc.max_nodes = 150;
     pc.max_wall_s = 0.0;
     pc.horizon_s = 8.0;
-    navigator = std::make_unique<Navigator>(model, *future, pc);
+    navigator = std::make_unique<Navigator>(model, *future, pc, nc);
   }
 
   // Until the navigator has arrived, or the time limit.
@@ -202,16 +201,9 @@ TEST(Navigator, LeavesAPlaceForThePickUpZone) {
 // goes ahead after 30 s without progress (someone near a door always is).
 TEST(Navigator, TurnsRoundAfterWaitingThirtySecondsWithSomeoneNear) {
   for (const bool patient : {true, false}) {
-    Loop loop(VehicleState{30.0, 8.55, M_PI, 0.0, 0.0});
-    if (!patient) {
-      NavigatorConfig nc;
-      nc.crowd_patience_s = std::numeric_limits<double>::infinity();
-      PmpConfig pc;
-      pc.max_nodes = 150;
-      pc.max_wall_s = 0.0;
-      pc.horizon_s = 8.0;
-      loop.navigator = std::make_unique<Navigator>(loop.model, *loop.future, pc, nc);
-    }
+    NavigatorConfig nc;
+    if (!patient) nc.crowd_patience_s = std::numeric_limits<double>::infinity();
+    Loop loop(VehicleState{30.0, 8.55, M_PI, 0.0, 0.0}, nc);
     PredictedObstacle person;
     person.id = "someone";
     person.body = DiscCover::ofDisc(0.35);

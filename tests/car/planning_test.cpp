@@ -153,14 +153,25 @@ TEST(Pmp, ACutBudgetStillGivesASafeMotion) {
   }
 }
 
-TEST(Pmp, ReachesAGoalInOpenSpace) {
+// A planner with 2,000 nodes a cycle in an empty rectangle from (0, 0) to `far`.
+struct OpenSpace {
+  explicit OpenSpace(const Vec2& far)
+      : f(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), far), {}), carCover(p, kMargin)), pmp(model, f, budget()) {}
+  static PmpConfig budget() {
+    PmpConfig config;
+    config.max_nodes = 2000;
+    config.max_wall_s = 0.0;
+    return config;
+  }
   const VehicleParams p;
-  const VehicleModel model(p);
-  const FutureModel f(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(40, 20)), {}), carCover(p, kMargin));
-  PmpConfig config;
-  config.max_nodes = 2000;
-  config.max_wall_s = 0.0;
-  PartialMotionPlanner pmp(model, f, config);
+  const VehicleModel model{p};
+  const FutureModel f;
+  PartialMotionPlanner pmp;
+};
+
+TEST(Pmp, ReachesAGoalInOpenSpace) {
+  OpenSpace space(Vec2(40, 20));
+  PartialMotionPlanner& pmp = space.pmp;
   // 5 m ahead from rest: 2 s to reach 2 m/s, then cruising; the partial
   // motion and its braking must end within the 5 s horizon.
   const auto plan = pmp.plan({5, 10, 0, 0, 0}, 0.0, PlanGoal{Pose2(10, 10, 0)});
@@ -173,13 +184,8 @@ TEST(Pmp, ReachesAGoalInOpenSpace) {
 // after (OMPL drops the planner's sampler at each clear() and allocates
 // another: limits once set on the old one were lost), forward and reverse.
 TEST(Pmp, AGoalsSpeedLimitHoldsInEveryPlan) {
-  const VehicleParams p;
-  const VehicleModel model(p);
-  const FutureModel f(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 20)), {}), carCover(p, kMargin));
-  PmpConfig config;
-  config.max_nodes = 2000;
-  config.max_wall_s = 0.0;
-  PartialMotionPlanner pmp(model, f, config);
+  OpenSpace space(Vec2(60, 20));
+  PartialMotionPlanner& pmp = space.pmp;
   double fastest_free = 0.0;
   for (const Pose2& goal : {Pose2(45, 10, 0), Pose2(5, 10, 0)}) {  // ahead, and behind
     for (const double limit : {std::numeric_limits<double>::infinity(), 0.6}) {

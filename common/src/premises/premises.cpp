@@ -17,6 +17,15 @@ std::vector<OrientedBox> Wall::segments() const {
   return out;
 }
 
+std::vector<Polygon> Premises::solids() const {
+  std::vector<Polygon> out;
+  for (const Wall& wall : walls) {
+    for (const OrientedBox& segment : wall.segments()) out.push_back(segment.toPolygon());
+  }
+  for (const Obstacle& obstacle : obstacles) out.push_back(obstacle.shape);
+  return out;
+}
+
 const Place* Premises::findPlace(std::string_view place_id) const {
   const auto it = std::find_if(places.begin(), places.end(), [&](const Place& p) { return p.id == place_id; });
   return it == places.end() ? nullptr : &*it;

@@ -98,6 +98,9 @@ struct Premises {
   std::vector<InfrastructureSensor> sensors;
 
   const Place* findPlace(std::string_view place_id) const;
+  // What nothing drives or walks through: the walls (a box per segment)
+  // and the fixed obstacles, as polygons.
+  std::vector<Polygon> solids() const;
 };
 
 std::string_view toString(PlaceKind kind);
