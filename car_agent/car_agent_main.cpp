@@ -403,7 +403,7 @@ class CarNode {
       if (navigator_->stopped() && destination_ == "pick-up") {
         navigator_->resume();
       } else {
-        const PlanGoal goal = zoneStop(premises_->pick_up, points.back().heading(), params_, kZoneMargin);
+        const PlanGoal goal = zoneStop(premises_->pick_up, points.back().heading(), params_, kZoneStopMargin);
         points = itineraryIntoZone(std::move(points), premises_->pick_up);
         const Place* from = premises_->findPlace(mission_.placeId());
         const bool in_place = from != nullptr && from->footprint().contains(params_.centreOf(ego.pose()).translation());
@@ -415,10 +415,13 @@ class CarNode {
   }
 
   void report(const VehicleState& ego) {
-    // In the pick-up zone (the middle far enough inside for the world to
-    // agree) and at rest is there, whatever the navigator says.
+    // In the pick-up zone and at rest is there, whatever the navigator
+    // says: the middle far enough inside for the world, which judges the
+    // true one, to agree (3 sigma of the localisation), and no farther, or a
+    // car standing near the zone's edge is collected without having said so.
+    const double margin = std::max(kMinZoneMargin, 3.0 * localisation_.positionSigma());
     if (driving_ == Drive::kToPickup && mission_.state() != MissionState::kAtPickup && std::abs(ego.speed) < 0.2 &&
-        middleInZone(premises_->pick_up, ego.pose(), params_, kZoneMargin)) {
+        middleInZone(premises_->pick_up, ego.pose(), params_, margin)) {
       spdlog::info("{}: at the pick-up zone", o_.id);
       mission_.atPickup();
       return;
@@ -544,9 +547,11 @@ class CarNode {
   TimeNs next_status_ = 0, next_diagnostics_ = 0;
   MissionState last_reported_ = MissionState::kArrived;
   bool warned_outside_ = false;
-  // m: how far inside the pick-up zone the estimated middle must be (the
-  // world judges the true one; the localisation's error stays well below).
-  static constexpr double kZoneMargin = 0.5;
+  // m: the pick-up stop keeps the middle this far inside the zone (more
+  // than the localisation is ever off by), and the arrival asks at least
+  // kMinZoneMargin.
+  static constexpr double kZoneStopMargin = 0.5;
+  static constexpr double kMinZoneMargin = 0.1;
   std::map<FixOutcome, std::uint64_t> fix_outcomes_;
   std::unique_ptr<dds::Writer<avp_msg::CarStatus>> status_;
   std::unique_ptr<dds::Writer<avp_msg::ParkingRequest>> requests_;
