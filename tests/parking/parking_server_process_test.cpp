@@ -402,16 +402,23 @@ TEST(ParkingServerProcess, KilledMidStreamAndRestartedItKeepsEveryAcknowledgedAs
   ASSERT_GE(acknowledged.size(), 5u);
   auto server = startServer(kDomain, dir);
   Client after(kDomain);
-  // The restarted server republishes its state: every answer seen before the kill is there, unchanged.
+  // The restarted server republishes its state: every answer seen before the kill is there, unchanged,
+  // and so is its place's holder. Assignments and places are two topics: wait for both.
+  const auto republished = [&] {
+    for (const auto& [car, a] : acknowledged)
+      if (!after.answers.contains(car) || !after.place_states.contains(a.place_id)) return false;
+    return true;
+  };
   EXPECT_TRUE(eventually([&] {
     std::lock_guard lock(after.mutex);
-    return after.answers.size() >= acknowledged.size();
+    return republished();
   }, 15s));
   std::lock_guard lock(after.mutex);
   for (const auto& [car, a] : acknowledged) {
     ASSERT_TRUE(after.answers.contains(car)) << car << " was acknowledged before the kill but is gone";
     EXPECT_EQ(after.answers.at(car).place_id, a.place_id) << car;
     EXPECT_EQ(after.answers.at(car).revision, a.revision) << car;
+    ASSERT_TRUE(after.place_states.contains(a.place_id)) << a.place_id << " not republished";
     EXPECT_EQ(after.place_states.at(a.place_id).car_id, car);
   }
 }
