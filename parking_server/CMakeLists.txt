@@ -15,6 +15,7 @@ add_library(avp_parking STATIC
   src/parking_service.cpp
   src/assignment.cpp
   src/multi_target_tracker.cpp
+  src/car_fixes.cpp
   src/grow_when_required.cpp
   src/growing_hmm.cpp
   src/motion_model.cpp

@@ -16,6 +16,7 @@
 #include "avp/dds/reader.hpp"
 #include "avp/dds/shutdown.hpp"
 #include "avp/dds/writer.hpp"
+#include "avp/parking/car_fixes.hpp"
 #include "avp/parking/group_commit.hpp"
 #include "avp/parking/motion_patterns.hpp"
 #include "avp/parking/multi_target_tracker.hpp"
@@ -86,53 +87,6 @@ MovingObjects movingObjects(const MultiTargetTracker& tracker, const MotionPatte
     out.objects.push_back(std::move(o));
   }
   return out;
-}
-
-// The AVP cars among the tracks: each car's track is the confirmed vehicle
-// track nearest the middle of the car as its status reports it (the status
-// only picks the track: what is fused into the track is the infrastructure's
-// detections alone, DESIGN.md section 5.5).
-std::map<std::uint32_t, std::string> carTracks(const MultiTargetTracker& tracker,
-                                               const std::map<std::string, CarStatus>& statuses, TimeNs now) {
-  std::map<std::uint32_t, std::string> out;
-  const VehicleParams params;
-  for (const auto& [car, status] : statuses) {
-    if (now - status.stamp > fromSeconds(1.0)) continue;
-    const Pose2 middle = params.centreOf(status.state.state.pose());
-    const Track* best = nullptr;
-    double best_d = 2.5;
-    for (const Track& t : tracker.tracks()) {
-      if (!t.confirmed || t.objectClass() == ObjectClass::kPedestrian || out.contains(t.id)) continue;
-      const double d = (t.position() - middle.translation()).norm();
-      if (d < best_d) {
-        best_d = d;
-        best = &t;
-      }
-    }
-    if (best != nullptr) out[best->id] = car;
-  }
-  return out;
-}
-
-// The infrastructure's fix of a car: its track, the middle of its body (the
-// cameras see the body, not the axle), heading from the track's velocity
-// when it moves, else unknown (a huge variance).
-LocalisationFix fixOf(const Track& t, const std::string& car, TimeNs now) {
-  LocalisationFix f;
-  f.stamp = now;
-  f.car_id = car;
-  f.measured = t.time;
-  const Vec2 v = t.velocity();
-  const bool moving = v.norm() > 0.5;
-  f.pose = Pose2(t.position().x(), t.position().y(), moving ? std::atan2(v.y(), v.x()) : 0.0);
-  f.covariance.setZero();
-  // The track's own covariance, and a floor for what a constant-velocity
-  // track gets wrong about a car that turns or brakes (it lags).
-  f.covariance.topLeftCorner<2, 2>() = t.P.topLeftCorner<2, 2>() + Eigen::Matrix2d::Identity() * 0.15 * 0.15;
-  // The velocity's direction lags in turns: at least 0.2 rad of doubt.
-  f.covariance(2, 2) = moving ? std::max(0.04, t.P.bottomRightCorner<2, 2>().trace() / v.squaredNorm()) : 1e4;
-  f.source = "infrastructure";
-  return f;
 }
 
 class ServerNode {
@@ -278,7 +232,7 @@ class ServerNode {
         if (now() - last < fromSeconds(0.1)) continue;
         last = now();
         for (const Track& t : tracker_.tracks()) {
-          if (t.id == track_id) fixes_->write(dds::toIdl(fixOf(t, car, now())));
+          if (t.id == track_id) fixes_->write(dds::toIdl(fixOf(t, car, &statuses_.at(car), now())));
         }
       }
     }

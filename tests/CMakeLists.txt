@@ -91,7 +91,7 @@ endif()
 
 # ---------------------------------------------------------------- parking server
 add_executable(avp_parking_tests parking/route_planner_test.cpp parking/journal_test.cpp
-  parking/parking_service_test.cpp parking/tracker_test.cpp parking/growing_hmm_test.cpp
+  parking/parking_service_test.cpp parking/tracker_test.cpp parking/car_fixes_test.cpp parking/growing_hmm_test.cpp
   parking/motion_patterns_test.cpp)
 target_link_libraries(avp_parking_tests PRIVATE avp::parking GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_parking_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")

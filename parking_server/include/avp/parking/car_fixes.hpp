@@ -1,0 +1,33 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "avp/parking/multi_target_tracker.hpp"
+#include "avp/protocol/messages.hpp"
+
+namespace avp::parking {
+
+// The AVP cars among the tracks: each car's track is the confirmed vehicle
+// track nearest the middle of the car as its status reports it (the status
+// only picks the track: what is fused into the track is the infrastructure's
+// detections alone, DESIGN.md section 5.5). Statuses older than 1 s pick
+// nothing.
+std::map<std::uint32_t, std::string> carTracks(const MultiTargetTracker& tracker,
+                                               const std::map<std::string, CarStatus>& statuses, TimeNs now);
+
+// The infrastructure's fix of a car from its track: the middle of its body
+// (the cameras see the body, not the axle). A heading only where the track's
+// velocity can say it: the car reports that it drives (forward, or in reverse:
+// the heading is then against the velocity) and the track moves, within
+// `kFixHeadingAgreement` of the way the car reports it faces. A car at rest
+// has no heading in its track — a person walking past, taken into it for a
+// frame or two, gives it a velocity — and a heading 0.8 rad off passes the
+// localisation's gate at the floor variance (0.2 rad)^2: fused, such fixes
+// turned a standing car's estimate until it reversed into the car behind it.
+inline constexpr double kFixMovingSpeed = 0.5;          // m/s, of the track and of the car's status
+inline constexpr double kFixHeadingAgreement = 0.5;     // rad
+LocalisationFix fixOf(const Track& track, const std::string& car, const CarStatus* status, TimeNs now);
+
+}  // namespace avp::parking
