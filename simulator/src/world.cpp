@@ -105,8 +105,14 @@ void World::arrivals() {
   const TimeNs due = fromSeconds(config_.first_arrival_s + config_.arrival_interval_s * next_arrival_);
   if (now_ < due) return;
   const Zone& zone = premises_.drop_off;
+  // The zone is taken, or a car stands just past it: wait. A driver stops
+  // some way behind the car ahead — and a car that appeared 0.85 m behind
+  // one held it for good: the car agents' disc covers reach 0.56 m past a
+  // car's bumpers, margins come on top, and the car ahead found itself in
+  // collision with its model of the one behind.
+  const OrientedBox taken = zone.area.shrunk(-kArrivalHeadroom);
   for (const SimCar& c : cars_) {
-    if (c.footprint().intersects(zone.area)) return;  // the zone is taken: wait
+    if (c.footprint().intersects(taken)) return;
   }
   const OrientedBox clearance = zone.area.shrunk(-0.5);
   for (const SceneCircle& p : scene_.circles) {

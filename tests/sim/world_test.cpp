@@ -238,6 +238,27 @@ TEST(World, CarsArriveOnScheduleAndProduceSensorData) {
   EXPECT_EQ(world.cars().size(), 1u);
 }
 
+TEST(World, ACarArrivesOnlyWhenNoCarStandsJustPastTheZone) {
+  // A car standing `gap` m past the zone's far end, facing on.
+  const auto arrivalWith = [](double gap) {
+    WorldConfig config;
+    config.car_ids = {"car-1"};
+    config.first_arrival_s = 0.5;
+    config.pedestrians.count = 0;
+    World world(defaultMap(), config);
+    const Zone& zone = defaultMap().drop_off;
+    const VehicleParams& v = config.vehicle;
+    const Pose2 middle = zone.area.pose() * Pose2(0.5 * zone.area.length() + gap + 0.5 * v.length, 0.0, 0.0);
+    const Pose2 rear = v.rearAxleFor(middle);
+    EXPECT_TRUE(world.spawnCar("ahead", {rear.x(), rear.y(), rear.heading(), 0.0, 0.0}));
+    world.advanceTo(fromSeconds(2.0));
+    return world.cars().size() == 2;
+  };
+  EXPECT_FALSE(arrivalWith(0.85)) << "the gap that held the car ahead for good";
+  EXPECT_FALSE(arrivalWith(kArrivalHeadroom - 0.05));
+  EXPECT_TRUE(arrivalWith(kArrivalHeadroom + 0.05));
+}
+
 TEST(World, ScriptedActorsFollowTheirPathsAndCanBeQueriedAhead) {
   const auto scenario = loadScenarioText(R"(
       actor { id: "backing-out" kind: ACTOR_KIND_CAR

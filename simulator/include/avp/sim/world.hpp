@@ -78,6 +78,10 @@ struct CarTimeline {
   std::optional<double> retrieved_s;  // collected at the pick-up zone
 };
 
+// A car arrives at the drop-off zone only when no car stands within this
+// of the zone (m).
+inline constexpr double kArrivalHeadroom = 2.0;
+
 // The simulated car park: ground truth, sensors and the safety referee.
 // Deterministic for a seed and a sequence of commands.
 class World {
