@@ -339,10 +339,11 @@ class CarNode {
         const auto& st = navigator_->driver().stats();
         // What is nearest the car's middle, moving and standing.
         const Vec2 middle = params_.centreOf(ego.pose()).translation();
-        std::string nearest = "-";
+        std::string nearest = "-", near_ones;
         double nearest_d = std::numeric_limits<double>::infinity();
         for (const PredictedObstacle& m : future_->movingObstacles()) {
           const double d = (m.poseAt(t).translation() - middle).norm();
+          if (d < 6.0 + m.spreadAt(t)) near_ones += fmt::format(" {}@{:.1f}+-{:.1f}", m.id, d, m.spreadAt(t));
           if (d < nearest_d) {
             nearest_d = d;
             nearest = m.id;
@@ -356,8 +357,12 @@ class CarNode {
             nearest_point = p;
           }
         }
-        spdlog::debug("{}: nearest mover {} at {:.2f} m, nearest static point ({:.2f}, {:.2f})", o_.id, nearest,
-                      nearest_d, nearest_point.x(), nearest_point.y());
+        const auto [closest, gap] = future_->closestMovingObstacle(ego.pose(), t);
+        spdlog::debug("{}: nearest mover {} at {:.2f} m, nearest static point ({:.2f}, {:.2f}); movers within 6 m of it "
+                      "(+ spread):{}; the moving clearance's: {} at ({:.2f}, {:.2f}), {} path poses, gap {:.2f} m",
+                      o_.id, nearest, nearest_d, nearest_point.x(), nearest_point.y(), near_ones,
+                      closest ? closest->id : "-", closest ? closest->poseAt(t).x() : NAN,
+                      closest ? closest->poseAt(t).y() : NAN, closest ? closest->path.size() : std::size_t{0}, gap);
         spdlog::debug("{}: t {:.1f} at ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) sigma {:.2f} m, phase {}, path {}, "
                       "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} off track {} retries {}, {} static points, {} movers, "
                       "clearance static {:.2f} m moving {:.2f} m, max ms: model {:.1f} cycle {:.1f}",

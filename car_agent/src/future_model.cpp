@@ -101,7 +101,13 @@ bool FutureModel::collidesStatic(const Pose2& rear_axle, double speed) const {
 }
 
 double FutureModel::movingClearance(const Pose2& rear_axle, double t) const {
+  return closestMovingObstacle(rear_axle, t).second;
+}
+
+std::pair<const PredictedObstacle*, double> FutureModel::closestMovingObstacle(const Pose2& rear_axle,
+                                                                               double t) const {
   double gap = std::numeric_limits<double>::infinity();
+  const PredictedObstacle* closest = nullptr;
   const Vec2 o = rear_axle.translation();
   for (const PredictedObstacle& m : moving_) {
     const Pose2 pose = m.poseAt(t);
@@ -111,11 +117,15 @@ double FutureModel::movingClearance(const Pose2& rear_axle, double t) const {
     for (std::size_t j = 0; j < m.body.centres.size(); ++j) {
       const Vec2 q = pose.transformPoint(m.body.centres[j]);
       for (std::size_t i = 0; i < car_.centres.size(); ++i) {
-        gap = std::min(gap, (rear_axle.transformPoint(car_.centres[i]) - q).norm() - car_.radii[i] - m.body.radii[j] - spread);
+        const double g = (rear_axle.transformPoint(car_.centres[i]) - q).norm() - car_.radii[i] - m.body.radii[j] - spread;
+        if (g < gap) {
+          gap = g;
+          closest = &m;
+        }
       }
     }
   }
-  return gap;
+  return {closest, gap};
 }
 
 bool FutureModel::collidesMoving(const Pose2& rear_axle, double t, double speed) const {

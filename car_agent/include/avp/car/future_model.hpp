@@ -86,6 +86,8 @@ class FutureModel {
   double clearance(const Pose2& rear_axle, double t) const;
   // The same, to moving obstacles only.
   double movingClearance(const Pose2& rear_axle, double t) const;
+  // The moving obstacle that sets movingClearance (null when there is none), and its gap.
+  std::pair<const PredictedObstacle*, double> closestMovingObstacle(const Pose2& rear_axle, double t) const;
   // The same, to the map's and perception's static obstacles only.
   double staticClearance(const Pose2& rear_axle) const;
 
