@@ -257,7 +257,14 @@ class WorldNode {
       barrier_.acknowledge(a.process_id, a.tick);
     }
     inbox_.acks.clear();
-    for (const auto& [car, r] : inbox_.commands) barrier_.commandReceived(car, r.command.tick);
+    // Each command once: the inbox keeps a car's last command, and fed again
+    // it brought a car whose agent had ended back into the wait every tick
+    // (2 s a tick, for good).
+    for (const auto& [car, r] : inbox_.commands) {
+      if (fed_[car] >= r.sequence) continue;
+      fed_[car] = r.sequence;
+      barrier_.commandReceived(car, r.command.tick);
+    }
   }
 
   void awaitTick() {
@@ -335,6 +342,7 @@ class WorldNode {
   Inbox inbox_;
   DemoReferee referee_;
   std::map<std::string, std::uint64_t> applied_;
+  std::map<std::string, std::uint64_t> fed_;  // the last command sequence given to the barrier, per car
   std::uint64_t tick_ = 0;
   std::optional<Recorder> recorder_;
   std::unique_ptr<dds::Writer<avp_msg::LaserScan>> scans_;
