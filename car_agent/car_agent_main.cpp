@@ -120,7 +120,7 @@ class CarNode {
   int run() {
     spdlog::info("{}: waiting for the premises and for the car to be in the world ({} clock)", o_.id,
                  toString(o_.clock));
-    while (!dds::ShutdownSignal::requested()) {
+    while (!dds::ShutdownSignal::requested() && !handed_over_) {
       if (o_.clock == ClockMode::kLockstep) {
         std::optional<ClockTick> tick;
         {
@@ -225,8 +225,16 @@ class CarNode {
     if (!premises_) return;
     localise(taken);
     if (!localisation_.initialised()) return;
-    for (const LaserScan& s : taken.scans) perceive(s);
+    if (mission_.state() == MissionState::kAtPickup && now() - last_odometry_ > fromSeconds(kHandedOverAfterS)) {
+      // The driver has driven it off: a status from here on would be a car
+      // standing in the pick-up zone for good, in everyone else's way.
+      spdlog::info("{}: no odometry for {:.0f} s at the pick-up zone: the driver has taken the car; done", o_.id,
+                   kHandedOverAfterS);
+      handed_over_ = true;
+      return;
+    }
     if (taken.moving) moving_objects_ = std::move(*taken.moving);
+    for (const LaserScan& s : taken.scans) perceive(s);
     mission_.ready(now());
     for (const Assignment& a : taken.assignments) {
       if (mission_.onAssignment(a, now())) destination_changed_ = true;
@@ -256,6 +264,7 @@ class CarNode {
         spdlog::info("{}: in the world at the drop-off zone ({:.2f}, {:.2f})", o_.id, start.x(), start.y());
       }
       localisation_.predict({od.stamp, od.speed, od.yaw_rate});
+      last_odometry_ = std::max(last_odometry_, od.stamp);
       speed_ = od.speed;
       steering_ = od.steering;
     }
@@ -289,7 +298,13 @@ class CarNode {
     obs.angle_increment = s.angle_increment;
     obs.range_max = s.range_max;
     obs.ranges = s.ranges;
-    perception_.onScan(obs, toSeconds(s.stamp));
+    std::vector<Vec2> people;
+    for (const MovingObject& o : moving_objects_.objects) {
+      if (o.object_class == ObjectClass::kPedestrian && now() - moving_objects_.stamp < fromSeconds(1.0)) {
+        people.push_back(o.pose.translation());
+      }
+    }
+    perception_.onScan(obs, toSeconds(s.stamp), people);
   }
 
   void checkSafety() {
@@ -540,6 +555,8 @@ class CarNode {
   std::optional<TimeNs> last_scan_;
   double speed_ = 0.0, steering_ = 0.0;
   bool car_seen_ = false;
+  TimeNs last_odometry_ = 0;
+  bool handed_over_ = false;  // at the pick-up zone, and the car gone: the agent ends
   bool destination_changed_ = false;
   Drive driving_ = Drive::kHold;
   std::string destination_;
@@ -557,6 +574,9 @@ class CarNode {
   // kMinZoneMargin.
   static constexpr double kZoneStopMargin = 0.5;
   static constexpr double kMinZoneMargin = 0.1;
+  // s without odometry, at rest in the pick-up zone, after which the car has
+  // been taken away (the car sends odometry at 50 Hz).
+  static constexpr double kHandedOverAfterS = 1.0;
   std::map<FixOutcome, std::uint64_t> fix_outcomes_;
   std::unique_ptr<dds::Writer<avp_msg::CarStatus>> status_;
   std::unique_ptr<dds::Writer<avp_msg::ParkingRequest>> requests_;

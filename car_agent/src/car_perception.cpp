@@ -1,14 +1,35 @@
 #include "avp/car/car_perception.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace avp::car {
 
 CarPerception::CarPerception(PerceptionConfig config)
     : config_(config), wog_(config.wog), bof_(config.bof) {}
 
-void CarPerception::onScan(const LaserObservation& scan, double t) {
-  wog_.update(scan);
+void CarPerception::onScan(const LaserObservation& scan, double t, const std::vector<Vec2>& people) {
+  if (people.empty()) {
+    wog_.update(scan);
+  } else {
+    // A beam that hit a person says nothing to the WOG (NaN), rather than
+    // free space up to a point: what is behind the person is unseen.
+    LaserObservation standing = scan;
+    const double r2 = config_.wog_person_clearance_m * config_.wog_person_clearance_m;
+    for (std::size_t i = 0; i < standing.ranges.size(); ++i) {
+      const double range = standing.ranges[i];
+      if (!(range > 0.0) || range >= standing.range_max) continue;
+      const double a = standing.angle_min + static_cast<double>(i) * standing.angle_increment;
+      const Vec2 hit = standing.sensor.transformPoint(range * Vec2(std::cos(a), std::sin(a)));
+      for (const Vec2& p : people) {
+        if ((hit - p).squaredNorm() < r2) {
+          standing.ranges[i] = std::numeric_limits<float>::quiet_NaN();
+          break;
+        }
+      }
+    }
+    wog_.update(standing);
+  }
   // The BOF's window follows the car (whole cells: DESIGN.md section 5.1).
   const BofConfig& b = config_.bof;
   const Vec2 half(0.5 * b.cells_x * b.resolution, 0.5 * b.cells_y * b.resolution);

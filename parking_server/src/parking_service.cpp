@@ -93,8 +93,16 @@ std::size_t ParkingService::nearestNode(const Vec2& p) const {
 
 void ParkingService::allocate(const std::string& car_id, std::uint64_t request_id, std::size_t from_node, TimeNs now,
                               Effects& fx) {
+  std::vector<Vec2> leaving;
+  for (const auto& [id, info] : cars_) {
+    const Assignment* a = state_.assignment(id);
+    if (id != car_id && info.position && a != nullptr && a->kind == AssignmentKind::kRetrieval &&
+        (info.mission == MissionState::kDriving || info.mission == MissionState::kManoeuvring)) {
+      leaving.push_back(*info.position);
+    }
+  }
   CarInfo& car = cars_[car_id];
-  auto allocation = allocator_.allocate(state_, car.vehicle, from_node, &traffic_);
+  auto allocation = allocator_.allocate(state_, car.vehicle, from_node, &traffic_, leaving);
   ParkingRequest request{now, car_id, request_id, RequestKind::kPark, car.vehicle};
   if (!allocation) {
     const bool any_free = std::any_of(state_.places().begin(), state_.places().end(),
@@ -370,6 +378,15 @@ void ParkingService::occupiedBy(const std::string& place_id, const std::string& 
 
 Effects ParkingService::onCarSilent(const std::string& car_id, TimeNs now) {
   Effects fx;
+  const auto info = cars_.find(car_id);
+  if (info != cars_.end() && info->second.mission == MissionState::kAtPickup && !state_.placeOf(car_id)) {
+    // Retrieved: its driver has taken it away (its agent ends there).
+    if (departed_.insert(car_id).second) {
+      count("cars_departed");
+      spdlog::info("{} has left with its driver (silent at the pick-up zone, holding no place)", car_id);
+    }
+    return fx;
+  }
   if (unresponsive_.insert(car_id).second) {
     count("cars_unresponsive");
     const auto held = state_.placeOf(car_id);
@@ -382,6 +399,7 @@ Effects ParkingService::onCarSilent(const std::string& car_id, TimeNs now) {
 
 Effects ParkingService::onCarBack(const std::string& car_id, TimeNs now) {
   Effects fx;
+  departed_.erase(car_id);
   if (unresponsive_.erase(car_id) > 0) {
     spdlog::info("{} is responsive again", car_id);
     if (const auto held = state_.placeOf(car_id)) fx.places.push_back(statusOf(*held, now));

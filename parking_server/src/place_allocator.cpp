@@ -32,7 +32,8 @@ PlaceAllocator::PlaceAllocator(const Premises& premises, const RoutePlanner& pla
 }
 
 std::optional<Allocation> PlaceAllocator::allocate(const ParkingState& state, const VehicleParams& vehicle,
-                                                   std::size_t from_node, const TrafficLoad* traffic) const {
+                                                   std::size_t from_node, const TrafficLoad* traffic,
+                                                   const std::vector<Vec2>& leaving) const {
   // One pass gives the route cost to every approach node; the chosen place
   // alone is then routed. Places are visited in id order, alongside the
   // state's (also id-ordered) map, and only a strictly better score replaces
@@ -52,6 +53,7 @@ std::optional<Allocation> PlaceAllocator::allocate(const ParkingState& state, co
       const auto* s = stateOf(c, hold);
       if (s != nullptr && s->state == PlaceState::kReserved) reserved.push_back(approachOf(c));
     }
+    reserved.insert(reserved.end(), leaving.begin(), leaving.end());
   }
   const Candidate* best = nullptr;
   double best_score = std::numeric_limits<double>::infinity();

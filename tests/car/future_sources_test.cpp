@@ -1,5 +1,6 @@
 // What the model of the future is told each cycle: which of the car park's
 // tracks and which other cars become moving obstacles.
+#include <algorithm>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -112,6 +113,35 @@ TEST(FutureSources, WhatTheWogHoldsInsideTheCarsOwnBodyIsNotAnObstacle) {
   for (const Vec2& p : future.occupiedPoints()) EXPECT_FALSE(inside.contains(p)) << p.x() << ", " << p.y();
   EXPECT_GT(nearest(under), 0.3);
   EXPECT_LT(nearest(beside), 0.3);
+}
+
+TEST(FutureSources, APersonTheCarParkTracksLeavesNothingInTheWog) {
+  const VehicleParams params;
+  const Vec2 person(21.0, 12.0), post(24.0, 12.0);
+  sim::LaserConfig lc;
+  lc.range_sigma = 0.0;
+  const sim::LaserScanner laser(lc);
+  sim::Scene scene;
+  scene.circles.push_back({"person", person, 0.25, Vec2::Zero()});
+  scene.circles.push_back({"post", post, 0.15, Vec2::Zero()});
+  const Pose2 sensor(20.0, 8.0, 1.2);
+  // Where each leaves occupied cells, with the person tracked or not.
+  const auto seen = [&](const std::vector<Vec2>& people) {
+    CarPerception perception;
+    for (int k = 0; k < 10; ++k) {
+      LaserObservation scan{sensor, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
+      for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
+      perception.onScan(scan, 0.1 * k, people);
+    }
+    const auto points = perception.occupiedPoints(Pose2(20.0, 8.0, 0.0), {});
+    const auto near = [&](const Vec2& q) {
+      return std::any_of(points.begin(), points.end(), [&](const Vec2& p) { return (p - q).norm() < 0.4; });
+    };
+    return std::pair(near(person), near(post));
+  };
+  EXPECT_EQ(seen({}), std::pair(true, true)) << "untracked, the person is marked like the post";
+  EXPECT_EQ(seen({person + Vec2(0.1, -0.1)}), std::pair(false, true)) << "tracked (0.14 m off): the post only";
+  EXPECT_EQ(seen({person + Vec2(1.5, 0.0)}), std::pair(true, true)) << "a track 1.5 m away is somebody else";
 }
 
 }  // namespace

@@ -109,6 +109,35 @@ TEST(ParkingService, SuccessiveArrivalsParkApartUntilTheFirstHasParked) {
   EXPECT_EQ(places(spaced, true), packed);
 }
 
+TEST(ParkingService, APlaceJustLeftIsNotGivenWhileItsCarIsStillInFrontOfIt) {
+  const Premises& map = loadMap("default.textproto");
+  const auto secondPlace = [&](bool gone) {
+    MemoryJournal journal;
+    ParkingService service(map, {}, journal);
+    const std::string first = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
+    service.onCarStatus(parkedAt(map, "car-1", first), 2);
+    service.onOperator({3, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, 3);
+    // Out of its place, in the aisle in front of it (or at the pick-up).
+    CarStatus leaving = parkedAt(map, "car-1", first);
+    const Place* place = map.findPlace(first);
+    const Vec2 aisle = map.lane_graph.nodes()[*map.lane_graph.nodeIndex(place->approach_node)].position;
+    const VehicleParams params;
+    const Pose2 rear = params.rearAxleFor(Pose2(aisle, 0.0));
+    leaving.state.state = {rear.x(), rear.y(), 0.0, 0.5, 0.0};
+    leaving.mission = gone ? MissionState::kAtPickup : MissionState::kDriving;
+    service.onCarStatus(leaving, 4);
+    EXPECT_EQ(service.state().place(first)->state, PlaceState::kFree);
+    return std::pair(first, service.onRequest(request("car-2", 1), 5).assignments.at(0).place_id);
+  };
+  const auto [left, given] = secondPlace(false);
+  EXPECT_NE(given, left);
+  const Vec2 a = map.findPlace(left)->pose.translation(), b = map.findPlace(given)->pose.translation();
+  EXPECT_GT((a - b).norm(), ServerConfig{}.spacing.radius_m) << left << " and " << given;
+  // Once that car is at the pick-up, its place is the nearest again.
+  const auto [left_again, given_again] = secondPlace(true);
+  EXPECT_EQ(given_again, left_again);
+}
+
 TEST(ParkingService, FullCarParkIsRefusedWithFull) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;
@@ -160,6 +189,16 @@ TEST(ParkingService, RetrievalFreesThePlaceOnceTheCarHasLeft) {
   const Effects left = service.onCarStatus(leaving, 5);
   EXPECT_EQ(service.state().place(place)->state, PlaceState::kFree);
   ASSERT_EQ(left.places.size(), 1u);
+  // At the pick-up zone, then silent: its driver has taken it away, and
+  // nobody is unresponsive.
+  leaving.mission = MissionState::kAtPickup;
+  service.onCarStatus(leaving, 6);
+  EXPECT_TRUE(service.onCarSilent("car-1", 9).empty());
+  EXPECT_FALSE(service.unresponsive("car-1"));
+  EXPECT_EQ(service.counters().at("cars_departed"), 1u);
+  EXPECT_FALSE(service.counters().contains("cars_unresponsive"));
+  service.onCarSilent("car-1", 10);
+  EXPECT_EQ(service.counters().at("cars_departed"), 1u) << "counted once";
 }
 
 TEST(ParkingService, ASummonWaitsWhileAnotherCarManoeuvresNearTheCarsPlace) {

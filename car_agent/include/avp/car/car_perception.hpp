@@ -28,6 +28,11 @@ struct PerceptionConfig {
   double moving_min_occupancy = 0.85;
   double moving_min_confidence = 0.6;
   double moving_min_speed = 0.5;
+  // A laser hit this near a person the car park tracks is not marked in
+  // the WOG (the BOF has it): a person who stood by the car and walked off
+  // left cells there that the laser, blind behind its mount, never cleared,
+  // and the car stood in collision with its own model.
+  double wog_person_clearance_m = 0.6;
 };
 
 // What the car's own laser says of the world (DESIGN.md sections 5.1 and
@@ -39,8 +44,9 @@ class CarPerception {
  public:
   explicit CarPerception(PerceptionConfig config = {});
 
-  // A scan in world coordinates, at time t (s).
-  void onScan(const LaserObservation& scan, double t);
+  // A scan in world coordinates, at time t (s); `people`: where the car
+  // park's tracked pedestrians are (not marked in the WOG).
+  void onScan(const LaserObservation& scan, double t, const std::vector<Vec2>& people = {});
   void onTrackedObject(const MovingObject& object);
 
   // Occupied points near `car`, each with `pointRadius()`, except those for

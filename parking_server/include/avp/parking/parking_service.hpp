@@ -52,6 +52,8 @@ class ParkingService {
   Effects onVehicleDetections(const std::vector<Vec2>& positions, TimeNs now);
   // A car whose status stopped, or came back: its place (if any) is
   // republished with the flag; nothing else changes (the car is still there).
+  // A car that falls silent at the pick-up zone holding no place has left
+  // with its driver: counted (cars_departed), not unresponsive.
   Effects onCarSilent(const std::string& car_id, TimeNs now);
   Effects onCarBack(const std::string& car_id, TimeNs now);
   // A request that failed validation but names a car: a refusal, unless the
@@ -102,6 +104,7 @@ class ParkingService {
   std::map<std::string, CarInfo> cars_;
   std::map<std::string, std::pair<TimeNs, TimeNs>> seen_in_place_;  // first and last sighting
   std::set<std::string> unresponsive_;
+  std::set<std::string> departed_;  // retrieved, and gone with their drivers
   std::map<std::string, std::uint64_t> counters_;
   bool operation_stopped_ = false;
   // Summons waiting for a manoeuvre nearby to end: car -> when summoned.

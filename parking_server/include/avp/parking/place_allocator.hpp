@@ -31,7 +31,10 @@ struct Allocation {
 // across it): with the route-cost policy, a free place whose approach node
 // is within `radius_m` of that of a place reserved for a car still on its
 // way costs `penalty_s` more per such place, so that successive arrivals
-// spread along the aisles.
+// spread along the aisles. The same for each car leaving its place for the
+// pick-up within `radius_m` of the approach node: a place its car has just
+// left is in front of it (a car given it swung in while the other backed
+// out).
 struct AllocationSpacing {
   double radius_m = 8.0;
   double penalty_s = 30.0;
@@ -44,8 +47,9 @@ class PlaceAllocator {
   PlaceAllocator(const Premises& premises, const RoutePlanner& planner, AllocationPolicy policy,
                  AllocationSpacing spacing = {});
 
+  // `leaving`: where the cars on their way out of their places are (their middles).
   std::optional<Allocation> allocate(const ParkingState& state, const VehicleParams& vehicle, std::size_t from_node,
-                                     const TrafficLoad* traffic) const;
+                                     const TrafficLoad* traffic, const std::vector<Vec2>& leaving = {}) const;
 
  private:
   struct Candidate {
