@@ -216,7 +216,9 @@ class ServerNode {
     // car, for planning cycles of 10 Hz.
     if (tracked && now() - last_moving_ >= fromSeconds(0.1)) {
       last_moving_ = now();
-      const auto cars = carTracks(tracker_, statuses_, now());
+      const auto cars = carTracks(tracker_, statuses_, now(), track_of_car_);
+      track_of_car_.clear();
+      for (const auto& [track_id, car] : cars) track_of_car_[car] = track_id;
       for (const auto& [track_id, car] : cars) avp_car_tracks_.insert(track_id);
       for (const FinishedTrajectory& f : tracker_.takeFinished()) {
         // AVP cars stop and go as they are told, and wait for each other:
@@ -324,6 +326,7 @@ class ServerNode {
   std::unique_ptr<dds::Writer<avp_msg::MovingObjects>> moving_;
   std::unique_ptr<dds::Writer<avp_msg::LocalisationFix>> fixes_;
   std::map<std::string, CarStatus> statuses_;  // the latest of each car
+  std::map<std::string, std::uint32_t> track_of_car_;  // each AVP car's track, as last picked
   std::map<std::string, TimeNs> last_fix_;
   TimeNs last_moving_ = std::numeric_limits<TimeNs>::min() / 2;
   std::set<std::uint32_t> avp_car_tracks_;  // tracks that were an AVP car's: not learnt from

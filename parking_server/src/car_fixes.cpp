@@ -9,17 +9,30 @@
 namespace avp::parking {
 
 std::map<std::uint32_t, std::string> carTracks(const MultiTargetTracker& tracker,
-                                               const std::map<std::string, CarStatus>& statuses, TimeNs now) {
+                                               const std::map<std::string, CarStatus>& statuses, TimeNs now,
+                                               const std::map<std::string, std::uint32_t>& previous) {
+  constexpr double kReach = 2.5;  // m
   std::map<std::uint32_t, std::string> out;
   const VehicleParams params;
+  const auto candidate = [&](const Track& t, const Vec2& middle) {
+    if (!t.confirmed || t.objectClass() == ObjectClass::kPedestrian || out.contains(t.id)) return false;
+    return (t.position() - middle).norm() < kReach;
+  };
   for (const auto& [car, status] : statuses) {
     if (now - status.stamp > fromSeconds(1.0)) continue;
-    const Pose2 middle = params.centreOf(status.state.state.pose());
+    const Vec2 middle = params.centreOf(status.state.state.pose()).translation();
+    const auto last = previous.find(car);
     const Track* best = nullptr;
-    double best_d = 2.5;
+    double best_d = kReach;
+    const bool driving = std::abs(status.state.state.speed) > kFixMovingSpeed;
     for (const Track& t : tracker.tracks()) {
-      if (!t.confirmed || t.objectClass() == ObjectClass::kPedestrian || out.contains(t.id)) continue;
-      const double d = (t.position() - middle.translation()).norm();
+      if (!candidate(t, middle)) continue;
+      if (last != previous.end() && t.id == last->second) {
+        best = &t;  // its track still: kept
+        break;
+      }
+      if (driving && t.standing) continue;
+      const double d = (t.position() - middle).norm();
       if (d < best_d) {
         best_d = d;
         best = &t;

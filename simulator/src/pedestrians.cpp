@@ -13,12 +13,12 @@ PedestrianCrowd::PedestrianCrowd(const PedestrianConfig& config, const WalkPlann
                                  std::vector<PedestrianGoal> goals, std::uint64_t seed)
     : config_(config), planner_(planner), goals_(std::move(goals)), rng_(seed) {
   for (int i = 0; i < config_.count && goals_.size() >= 2; ++i) {
-    for (int attempt = 0; attempt < 10 && !spawn(); ++attempt) {
+    for (int attempt = 0; attempt < 10 && !spawn({}); ++attempt) {
     }
   }
 }
 
-bool PedestrianCrowd::spawn() {
+bool PedestrianCrowd::spawn(const std::vector<SceneBox>& cars) {
   std::uniform_int_distribution<std::size_t> pick(0, goals_.size() - 1);
   const std::size_t from = pick(rng_);
   std::size_t to = pick(rng_);
@@ -28,6 +28,9 @@ bool PedestrianCrowd::spawn() {
   if (fresh) cached->second = planner_.plan(goals_[from].position, goals_[to].position);
   const auto& path = cached->second;
   if (!path || path->size() < 2) return false;
+  for (const SceneBox& car : cars) {
+    if (distanceToBox(car.box, path->front()) < config_.spawn_clearance) return false;
+  }
   Pedestrian p;
   p.id = fmt::format("ped-{}", next_id_++);
   p.position = path->front();
@@ -110,9 +113,9 @@ void PedestrianCrowd::step(double dt, const std::vector<SceneBox>& cars) {
     if (done(p)) ++ended;
   }
   std::erase_if(pedestrians_, done);
-  for (int i = 0; i < ended; ++i) {
-    for (int attempt = 0; attempt < 10 && !spawn(); ++attempt) {
-    }
+  due_ += ended;
+  for (int attempt = 0; due_ > 0 && attempt < 10 * due_; ++attempt) {
+    if (spawn(cars)) --due_;
   }
 }
 

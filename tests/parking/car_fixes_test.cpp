@@ -100,5 +100,55 @@ TEST(CarFixes, EachCarGetsTheNearestVehicleTrackToItsMiddle) {
   EXPECT_TRUE(carTracks(tracker, {{"car-1", s}}, s.stamp + fromSeconds(1.5)).empty());
 }
 
+// 6 s of frames at 10 Hz: a parked car at `parked`, and a car driving east
+// at 1 m/s that is at `driving_end` at the last frame; the tracks' ids.
+struct TwoCars {
+  MultiTargetTracker tracker{TrackerConfig{}, Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40))};
+  std::uint32_t parked_id = 0, driving_id = 0;
+  TimeNs end = fromSeconds(6.0);
+  TwoCars(const Vec2& parked, const Vec2& driving_end) {
+    for (int k = 0; k <= 60; ++k) {
+      Detections d;
+      d.stamp = d.measured = fromSeconds(0.1 * k);
+      d.sensor_id = "cam";
+      d.detections.push_back({ObjectClass::kCar, parked, 0.01 * Eigen::Matrix2d::Identity()});
+      d.detections.push_back({ObjectClass::kCar, driving_end - Vec2(6.0 - 0.1 * k, 0.0), 0.01 * Eigen::Matrix2d::Identity()});
+      tracker.update(d);
+    }
+    for (const Track& t : tracker.tracks()) ((t.position() - parked).norm() < 0.5 ? parked_id : driving_id) = t.id;
+  }
+};
+
+TEST(CarFixes, ADrivingCarTakesNoStandingTrackAndKeepsItsOwn) {
+  const VehicleParams params;
+  const Vec2 middle(20.0, 8.0);
+  // Its localisation is 1.2 m off its track; a parked car stands 1.0 m from where it thinks it is.
+  TwoCars world(middle + Vec2(0.0, 1.0), middle + Vec2(1.2, 0.0));
+  ASSERT_EQ(world.tracker.tracks().size(), 2u);
+  ASSERT_NE(world.parked_id, world.driving_id);
+  bool parked_standing = false;
+  for (const Track& t : world.tracker.tracks()) {
+    if (t.id == world.parked_id) parked_standing = t.standing;
+  }
+  ASSERT_TRUE(parked_standing) << "the parked car's track has stood for 5 s";
+  CarStatus s = statusOf(0.0, 1.0);
+  const Pose2 rear = params.rearAxleFor(Pose2(middle, 0.0));
+  s.state.state.x = rear.x();
+  s.state.state.y = rear.y();
+  s.stamp = world.end;
+  const auto driving = carTracks(world.tracker, {{"car-1", s}}, world.end);
+  ASSERT_EQ(driving.size(), 1u);
+  EXPECT_EQ(driving.begin()->first, world.driving_id) << "not the parked car's, though nearer";
+  // At rest, the nearest: the parked car's (its fixes will not pass the localisation's gate).
+  s.state.state.speed = 0.0;
+  EXPECT_EQ(carTracks(world.tracker, {{"car-1", s}}, world.end).begin()->first, world.parked_id);
+  // ... unless it had its own track already.
+  EXPECT_EQ(carTracks(world.tracker, {{"car-1", s}}, world.end, {{"car-1", world.driving_id}}).begin()->first,
+            world.driving_id);
+  // A previous track out of reach is not kept.
+  s.state.state.x += 5.0;
+  EXPECT_TRUE(carTracks(world.tracker, {{"car-1", s}}, world.end, {{"car-1", world.driving_id}}).empty());
+}
+
 }  // namespace
 }  // namespace avp::parking

@@ -2,11 +2,13 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "avp/premises/premises_loader.hpp"
+#include "avp/sim/pedestrians.hpp"
 #include "avp/sim/world.hpp"
 
 namespace avp::sim {
@@ -62,6 +64,45 @@ TEST(Pedestrians, ReachTheirGoalsWithoutPassingThroughObstacles) {
   }
   EXPECT_GE(world.pedestrians().arrived().size(), 10u);
   EXPECT_EQ(world.pedestrians().pedestrians().size(), 12u) << "walkers who arrive are replaced";
+}
+
+TEST(Pedestrians, NobodyAppearsNearACar) {
+  // Two goals 20 m apart; a car stands 2 m from the first. Every walker that
+  // starts after the first ones starts at the second goal, and the crowd
+  // stays full.
+  const Vec2 near_car(10.0, 12.0), far(30.0, 12.0);
+  WalkPlanner planner(defaultMap(), {}, 0.25);
+  PedestrianConfig config;
+  config.count = 4;
+  config.pause_rate_hz = 0.0;
+  PedestrianCrowd crowd(config, planner, {{"near", near_car}, {"far", far}}, 7);
+  const std::vector<SceneBox> cars{
+      {"car", ShapeKind::kAvpCar, OrientedBox(Pose2(near_car + Vec2(0.0, 2.0 + 0.9), 0.0), 4.5, 1.8), Vec2::Zero()}};
+  std::set<std::string> first;
+  for (const Pedestrian& p : crowd.pedestrians()) first.insert(p.id);
+  int started_near = 0, started_far = 0;
+  std::set<std::string> seen = first;
+  for (int step = 0; step < 6000; ++step) {  // 60 s at 10 ms
+    crowd.step(0.01, cars);
+    for (const Pedestrian& p : crowd.pedestrians()) {
+      if (!seen.insert(p.id).second) continue;
+      ((p.position - near_car).norm() < 1.0 ? started_near : started_far) += 1;
+    }
+    ASSERT_EQ(crowd.pedestrians().size(), 4u) << "at " << step;
+  }
+  EXPECT_EQ(started_near, 0);
+  EXPECT_GE(started_far, 4);
+  // Without the car they start at either.
+  PedestrianCrowd free_crowd(config, planner, {{"near", near_car}, {"far", far}}, 7);
+  std::set<std::string> seen_free;
+  int free_near = 0;
+  for (int step = 0; step < 6000; ++step) {
+    free_crowd.step(0.01, {});
+    for (const Pedestrian& p : free_crowd.pedestrians()) {
+      if (seen_free.insert(p.id).second && (p.position - near_car).norm() < 1.0) ++free_near;
+    }
+  }
+  EXPECT_GT(free_near, 0);
 }
 
 TEST(Pedestrians, WalkBetweenParkedCarsToTheirDoors) {

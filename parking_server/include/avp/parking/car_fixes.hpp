@@ -10,12 +10,17 @@
 namespace avp::parking {
 
 // The AVP cars among the tracks: each car's track is the confirmed vehicle
-// track nearest the middle of the car as its status reports it (the status
-// only picks the track: what is fused into the track is the infrastructure's
-// detections alone, DESIGN.md section 5.5). Statuses older than 1 s pick
-// nothing.
+// track within 2.5 m of the middle of the car as its status reports it (the
+// status only picks the track: what is fused into the track is the
+// infrastructure's detections alone, DESIGN.md section 5.5) — the one it had
+// in `previous` (car to track) if that is still there, else the nearest; a
+// car that reports driving takes no track that stands (a parked car's
+// beside its place: 2.5 m from its middle as it swings in, and nearer than
+// its own track when that lags, it gave it fixes 2.5 m off until its
+// localisation gave up). Statuses older than 1 s pick nothing.
 std::map<std::uint32_t, std::string> carTracks(const MultiTargetTracker& tracker,
-                                               const std::map<std::string, CarStatus>& statuses, TimeNs now);
+                                               const std::map<std::string, CarStatus>& statuses, TimeNs now,
+                                               const std::map<std::string, std::uint32_t>& previous = {});
 
 // The infrastructure's fix of a car from its track: the middle of its body
 // (the cameras see the body, not the axle). A heading only where the track's

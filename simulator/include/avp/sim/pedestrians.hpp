@@ -23,6 +23,10 @@ struct PedestrianConfig {
   bool yield_to_cars = false;  // by default they do not (the worst case)
   double yield_distance = 3.0; // m, when yielding: stop for a car this close ahead
   double give_up_s = 10.0;     // a walker blocked by a standing car this long goes away
+  // Nobody appears (starts at a goal) nearer a car than this: a walker that
+  // appeared at the pick-up's waiting spot as a car drove into the zone was
+  // walked into by it before anyone could have seen it. Those due wait.
+  double spawn_clearance = 4.0; // m
 };
 
 // Where pedestrians go: the exits, the drop-off and pick-up zones, and the
@@ -65,7 +69,7 @@ class PedestrianCrowd {
   void addTo(Scene& scene) const;
 
  private:
-  bool spawn();
+  bool spawn(const std::vector<SceneBox>& cars);
   void walk(Pedestrian& p, double dt, const std::vector<SceneBox>& cars);
 
   PedestrianConfig config_;
@@ -76,6 +80,7 @@ class PedestrianCrowd {
   std::vector<Pedestrian> pedestrians_;
   std::vector<std::string> arrived_;
   int next_id_ = 1;
+  int due_ = 0;  // walkers to start in place of those that ended, when there is room
 };
 
 }  // namespace avp::sim
