@@ -88,14 +88,13 @@ double FutureModel::staticClearance(const Pose2& rear_axle) const {
 }
 
 bool FutureModel::collidesStatic(const Pose2& rear_axle, double speed) const {
-  const double extra = speed_margin_ * std::abs(speed);
+  const double extra = speed_margin_ * std::abs(speed) - static_slack_;
   for (std::size_t i = 0; i < car_.centres.size(); ++i) {
     if (field_.clearance(rear_axle.transformPoint(car_.centres[i])) <= car_.radii[i] + extra) return true;
   }
   for (std::size_t i = 0; i < car_.centres.size() && !buckets_.empty(); ++i) {
-    if (buckets_.anyWithin(rear_axle.transformPoint(car_.centres[i]), car_.radii[i] + point_radius_ + extra)) {
-      return true;
-    }
+    const double reach = car_.radii[i] + point_radius_ + extra;
+    if (reach > 0.0 && buckets_.anyWithin(rear_axle.transformPoint(car_.centres[i]), reach)) return true;
   }
   return false;
 }

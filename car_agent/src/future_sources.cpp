@@ -80,6 +80,13 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   auto points = perception.occupiedPoints(self, [&](const Vec2& q) { return told_of(q) || inside_us.contains(q); });
   const std::size_t n = points.size();
   future.setOccupiedPoints(std::move(points), perception.pointRadius());
+  // Where the car stands cannot be an obstacle to it: in its model's static
+  // obstacles (a fix that moved it, cells the laser saw better, the cover
+  // reaching past the body) it may move, but not deeper in. Held there, it
+  // stood for good (no plan starts in collision). The 1 um lets the start
+  // itself be free.
+  const double overlap = -future.staticClearance(self);
+  future.setStaticSlack(overlap > 0.0 ? overlap + 1e-6 : 0.0);
   return n;
 }
 

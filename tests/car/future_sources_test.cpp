@@ -144,5 +144,39 @@ TEST(FutureSources, APersonTheCarParkTracksLeavesNothingInTheWog) {
   EXPECT_EQ(seen({person + Vec2(1.5, 0.0)}), std::pair(true, true)) << "a track 1.5 m away is somebody else";
 }
 
+TEST(FutureSources, ACarStandingInItsStaticObstaclesMayMoveButNotDeeperIn) {
+  const VehicleParams params;
+  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {}, 0.05),
+                     carCover(params, 0.04));
+  CarPerception perception;
+  // A post 0.05 m off the car's left side: inside its cover, outside its body.
+  const Pose2 self(20.0, 10.0, 0.0);  // the body: y 9.1 .. 10.9
+  const Vec2 post(21.4, 10.9 + 0.05 + 0.1);
+  sim::LaserConfig lc;
+  lc.range_sigma = 0.0;
+  const sim::LaserScanner laser(lc);
+  sim::Scene scene;
+  scene.circles.push_back({"post", post, 0.1, Vec2::Zero()});
+  const Pose2 sensor(21.4, 16.0, -1.57);
+  for (int k = 0; k < 10; ++k) {
+    LaserObservation scan{sensor, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
+    for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
+    perception.onScan(scan, 0.1 * k);
+  }
+  // Far from it: no slack.
+  updateFutureModel(future, perception, "car-1", params, Pose2(20.0, 4.0, 0.0), 1.0, {}, {});
+  EXPECT_EQ(future.staticSlack(), 0.0);
+  ASSERT_TRUE(future.collidesStatic(self)) << "the post is within the cover's reach";
+  updateFutureModel(future, perception, "car-1", params, self, 1.0, {}, {});
+  const double overlap = -future.staticClearance(self);
+  ASSERT_GT(overlap, 0.0);
+  EXPECT_NEAR(future.staticSlack(), overlap, 1e-5);
+  EXPECT_FALSE(future.collidesStatic(self)) << "where it stands";
+  EXPECT_FALSE(future.collidesStatic(Pose2(20.0, 9.7, 0.0))) << "away from the post";
+  EXPECT_FALSE(future.collidesStatic(Pose2(23.0, 10.0, 0.0))) << "past it, no nearer";
+  EXPECT_TRUE(future.collidesStatic(Pose2(20.0, 10.05, 0.0))) << "nearer";
+  EXPECT_TRUE(future.collidesStatic(Pose2(20.0, 10.0, 0.1))) << "turned into it";
+}
+
 }  // namespace
 }  // namespace avp::car

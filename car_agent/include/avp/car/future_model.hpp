@@ -74,6 +74,12 @@ class FutureModel {
   // m/s of the car's speed where a check is given one.
   void setSpeedMargin(double per_mps) { speed_margin_ = per_mps; }
 
+  // The static obstacles may be nearer than the cover's reach by this much
+  // (m, 0 by default): where the car stands in its own model's static
+  // obstacles, the car may move but not deeper in (updateFutureModel).
+  void setStaticSlack(double m) { static_slack_ = std::max(0.0, m); }
+  double staticSlack() const { return static_slack_; }
+
   bool collidesStatic(const Pose2& rear_axle, double speed = 0.0) const;
   bool collidesMoving(const Pose2& rear_axle, double t, double speed = 0.0) const;
   bool collides(const Pose2& rear_axle, double t, double speed = 0.0) const {
@@ -99,6 +105,7 @@ class FutureModel {
   PointBuckets buckets_;  // the same, in buckets of 1 m
   double point_radius_ = 0.0;
   double speed_margin_ = 0.0;
+  double static_slack_ = 0.0;
 };
 
 }  // namespace avp::car

@@ -54,8 +54,9 @@ struct FutureSourcesConfig {
 // server, or a vehicle at this car's middle — a person beside the car is
 // never taken for it), the BOF's movers, and the WOG's occupied points (but
 // those of other cars and tracked movers, which are moving obstacles).
-// Tracked pedestrians also weight the BOF's velocities. Returns the number
-// of occupied points.
+// Tracked pedestrians also weight the BOF's velocities. Where the car stands
+// in its static obstacles, the model's static slack lets it move but not
+// deeper in. Returns the number of occupied points.
 std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, const std::string& self_id,
                               const VehicleParams& params, const Pose2& self, double t,
                               const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
