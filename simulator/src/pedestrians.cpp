@@ -88,9 +88,12 @@ void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>
     }
   }
   // Walkers do not yield to moving cars (unless configured), but nobody walks
-  // into a car standing still: they wait, and give up after a while.
+  // into a car: they wait, and give up after a while. (Walking into a car's
+  // flank as it crept at 6 cm/s counted as the car's collision.) A car that
+  // drives into a walker still does.
   for (const SceneBox& car : cars) {
-    if (car.velocity.norm() < 0.05 && distanceToBox(car.box, p.position) < config_.radius + 0.1) {
+    if (distanceToBox(car.box, p.position) < config_.radius + 0.1 &&
+        distanceToBox(car.box, p.position) < distanceToBox(car.box, start)) {
       p.position = start;
       p.next = start_next;
       p.blocked_s += dt;

@@ -1,6 +1,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "avp/premises/premises_loader.hpp"
+#include "avp/sim/collision_monitor.hpp"
 #include "avp/sim/pedestrians.hpp"
 #include "avp/sim/world.hpp"
 
@@ -103,6 +105,25 @@ TEST(Pedestrians, NobodyAppearsNearACar) {
     }
   }
   EXPECT_GT(free_near, 0);
+}
+
+TEST(Pedestrians, NobodyStepsIntoACarEvenACreepingOne) {
+  // The walk from one goal to the other crosses a car creeping at 6 cm/s.
+  const Vec2 a(20.0, 4.0), b(20.0, 16.0);
+  WalkPlanner planner(defaultMap(), {}, 0.25);
+  PedestrianConfig config;
+  config.count = 3;
+  config.pause_rate_hz = 0.0;
+  PedestrianCrowd crowd(config, planner, {{"a", a}, {"b", b}}, 11);
+  const OrientedBox box(Pose2(20.0, 10.0, 0.0), 4.5, 1.8);
+  const std::vector<SceneBox> cars{{"car", ShapeKind::kAvpCar, box, Vec2(0.06, 0.0)}};
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int step = 0; step < 3000; ++step) {  // 30 s
+    crowd.step(0.01, cars);
+    for (const Pedestrian& p : crowd.pedestrians()) nearest = std::min(nearest, distanceToBox(box, p.position));
+  }
+  EXPECT_GE(nearest, config.radius + 0.1 - 1e-9) << "they wait beside it";
+  EXPECT_LT(nearest, config.radius + 0.3) << "they did come up to it";
 }
 
 TEST(Pedestrians, WalkBetweenParkedCarsToTheirDoors) {

@@ -22,7 +22,7 @@ struct PedestrianConfig {
   double max_pause_s = 3.0;
   bool yield_to_cars = false;  // by default they do not (the worst case)
   double yield_distance = 3.0; // m, when yielding: stop for a car this close ahead
-  double give_up_s = 10.0;     // a walker blocked by a standing car this long goes away
+  double give_up_s = 10.0;     // a walker blocked by a car this long goes away
   // Nobody appears (starts at a goal) nearer a car than this: a walker that
   // appeared at the pick-up's waiting spot as a car drove into the zone was
   // walked into by it before anyone could have seen it. Those due wait.
@@ -53,7 +53,7 @@ struct Pedestrian {
 // The walkers of the world. Each walks from a goal to another through free
 // space with noise and pauses, and ends there; a new one then starts, so that
 // the count stays the same. Walkers do not yield to moving cars unless
-// configured to (the worst case), but wait for one standing in their way.
+// configured to (the worst case), but never step into a car: they wait.
 class PedestrianCrowd {
  public:
   PedestrianCrowd(const PedestrianConfig& config, const WalkPlanner& planner, std::vector<PedestrianGoal> goals,
