@@ -87,13 +87,24 @@ double FutureModel::staticClearance(const Pose2& rear_axle) const {
   return gap;
 }
 
+double FutureModel::pointClearance(const Pose2& rear_axle) const {
+  double gap = 5.0;  // farther does not matter here
+  for (std::size_t i = 0; i < car_.centres.size() && !buckets_.empty(); ++i) {
+    const double reach = gap + car_.radii[i] + point_radius_;
+    if (reach <= 0.0) continue;
+    gap = std::min(gap, buckets_.nearestWithin(rear_axle.transformPoint(car_.centres[i]), reach) - car_.radii[i] -
+                            point_radius_);
+  }
+  return gap;
+}
+
 bool FutureModel::collidesStatic(const Pose2& rear_axle, double speed) const {
-  const double extra = speed_margin_ * std::abs(speed) - static_slack_;
+  const double extra = speed_margin_ * std::abs(speed);
   for (std::size_t i = 0; i < car_.centres.size(); ++i) {
     if (field_.clearance(rear_axle.transformPoint(car_.centres[i])) <= car_.radii[i] + extra) return true;
   }
   for (std::size_t i = 0; i < car_.centres.size() && !buckets_.empty(); ++i) {
-    const double reach = car_.radii[i] + point_radius_ + extra;
+    const double reach = car_.radii[i] + point_radius_ + extra - static_slack_;
     if (reach > 0.0 && buckets_.anyWithin(rear_axle.transformPoint(car_.centres[i]), reach)) return true;
   }
   return false;

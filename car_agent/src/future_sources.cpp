@@ -5,6 +5,9 @@
 #include <fmt/format.h>
 
 namespace avp::car {
+namespace {
+constexpr double kSlackGrowsWithin = 0.05;  // m
+}  // namespace
 
 std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, const std::string& self_id,
                               const VehicleParams& params, const Pose2& self, double t,
@@ -80,13 +83,22 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   auto points = perception.occupiedPoints(self, [&](const Vec2& q) { return told_of(q) || inside_us.contains(q); });
   const std::size_t n = points.size();
   future.setOccupiedPoints(std::move(points), perception.pointRadius());
-  // Where the car stands cannot be an obstacle to it: in its model's static
-  // obstacles (a fix that moved it, cells the laser saw better, the cover
+  // Where the car stands cannot be an obstacle to it: among perception's
+  // points (a fix that moved it, cells the laser saw better, the cover
   // reaching past the body) it may move, but not deeper in. Held there, it
   // stood for good (no plan starts in collision). The 1 um lets the start
-  // itself be free.
-  const double overlap = -future.staticClearance(self);
-  future.setStaticSlack(overlap > 0.0 ? overlap + 1e-6 : 0.0);
+  // itself be free. The slack grows only where the car has not moved 5 cm
+  // since it was set (the model changed under it), never as it drives:
+  // else the estimate's jitter would ratchet it in.
+  const double overlap = -future.pointClearance(self);
+  const double wanted = overlap > 0.0 ? overlap + 1e-6 : 0.0;
+  const double before = future.staticSlack();
+  if (wanted > before && before > 0.0 &&
+      (self.translation() - future.staticSlackPose().translation()).norm() > kSlackGrowsWithin) {
+    // kept as it was
+  } else {
+    future.setStaticSlack(wanted, self);
+  }
   return n;
 }
 

@@ -56,6 +56,17 @@ PlanGoal ItineraryFollower::at(double target, bool precise) const {
   g.tolerance_m = precise ? 0.6 : 1.0;
   g.tolerance_rad = 0.35;
   if (precise) g.max_speed = 1.0;
+  if (!precise && corridor_half_width_ > 0.0) {
+    // The itinerary from a little behind the car's projection to past the goal.
+    std::vector<Vec2> line;
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      if (arc_[k] >= progress_ - 10.0 && arc_[k] <= target + 10.0) line.push_back(points_[k].translation());
+    }
+    if (line.size() >= 2) {
+      g.corridor = Polyline(std::move(line));
+      g.corridor_half_width_m = corridor_half_width_;
+    }
+  }
   return g;
 }
 

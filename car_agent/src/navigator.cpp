@@ -57,6 +57,7 @@ void Navigator::planEntry(const std::vector<Pose2>& itinerary) {
   const std::size_t precise_from = points.size();
   points.insert(points.end(), entry_->manoeuvre.path.begin(), entry_->manoeuvre.path.end() - 1);
   follower_.emplace(points, final_, config_.lookahead_m, precise_from);
+  follower_->setCorridor(config_.corridor_half_width_m);
   to_place_.forget();
 }
 
@@ -86,6 +87,7 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
   std::vector<Pose2> points = itinerary;
   if (exit_) points.insert(points.begin(), exit_->final_goal.pose);
   follower_.emplace(points, final_, config_.lookahead_m);
+  follower_->setCorridor(config_.corridor_half_width_m);
   along_.forget();
   phase_ = exit_ ? NavPhase::kLeaving : NavPhase::kDriving;
   stopped_ = false;

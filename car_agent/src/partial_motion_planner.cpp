@@ -103,6 +103,8 @@ class CarPropagator : public oc::StatePropagator {
 // went to one already freed).
 struct SamplerLimits {
   double speed = 2.0;
+  const Polyline* corridor = nullptr;  // the goal's, when it has one
+  double corridor_half_width = 0.0;
 };
 
 struct SamplerStats {
@@ -169,6 +171,12 @@ class NineControlSampler : public oc::DirectedControlSampler {
                 !future_.collides(s.pose(), t0 + k * h, s.speed);
       }
       if (!valid || t_end + model_.brakingTime(s.speed) > ics_.horizonEnd()) continue;
+      if (limits_.corridor != nullptr) {
+        const double off = limits_.corridor->project(s.pose().translation()).distance;
+        if (off > limits_.corridor_half_width && off > limits_.corridor->project(s0.pose().translation()).distance) {
+          continue;
+        }
+      }
       // The end must be ICS-free (off only for the baseline of evaluations).
       if (config_.ics_check) {
         const auto start = Clock::now();
@@ -348,6 +356,9 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   o.rrt->setProblemDefinition(pdef);
   o.rrt->setup();
   o.limits.speed = std::min(config_.max_speed, goal.max_speed);
+  const bool corridor = goal.corridor.size() >= 2 && goal.corridor_half_width_m > 0.0;
+  o.limits.corridor = corridor ? &goal.corridor : nullptr;
+  o.limits.corridor_half_width = goal.corridor_half_width_m;
 
   o.stats = {};
   const long max_nodes = config_.max_nodes;
@@ -360,6 +371,7 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
     return max_nodes <= 0 && max_wall <= 0.0;
   });
   o.rrt->solve(ptc);
+  o.limits.corridor = nullptr;  // the goal it points to is the caller's
   o.ics_checks_total += o.stats.ics_checks;
   o.ics_us_total += o.stats.ics_us;
 

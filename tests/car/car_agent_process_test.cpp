@@ -170,7 +170,10 @@ TEST(CarAgentProcess, BiasedFixesAreFlaggedUnreliableAndTheCarStillParks) {
       fixes->write(dds::toIdl(f));
     }
   };
-  Processes run(kDomain, "biased", {"--pedestrians", "0", "--occupied-places", "8", "--seed", "5", "--duration", "150"});
+  // 300 simulated s: the first swing into A01 often ends in A02, and the
+  // retry (out to the manoeuvre's start and in again) takes a minute; in 1
+  // of 12 runs of 150 s the car had not parked yet.
+  Processes run(kDomain, "biased", {"--pedestrians", "0", "--occupied-places", "8", "--seed", "5", "--duration", "300"});
   EXPECT_EQ(run.world->wait(240s), 0);
   watch.on_truth = nullptr;
   EXPECT_TRUE(watch.saw(MissionState::kParked));

@@ -176,6 +176,28 @@ TEST(FutureSources, ACarStandingInItsStaticObstaclesMayMoveButNotDeeperIn) {
   EXPECT_FALSE(future.collidesStatic(Pose2(23.0, 10.0, 0.0))) << "past it, no nearer";
   EXPECT_TRUE(future.collidesStatic(Pose2(20.0, 10.05, 0.0))) << "nearer";
   EXPECT_TRUE(future.collidesStatic(Pose2(20.0, 10.0, 0.1))) << "turned into it";
+  // Driven 10 cm on and 2 cm deeper in (the estimate's jitter): the slack does not follow.
+  const double slack = future.staticSlack();
+  updateFutureModel(future, perception, "car-1", params, Pose2(20.1, 10.02, 0.0), 1.1, {}, {});
+  EXPECT_EQ(future.staticSlack(), slack);
+  EXPECT_TRUE(future.collidesStatic(Pose2(20.1, 10.02, 0.0)));
+  // Standing where it was set, the slack follows the model.
+  updateFutureModel(future, perception, "car-1", params, Pose2(20.0, 10.02, 0.0), 1.2, {}, {});
+  EXPECT_GT(future.staticSlack(), slack);
+}
+
+TEST(FutureSources, NoSlackForTheMapsWallsAndPillars) {
+  const VehicleParams params;
+  // A pillar 0.05 m off the car's left side.
+  const Polygon pillar({Vec2(21.0, 10.95), Vec2(21.4, 10.95), Vec2(21.4, 11.35), Vec2(21.0, 11.35)});
+  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {pillar}, 0.025),
+                     carCover(params, 0.04));
+  CarPerception perception;
+  const Pose2 self(20.0, 10.0, 0.0);
+  updateFutureModel(future, perception, "car-1", params, self, 1.0, {}, {});
+  EXPECT_LT(future.staticClearance(self), 0.0);
+  EXPECT_EQ(future.staticSlack(), 0.0);
+  EXPECT_TRUE(future.collidesStatic(self));
 }
 
 }  // namespace

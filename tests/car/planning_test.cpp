@@ -207,5 +207,34 @@ TEST(Pmp, AGoalsSpeedLimitHoldsInEveryPlan) {
   EXPECT_GT(fastest_free, 0.9);  // not vacuous: unlimited, the plans go faster
 }
 
+// Along an aisle the planner keeps the car within the goal's corridor, and a
+// car outside it gets no farther out; without one, it goes where the goal is.
+TEST(Pmp, ACorridorHoldsTheCarNearTheItinerary) {
+  OpenSpace space(Vec2(60, 30));
+  PartialMotionPlanner& pmp = space.pmp;
+  const Polyline aisle({Vec2(0, 10), Vec2(60, 10)});
+  // The farthest the partial motion's rear axle gets from the aisle's line.
+  const auto farthest = [&](const VehicleState& start, PlanGoal goal) {
+    double out = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const auto plan = pmp.plan(start, 0.0, goal);
+      EXPECT_TRUE(plan.has_value());
+      if (!plan) continue;
+      for (const TimedState& s : plan->trajectory) {
+        if (s.t <= plan->partial_end + 1e-9) out = std::max(out, std::abs(s.state.y - 10.0));
+      }
+    }
+    return out;
+  };
+  PlanGoal beside{Pose2(20, 16, 0.8)};  // 6 m off the line
+  EXPECT_GT(farthest({10, 10, 0, 0, 0}, beside), 2.9) << "not vacuous: it heads for the goal";
+  beside.corridor = aisle;
+  beside.corridor_half_width_m = 2.5;
+  // Edges are checked at their ends; within one a turning car strays a little.
+  EXPECT_LE(farthest({10, 10, 0, 0, 0}, beside), 2.5 + 0.1);
+  // Outside (5 m off), it comes no farther out, though the goal is.
+  EXPECT_LE(farthest({10, 15, 0, 0, 0}, beside), 5.0 + 0.1);
+}
+
 }  // namespace
 }  // namespace avp::car

@@ -74,11 +74,20 @@ class FutureModel {
   // m/s of the car's speed where a check is given one.
   void setSpeedMargin(double per_mps) { speed_margin_ = per_mps; }
 
-  // The static obstacles may be nearer than the cover's reach by this much
-  // (m, 0 by default): where the car stands in its own model's static
-  // obstacles, the car may move but not deeper in (updateFutureModel).
-  void setStaticSlack(double m) { static_slack_ = std::max(0.0, m); }
+  // Perception's occupied points may be nearer than the cover's reach by
+  // this much (m, 0 by default): where the car stands among them, it may
+  // move but not deeper in (updateFutureModel). Not the map's walls and
+  // pillars: those are where the map says, and a car in them in its model
+  // is off in its localisation (with slack there, one crept along a pillar
+  // and touched it at 1–4 cm/s).
+  void setStaticSlack(double m, const Pose2& at = Pose2()) {
+    static_slack_ = std::max(0.0, m);
+    slack_pose_ = at;
+  }
   double staticSlack() const { return static_slack_; }
+  const Pose2& staticSlackPose() const { return slack_pose_; }  // where the car was when it was set
+  // The gap between the cover and perception's points only (no slack; at most 5 m).
+  double pointClearance(const Pose2& rear_axle) const;
 
   bool collidesStatic(const Pose2& rear_axle, double speed = 0.0) const;
   bool collidesMoving(const Pose2& rear_axle, double t, double speed = 0.0) const;
@@ -106,6 +115,7 @@ class FutureModel {
   double point_radius_ = 0.0;
   double speed_margin_ = 0.0;
   double static_slack_ = 0.0;
+  Pose2 slack_pose_;
 };
 
 }  // namespace avp::car

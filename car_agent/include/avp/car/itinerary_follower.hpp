@@ -25,6 +25,10 @@ class ItineraryFollower {
   // get there), then resumes.
   PlanGoal localGoal(const VehicleState& car, double now);
   bool retreating() const { return retreat_.has_value(); }
+  // Local goals along the aisle (not the manoeuvre's, not the final goal)
+  // carry the itinerary near the car as their corridor (PlanGoal), this
+  // wide each side; 0: none.
+  void setCorridor(double half_width_m) { corridor_half_width_ = half_width_m; }
   // The car's projection has reached the precise part (the manoeuvre).
   bool inPrecisePart() const { return progress_ >= precise_arc_; }
   const PlanGoal& finalGoal() const { return final_; }
@@ -43,6 +47,7 @@ class ItineraryFollower {
   double standing_since_ = -1.0;
   std::optional<PlanGoal> retreat_;
   double retreat_until_ = 0.0;
+  double corridor_half_width_ = 0.0;
 
   PlanGoal at(double arc, bool precise) const;
 };

@@ -13,6 +13,11 @@ namespace avp::car {
 
 struct NavigatorConfig {
   double lookahead_m = 8.0;
+  // Along the aisle the car's rear axle keeps within this of the itinerary
+  // (or comes no farther from it): not through a row of empty places. 0:
+  // off (the default: with 2.5 m, three 3-car demo runs did no better than
+  // without; see the notes of 2026-12-17).
+  double corridor_half_width_m = 0.0;
   // A Reeds-Shepp manoeuvre changes curvature at once; the steering cannot: slowly.
   double manoeuvre_speed = 0.5;
   // The least room a manoeuvre keeps, as the model's speed margin at that speed.

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "avp/car/ics_checker.hpp"
+#include "avp/geometry/polyline.hpp"
 
 namespace avp::car {
 
@@ -43,6 +44,14 @@ struct PlanGoal {
   // m/s: slower than the planner's own bound near a manoeuvre (tracking
   // errors grow with speed, and the room there is small).
   double max_speed = std::numeric_limits<double>::infinity();
+  // Along the aisle: the car's rear axle stays within `corridor_half_width_m`
+  // of this line (the itinerary), or gets no farther from it than it is
+  // (so that a car outside it can always come back). Empty: anywhere. The
+  // empty places beside an aisle are free space, and cars held up in it had
+  // driven on through a row of places, and stood in the mouth of the one
+  // another car was swinging into.
+  Polyline corridor{};
+  double corridor_half_width_m = 0.0;
 };
 
 // What a cycle found: the partial motion (from the start state to a node
