@@ -299,9 +299,9 @@ class CarNode {
     obs.range_max = s.range_max;
     obs.ranges = s.ranges;
     std::vector<Vec2> people;
-    for (const MovingObject& o : moving_objects_.objects) {
-      if (o.object_class == ObjectClass::kPedestrian && now() - moving_objects_.stamp < fromSeconds(1.0)) {
-        people.push_back(o.pose.translation());
+    if (now() - moving_objects_.stamp < fromSeconds(1.0)) {
+      for (const MovingObject& o : moving_objects_.objects) {
+        if (o.object_class == ObjectClass::kPedestrian) people.push_back(o.pose.translation());
       }
     }
     perception_.onScan(obs, toSeconds(s.stamp), people);

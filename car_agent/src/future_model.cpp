@@ -77,18 +77,15 @@ double FutureModel::staticClearance(const Pose2& rear_axle) const {
   for (std::size_t i = 0; i < car_.centres.size(); ++i) {
     gap = std::min(gap, field_.clearance(rear_axle.transformPoint(car_.centres[i])) - car_.radii[i]);
   }
-  // Only points nearer than the gap found so far can lower it.
-  for (std::size_t i = 0; i < car_.centres.size() && !buckets_.empty(); ++i) {
-    const double reach = gap + car_.radii[i] + point_radius_;
-    if (reach <= 0.0) continue;
-    gap = std::min(gap, buckets_.nearestWithin(rear_axle.transformPoint(car_.centres[i]), reach) - car_.radii[i] -
-                            point_radius_);
-  }
-  return gap;
+  return lowerByPoints(rear_axle, gap);
 }
 
 double FutureModel::pointClearance(const Pose2& rear_axle) const {
-  double gap = 5.0;  // farther does not matter here
+  return lowerByPoints(rear_axle, 5.0);  // farther does not matter here
+}
+
+double FutureModel::lowerByPoints(const Pose2& rear_axle, double gap) const {
+  // Only points nearer than the gap found so far can lower it.
   for (std::size_t i = 0; i < car_.centres.size() && !buckets_.empty(); ++i) {
     const double reach = gap + car_.radii[i] + point_radius_;
     if (reach <= 0.0) continue;

@@ -93,12 +93,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   const double overlap = -future.pointClearance(self);
   const double wanted = overlap > 0.0 ? overlap + 1e-6 : 0.0;
   const double before = future.staticSlack();
-  if (wanted > before && before > 0.0 &&
-      (self.translation() - future.staticSlackPose().translation()).norm() > kSlackGrowsWithin) {
-    // kept as it was
-  } else {
-    future.setStaticSlack(wanted, self);
-  }
+  const bool moved_since = (self.translation() - future.staticSlackPose().translation()).norm() > kSlackGrowsWithin;
+  if (wanted <= before || before == 0.0 || !moved_since) future.setStaticSlack(wanted, self);
   return n;
 }
 

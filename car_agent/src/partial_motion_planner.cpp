@@ -159,6 +159,7 @@ class NineControlSampler : public oc::DirectedControlSampler {
     const VehicleParams& p = model_.params();
     const int steps = std::max(1, static_cast<int>(std::lround(config_.edge_s / config_.check_step_s)));
     const double h = config_.edge_s / steps;
+    double start_off = -1.0;  // the start's distance from the corridor, once needed
     for (const auto& [distance, i] : order) {
       VehicleState s = s0;
       bool valid = true;
@@ -173,8 +174,9 @@ class NineControlSampler : public oc::DirectedControlSampler {
       if (!valid || t_end + model_.brakingTime(s.speed) > ics_.horizonEnd()) continue;
       if (limits_.corridor != nullptr) {
         const double off = limits_.corridor->project(s.pose().translation()).distance;
-        if (off > limits_.corridor_half_width && off > limits_.corridor->project(s0.pose().translation()).distance) {
-          continue;
+        if (off > limits_.corridor_half_width) {
+          if (start_off < 0.0) start_off = limits_.corridor->project(s0.pose().translation()).distance;
+          if (off > start_off) continue;
         }
       }
       // The end must be ICS-free (off only for the baseline of evaluations).

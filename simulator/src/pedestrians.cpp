@@ -92,8 +92,8 @@ void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>
   // flank as it crept at 6 cm/s counted as the car's collision.) A car that
   // drives into a walker still does.
   for (const SceneBox& car : cars) {
-    if (distanceToBox(car.box, p.position) < config_.radius + 0.1 &&
-        distanceToBox(car.box, p.position) < distanceToBox(car.box, start)) {
+    const double gap = distanceToBox(car.box, p.position);
+    if (gap < config_.radius + 0.1 && gap < distanceToBox(car.box, start)) {
       p.position = start;
       p.next = start_next;
       p.blocked_s += dt;

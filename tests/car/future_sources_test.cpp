@@ -34,6 +34,20 @@ CarStatus status(const std::string& id, double stamp_s, const Pose2& at) {
   return s;
 }
 
+// Ten exact (noiseless) scans of `scene` from `sensor`, 0.1 s apart, told of
+// `people` (the car park's tracked pedestrians).
+void perceive(CarPerception& perception, const sim::Scene& scene, const Pose2& sensor,
+              const std::vector<Vec2>& people = {}) {
+  sim::LaserConfig lc;
+  lc.range_sigma = 0.0;
+  const sim::LaserScanner laser(lc);
+  for (int k = 0; k < 10; ++k) {
+    LaserObservation scan{sensor, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
+    for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
+    perception.onScan(scan, 0.1 * k, people);
+  }
+}
+
 TEST(FutureSources, TheCarParksTracksAndOtherCarsBecomeTheRightMovingObstacles) {
   const VehicleParams params;
   FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {}, 0.05),
@@ -87,18 +101,10 @@ TEST(FutureSources, WhatTheWogHoldsInsideTheCarsOwnBodyIsNotAnObstacle) {
   CarPerception perception;
   const Pose2 self(20.0, 10.0, 0.0);  // the body: x 19.1 .. 23.6, y 9.1 .. 10.9
   const Vec2 under(21.0, 10.2), beside(21.0, 11.4);
-  sim::LaserConfig lc;
-  lc.range_sigma = 0.0;
-  const sim::LaserScanner laser(lc);
   sim::Scene scene;
   scene.circles.push_back({"under", under, 0.15, Vec2::Zero()});
   scene.circles.push_back({"beside", beside, 0.15, Vec2::Zero()});
-  const Pose2 sensor(14.0, 14.0, 0.0);
-  for (int k = 0; k < 10; ++k) {
-    LaserObservation scan{sensor, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
-    for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
-    perception.onScan(scan, 0.1 * k);
-  }
+  perceive(perception, scene, Pose2(14.0, 14.0, 0.0));
   const auto nearest = [&](const Vec2& q) {
     double d = std::numeric_limits<double>::infinity();
     for (const Vec2& p : future.occupiedPoints()) d = std::min(d, (p - q).norm());
@@ -118,9 +124,6 @@ TEST(FutureSources, WhatTheWogHoldsInsideTheCarsOwnBodyIsNotAnObstacle) {
 TEST(FutureSources, APersonTheCarParkTracksLeavesNothingInTheWog) {
   const VehicleParams params;
   const Vec2 person(21.0, 12.0), post(24.0, 12.0);
-  sim::LaserConfig lc;
-  lc.range_sigma = 0.0;
-  const sim::LaserScanner laser(lc);
   sim::Scene scene;
   scene.circles.push_back({"person", person, 0.25, Vec2::Zero()});
   scene.circles.push_back({"post", post, 0.15, Vec2::Zero()});
@@ -128,11 +131,7 @@ TEST(FutureSources, APersonTheCarParkTracksLeavesNothingInTheWog) {
   // Where each leaves occupied cells, with the person tracked or not.
   const auto seen = [&](const std::vector<Vec2>& people) {
     CarPerception perception;
-    for (int k = 0; k < 10; ++k) {
-      LaserObservation scan{sensor, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
-      for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
-      perception.onScan(scan, 0.1 * k, people);
-    }
+    perceive(perception, scene, sensor, people);
     const auto points = perception.occupiedPoints(Pose2(20.0, 8.0, 0.0), {});
     const auto near = [&](const Vec2& q) {
       return std::any_of(points.begin(), points.end(), [&](const Vec2& p) { return (p - q).norm() < 0.4; });
@@ -152,17 +151,9 @@ TEST(FutureSources, ACarStandingInItsStaticObstaclesMayMoveButNotDeeperIn) {
   // A post 0.05 m off the car's left side: inside its cover, outside its body.
   const Pose2 self(20.0, 10.0, 0.0);  // the body: y 9.1 .. 10.9
   const Vec2 post(21.4, 10.9 + 0.05 + 0.1);
-  sim::LaserConfig lc;
-  lc.range_sigma = 0.0;
-  const sim::LaserScanner laser(lc);
   sim::Scene scene;
   scene.circles.push_back({"post", post, 0.1, Vec2::Zero()});
-  const Pose2 sensor(21.4, 16.0, -1.57);
-  for (int k = 0; k < 10; ++k) {
-    LaserObservation scan{sensor, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
-    for (double r : laser.castExact(scene, sensor, "self")) scan.ranges.push_back(static_cast<float>(r));
-    perception.onScan(scan, 0.1 * k);
-  }
+  perceive(perception, scene, Pose2(21.4, 16.0, -1.57));
   // Far from it: no slack.
   updateFutureModel(future, perception, "car-1", params, Pose2(20.0, 4.0, 0.0), 1.0, {}, {});
   EXPECT_EQ(future.staticSlack(), 0.0);

@@ -77,34 +77,32 @@ TEST(Pedestrians, NobodyAppearsNearACar) {
   PedestrianConfig config;
   config.count = 4;
   config.pause_rate_hz = 0.0;
-  PedestrianCrowd crowd(config, planner, {{"near", near_car}, {"far", far}}, 7);
-  const std::vector<SceneBox> cars{
-      {"car", ShapeKind::kAvpCar, OrientedBox(Pose2(near_car + Vec2(0.0, 2.0 + 0.9), 0.0), 4.5, 1.8), Vec2::Zero()}};
-  std::set<std::string> first;
-  for (const Pedestrian& p : crowd.pedestrians()) first.insert(p.id);
-  int started_near = 0, started_far = 0;
-  std::set<std::string> seen = first;
-  for (int step = 0; step < 6000; ++step) {  // 60 s at 10 ms
-    crowd.step(0.01, cars);
-    for (const Pedestrian& p : crowd.pedestrians()) {
-      if (!seen.insert(p.id).second) continue;
-      ((p.position - near_car).norm() < 1.0 ? started_near : started_far) += 1;
+  struct Starts {
+    int near = 0, far = 0;
+    std::size_t fewest = std::numeric_limits<std::size_t>::max();  // walkers at any step
+  };
+  // 60 s at 10 ms: where the walkers after the first ones start.
+  const auto starts = [&](const std::vector<SceneBox>& cars) {
+    PedestrianCrowd crowd(config, planner, {{"near", near_car}, {"far", far}}, 7);
+    std::set<std::string> seen;
+    for (const Pedestrian& p : crowd.pedestrians()) seen.insert(p.id);
+    Starts out;
+    for (int step = 0; step < 6000; ++step) {
+      crowd.step(0.01, cars);
+      for (const Pedestrian& p : crowd.pedestrians()) {
+        if (seen.insert(p.id).second) ((p.position - near_car).norm() < 1.0 ? out.near : out.far) += 1;
+      }
+      out.fewest = std::min(out.fewest, crowd.pedestrians().size());
     }
-    ASSERT_EQ(crowd.pedestrians().size(), 4u) << "at " << step;
-  }
-  EXPECT_EQ(started_near, 0);
-  EXPECT_GE(started_far, 4);
+    return out;
+  };
+  const Starts with_car = starts(
+      {{"car", ShapeKind::kAvpCar, OrientedBox(Pose2(near_car + Vec2(0.0, 2.0 + 0.9), 0.0), 4.5, 1.8), Vec2::Zero()}});
+  EXPECT_EQ(with_car.fewest, 4u);
+  EXPECT_EQ(with_car.near, 0);
+  EXPECT_GE(with_car.far, 4);
   // Without the car they start at either.
-  PedestrianCrowd free_crowd(config, planner, {{"near", near_car}, {"far", far}}, 7);
-  std::set<std::string> seen_free;
-  int free_near = 0;
-  for (int step = 0; step < 6000; ++step) {
-    free_crowd.step(0.01, {});
-    for (const Pedestrian& p : free_crowd.pedestrians()) {
-      if (seen_free.insert(p.id).second && (p.position - near_car).norm() < 1.0) ++free_near;
-    }
-  }
-  EXPECT_GT(free_near, 0);
+  EXPECT_GT(starts({}).near, 0);
 }
 
 TEST(Pedestrians, NobodyStepsIntoACarEvenACreepingOne) {

@@ -107,6 +107,9 @@ class FutureModel {
   double staticClearance(const Pose2& rear_axle) const;
 
  private:
+  // `gap` lowered to the gap between the cover and perception's points, where they are nearer.
+  double lowerByPoints(const Pose2& rear_axle, double gap) const;
+
   StaticObstacleField field_;
   DiscCover car_;
   std::vector<PredictedObstacle> moving_;
