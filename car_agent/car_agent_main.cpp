@@ -385,7 +385,7 @@ class CarNode {
                       static_cast<int>(navigator_->phase()), navigator_->driver().followingPath(), navigator_->remaining(),
                       st.cycles, st.replaced, st.kept, st.emergencies, st.off_track, navigator_->retries(), static_points_,
                       future_->movingObstacles().size(), future_->staticClearance(ego.pose()), future_->staticSlack(),
-                      future_->movingClearance(ego.pose(), t), model_ms_max_, cycle_ms_max_);
+                      gap, model_ms_max_, cycle_ms_max_);
         model_ms_max_ = cycle_ms_max_ = 0.0;
       }
     }
