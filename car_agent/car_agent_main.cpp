@@ -270,20 +270,16 @@ class CarNode {
     }
     for (const LocalisationFix& f : taken.fixes) {
       if (!localisation_.initialised()) continue;
-      // The fix is of the body's middle; the filter's state is the rear
-      // axle: moved back along our own heading (its error adds to the fix's).
+      // The fix is of the body's middle; the filter's state is the rear axle.
       PoseFix fix;
       fix.measured = f.measured;
       // The infrastructure sees which way the car moves, not which way it
       // faces: in reverse its heading is the opposite.
       double fix_heading = f.pose.heading();
       if (std::abs(normalizeAngle(fix_heading - localisation_.pose().heading())) > 0.5 * M_PI) fix_heading += M_PI;
-      const double heading = f.covariance(2, 2) < 1.0 ? fix_heading : localisation_.pose().heading();
-      const Vec2 rear_axle = params_.rearAxleFor(Pose2(f.pose.x(), f.pose.y(), heading)).translation();
-      fix.pose = Pose2(rear_axle.x(), rear_axle.y(), fix_heading);
+      fix.pose = Pose2(f.pose.x(), f.pose.y(), fix_heading);
+      fix.lever_m = params_.centreAhead();
       fix.covariance = f.covariance;
-      const double c = params_.centreAhead();
-      fix.covariance.topLeftCorner<2, 2>() += Eigen::Matrix2d::Identity() * c * c * localisation_.covariance()(2, 2);
       fix.source = f.source;
       const FixOutcome outcome = localisation_.correct(fix);
       ++fix_outcomes_[outcome];

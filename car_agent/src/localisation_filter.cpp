@@ -75,8 +75,15 @@ bool LocalisationFilter::update(const PoseFix& fix, bool apply, double* d2, bool
     const double worst = std::max(1e-12, P.topLeftCorner<2, 2>().trace());
     if (worst > 2.0 * cap) P *= 2.0 * cap / worst;
   }
-  Eigen::Vector3d y(fix.pose.x() - x_(0), fix.pose.y() - x_(1), normalizeAngle(fix.pose.heading() - x_(2)));
-  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(m, 3);
+  // The measured point depends on the heading: its Jacobian says so. (Moved
+  // to the state with our own heading instead, a fix's error went into the
+  // heading and back: a car at rest turned 1 rad on unbiased fixes.)
+  const double a = fix.lever_m, c = std::cos(x_(2)), s = std::sin(x_(2));
+  Eigen::Vector3d y(fix.pose.x() - (x_(0) + a * c), fix.pose.y() - (x_(1) + a * s),
+                    normalizeAngle(fix.pose.heading() - x_(2)));
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(m, 3);
+  H(0, 2) = -a * s;
+  H(1, 2) = a * c;
   const Eigen::VectorXd innovation = y.head(m);
   const Eigen::MatrixXd S = H * P * H.transpose() + fix.covariance.topLeftCorner(m, m);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);

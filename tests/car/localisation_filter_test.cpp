@@ -63,6 +63,58 @@ TEST(LocalisationFilter, GateMatchesTheMahalanobisDistanceByHand) {
   }
 }
 
+TEST(LocalisationFilter, AFixOfThePointAheadCorrectsTheHeadingThroughItsLeverArm) {
+  // State (0, 0, 0), P = 0.01 I; a fix of the point 1 m ahead at (1, 0.1),
+  // R = 0.01 I (position only). H = [1 0 0; 0 1 1], S = diag(0.02, 0.03),
+  // K = P H' S^-1 = [0.5 0; 0 1/3; 0 1/3]: y and the heading move 0.1 / 3.
+  LocalisationFilter f;
+  f.reset(Pose2(0, 0, 0), Eigen::Matrix3d::Identity() * 0.01, fromSeconds(1.0));
+  PoseFix fix;
+  fix.measured = fromSeconds(1.0);
+  fix.pose = Pose2(1.0, 0.1, 0.0);
+  fix.lever_m = 1.0;
+  fix.covariance = Eigen::Vector3d(0.01, 0.01, 100.0).asDiagonal();
+  fix.source = "cam";
+  ASSERT_EQ(f.correct(fix), FixOutcome::kFused);
+  EXPECT_NEAR(f.pose().x(), 0.0, 1e-12);
+  EXPECT_NEAR(f.pose().y(), 0.1 / 3.0, 1e-12);
+  EXPECT_NEAR(f.pose().heading(), 0.1 / 3.0, 1e-12);
+  // (I - K H) P: the heading's variance 0.01 - 0.01 / 3, and now tied to y.
+  EXPECT_NEAR(f.covariance()(2, 2), 0.01 * 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(f.covariance()(1, 2), -0.01 / 3.0, 1e-12);
+}
+
+TEST(LocalisationFilter, AtRestOnNoisyFixesOfItsMiddleTheHeadingHolds) {
+  // A car standing 400 s (noisy odometry of nothing) with fixes of its
+  // body's middle, 1.4 m ahead of the axle, every 0.1 s with 0.1 m of noise.
+  // Moving such fixes back to the axle along the estimate's own heading fed
+  // their error into the heading: a standing car's estimate turned 1 rad.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Pose2 parked(9.3, 10.2, 0.25);
+  const double lever = 1.4;
+  LocalisationFilter f;
+  f.reset(parked, Eigen::Vector3d(0.0016, 0.0016, 0.0004).asDiagonal(), 0);
+  double worst = 0.0;
+  for (int k = 1; k <= 20000; ++k) {
+    const double t = k * kDt;
+    f.predict({fromSeconds(t), 0.02 * n(rng), 0.005 * n(rng)});
+    if (k % 5 != 0) continue;
+    PoseFix fix;
+    fix.measured = fromSeconds(t - 0.1);
+    const Vec2 middle = (parked * Pose2(lever, 0.0, 0.0)).translation() + 0.1 * Vec2(n(rng), n(rng));
+    fix.pose = Pose2(middle.x(), middle.y(), 0.0);
+    fix.lever_m = lever;
+    fix.covariance = Eigen::Vector3d(0.0325, 0.0325, 1e4).asDiagonal();
+    fix.source = "infrastructure";
+    f.correct(fix);
+    worst = std::max(worst, std::abs(normalizeAngle(f.pose().heading() - parked.heading())));
+  }
+  EXPECT_LT(worst, 0.08);
+  EXPECT_LT((f.pose().translation() - parked.translation()).norm(), 0.1);
+  EXPECT_TRUE(f.sources().at("infrastructure").reliable);
+}
+
 TEST(LocalisationFilter, ADelayedFixIsFusedWhereItBelongs) {
   // Two filters start 0.4 m off; one gets the fix of t = 4.5 s at 4.5 s,
   // the other only at 5 s (it travelled): they must end up the same.

@@ -43,7 +43,11 @@ struct OdometryInput {
 // An absolute pose measurement (the car park's fix), at the time it was measured.
 struct PoseFix {
   TimeNs measured = 0;
+  // Of the point `lever_m` ahead of the filter's state along its heading
+  // (the car park sees the body's middle; the state is the rear axle), and
+  // a heading where its variance says it has one.
   Pose2 pose;
+  double lever_m = 0.0;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
   std::string source;
 };
