@@ -80,6 +80,15 @@ double FutureModel::staticClearance(const Pose2& rear_axle) const {
   return lowerByPoints(rear_axle, gap);
 }
 
+double FutureModel::staticClearanceWithSlack(const Pose2& rear_axle) const {
+  double gap = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < car_.centres.size(); ++i) {
+    gap = std::min(gap, field_.clearance(rear_axle.transformPoint(car_.centres[i])) - car_.radii[i]);
+  }
+  // min(gap, points' gap + slack), the points searched only as far as they matter.
+  return lowerByPoints(rear_axle, gap - static_slack_) + static_slack_;
+}
+
 double FutureModel::pointClearance(const Pose2& rear_axle) const {
   return lowerByPoints(rear_axle, 5.0);  // farther does not matter here
 }

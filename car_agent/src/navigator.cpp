@@ -32,6 +32,16 @@ void ProgressWatch::restart(double now) {
 Navigator::Navigator(const VehicleModel& model, const FutureModel& future, PmpConfig pmp, NavigatorConfig config)
     : model_(model), future_(future), config_(config), driver_(std::make_unique<PmpDriver>(model, future, pmp)) {}
 
+ClearanceAt Navigator::standingClearance() const {
+  // The manoeuvres' geometry against what stands, with the slack where the
+  // car stands overlapped (someone at its bumper, seen as points); what
+  // moves is met in time, when a path is committed. (Against everything at
+  // t = 0 and without the slack, no way out of B01 was left with a walker
+  // at the car's front, and the car drove on through the place's end:
+  // 200 s.)
+  return [this](const Pose2& p) { return future_.staticClearanceWithSlack(p); };
+}
+
 void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place) {
   place_ = place;
   itinerary_ = itinerary;
@@ -47,7 +57,7 @@ void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place)
 void Navigator::planEntry(const std::vector<Pose2>& itinerary) {
   const double aisle_heading = itinerary_.back().heading();
   entry_ = planPlaceEntry(
-      *place_, aisle_heading, model_.params(), [this](const Pose2& p) { return future_.clearance(p, 0.0); },
+      *place_, aisle_heading, model_.params(), standingClearance(),
       config_.manoeuvre_min_room);
   final_ = entry_->final_goal;
   // The itinerary up to its pose nearest the manoeuvre's start, then the manoeuvre.
@@ -82,7 +92,7 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
   if (from_place != nullptr && !itinerary.empty()) {
     exit_ = planPlaceExit(
         *from_place, parked, itinerary.front().heading(), model_.params(),
-        [this](const Pose2& p) { return future_.clearance(p, 0.0); }, config_.manoeuvre_min_room);
+        standingClearance(), config_.manoeuvre_min_room);
   }
   std::vector<Pose2> points = itinerary;
   if (exit_) points.insert(points.begin(), exit_->final_goal.pose);
@@ -133,7 +143,8 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     const double d = (ego.pose().translation() - final_.pose.translation()).norm();
     to_place_.observe(d, now, 0.1);
     const bool near_place = follower_->inPrecisePart() || d < config_.retry_within_m;
-    if (near_place && to_place_.stalledFor(now) > config_.retry_after_s && alone) {
+    const double stalled = to_place_.stalledFor(now);
+    if (near_place && stalled > config_.retry_after_s && (alone || stalled > config_.crowd_patience_s)) {
       const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
       if (driver_->commitPath(back.path, config_.manoeuvre_speed, ego, now, true)) {
         ++retries_;
@@ -181,15 +192,25 @@ void Navigator::cycle(const VehicleState& ego, double now) {
         follower_->inPrecisePart() &&
         close_to(m.path[nearestPose(m.path, ego.pose().translation())], config_.join_within_m,
                  config_.join_within_rad);
+    // Or near the start but off its line or heading (the planner's goal
+    // tolerance, a detour round someone): forward from here on a Dubins
+    // path. (Stood there, sideways by 0.6 m, a car waited for a join that
+    // only a Reeds-Shepp path with a cusp would make, for 30 s.)
+    const bool near_start = close_to(m.start, config_.join_start_within_m, config_.join_start_within_rad);
     const bool near_manoeuvre = !driver_->followingPath() &&
-                                (retrying_ || close_to(m.start, 0.8, 0.15) || on_manoeuvre_path) &&
+                                (retrying_ || close_to(m.start, 0.8, 0.15) || on_manoeuvre_path || near_start) &&
                                 (ego.pose().translation() - final_.pose.translation()).norm() > final_.tolerance_m;
     if (near_manoeuvre) {
       const auto path = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
       // (In reverse where needed only after backing out: the cusp is then in the aisle.)
-      if (path.length < 1.6 * m.length && driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, retrying_)) {
-        phase_ = NavPhase::kManoeuvring;
+      bool committed =
+          path.length < 1.6 * m.length && driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, retrying_);
+      if (!committed && !retrying_ && near_start) {
+        const auto forward = dubins(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
+        committed = forward.length < 1.6 * m.length &&
+                    driver_->commitPath(forward.path, config_.manoeuvre_speed, ego, now, false);
       }
+      if (committed) phase_ = NavPhase::kManoeuvring;
       retrying_ = false;
     }
   }

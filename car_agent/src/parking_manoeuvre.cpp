@@ -3,19 +3,25 @@
 #include <cmath>
 
 #include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/DubinsStateSpace.h>
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 
 namespace avp::car {
 
 namespace ob = ompl::base;
 
-ParkingManoeuvre reedsShepp(const Pose2& from, const Pose2& to, double radius, double spacing) {
-  auto space = std::make_shared<ob::ReedsSheppStateSpace>(radius);
+namespace {
+
+// The shortest path of `Space` (an OMPL SE(2) space of paths for a car:
+// Reeds-Shepp or Dubins) from `from` to `to`, sampled every `spacing` m.
+template <typename Space>
+ParkingManoeuvre shortestPath(const Pose2& from, const Pose2& to, double radius, double spacing) {
+  auto space = std::make_shared<Space>(radius);
   ob::RealVectorBounds bounds(2);
   bounds.setLow(-1e6);
   bounds.setHigh(1e6);
   space->setBounds(bounds);
-  ob::ScopedState<ob::ReedsSheppStateSpace> a(space), b(space), at(space);
+  ob::ScopedState<Space> a(space), b(space), at(space);
   a->setXY(from.x(), from.y());
   a->setYaw(from.heading());
   b->setXY(to.x(), to.y());
@@ -29,6 +35,16 @@ ParkingManoeuvre reedsShepp(const Pose2& from, const Pose2& to, double radius, d
     out.path.emplace_back(at->getX(), at->getY(), at->getYaw());
   }
   return out;
+}
+
+}  // namespace
+
+ParkingManoeuvre reedsShepp(const Pose2& from, const Pose2& to, double radius, double spacing) {
+  return shortestPath<ob::ReedsSheppStateSpace>(from, to, radius, spacing);
+}
+
+ParkingManoeuvre dubins(const Pose2& from, const Pose2& to, double radius, double spacing) {
+  return shortestPath<ob::DubinsStateSpace>(from, to, radius, spacing);
 }
 
 ParkingManoeuvre forwardIntoPlace(const Pose2& final_pose, double aisle_heading, double radius, double straight_m,

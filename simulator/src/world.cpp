@@ -295,7 +295,7 @@ GroundTruth World::groundTruth(std::uint64_t tick) const {
 WorldSummary World::summary() const {
   WorldSummary s;
   s.sim_time_s = toSeconds(now_);
-  s.cars_arrived = static_cast<int>(cars_.size());
+  s.cars_arrived = static_cast<int>(books_.size());  // collected cars included
   for (const auto& [id, b] : books_) {
     if (b.ever_parked) ++s.cars_parked;
     if (b.summoned) ++s.retrievals_requested;

@@ -167,6 +167,13 @@ TEST(FutureSources, ACarStandingInItsStaticObstaclesMayMoveButNotDeeperIn) {
   EXPECT_FALSE(future.collidesStatic(Pose2(23.0, 10.0, 0.0))) << "past it, no nearer";
   EXPECT_TRUE(future.collidesStatic(Pose2(20.0, 10.05, 0.0))) << "nearer";
   EXPECT_TRUE(future.collidesStatic(Pose2(20.0, 10.0, 0.1))) << "turned into it";
+  // With the slack, the clearance is 0 where the car stands, and as much
+  // more as the car moves away; the map's walls get none.
+  EXPECT_NEAR(future.staticClearanceWithSlack(self), 0.0, 1e-5);
+  EXPECT_NEAR(future.staticClearanceWithSlack(Pose2(20.0, 9.8, 0.0)), future.staticClearance(Pose2(20.0, 9.8, 0.0)) + overlap,
+              1e-5);
+  EXPECT_NEAR(future.staticClearanceWithSlack(Pose2(20.0, 0.5, 0.0)), future.staticClearance(Pose2(20.0, 0.5, 0.0)), 1e-9)
+      << "nearer the wall than the post + slack";
   // Driven 10 cm on and 2 cm deeper in (the estimate's jitter): the slack does not follow.
   const double slack = future.staticSlack();
   updateFutureModel(future, perception, "car-1", params, Pose2(20.1, 10.02, 0.0), 1.1, {}, {});
@@ -189,6 +196,7 @@ TEST(FutureSources, NoSlackForTheMapsWallsAndPillars) {
   EXPECT_LT(future.staticClearance(self), 0.0);
   EXPECT_EQ(future.staticSlack(), 0.0);
   EXPECT_TRUE(future.collidesStatic(self));
+  EXPECT_EQ(future.staticClearanceWithSlack(self), future.staticClearance(self));
 }
 
 }  // namespace

@@ -68,6 +68,7 @@ TEST(World, ARetrievedCarAtRestInThePickupZoneIsDrivenAwayAndCounted) {
   EXPECT_TRUE(world.cars().empty());
   EXPECT_TRUE(world.missionDone("car-1"));
   EXPECT_EQ(world.summary().cars_retrieved, 1);
+  EXPECT_EQ(world.summary().cars_arrived, 1);  // collected, still counted
   const auto timelines = world.timelines();
   ASSERT_EQ(timelines.size(), 1u);
   ASSERT_TRUE(timelines[0].retrieved_s && timelines[0].parked_s && timelines[0].summoned_s);

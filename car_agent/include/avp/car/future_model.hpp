@@ -105,6 +105,9 @@ class FutureModel {
   std::pair<const PredictedObstacle*, double> closestMovingObstacle(const Pose2& rear_axle, double t) const;
   // The same, to the map's and perception's static obstacles only.
   double staticClearance(const Pose2& rear_axle) const;
+  // staticClearance with the static slack (perception's points only), as
+  // collidesStatic judges at rest: where the car stands it is >= 0.
+  double staticClearanceWithSlack(const Pose2& rear_axle) const;
 
  private:
   // `gap` lowered to the gap between the cover and perception's points, where they are nearer.

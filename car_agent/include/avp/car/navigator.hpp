@@ -37,8 +37,8 @@ struct NavigatorConfig {
   // remedy goes ahead all the same: near a crowd's path (the drop-off's
   // door) someone is always within `retry_clear_m`, and waiting got the car
   // nowhere. Its path is committed only where the model of the future finds
-  // it free. (Not the retry into a place: backing out among people with
-  // this patience, a car was walked into at 0.09 m/s.)
+  // it free. So does the retry into a place (backing out to try again),
+  // since walkers no longer step into a car that moves.
   double crowd_patience_s = 30.0;
   // The manoeuvre is planned again (with what the car has seen of the
   // place's neighbours) once the car is this near the place (0: never).
@@ -47,6 +47,11 @@ struct NavigatorConfig {
   // of the manoeuvre as a path (forward only) from where it is.
   double join_within_m = 1.0;
   double join_within_rad = 0.35;
+  // A car this near the manoeuvre's start and its heading drives to the
+  // place on a forward (Dubins) path from where it is, when no Reeds-Shepp
+  // path without a cusp will do.
+  double join_start_within_m = 3.0;
+  double join_start_within_rad = 0.6;
   // At rest with the whole footprint within the place's markings grown by
   // this (the lines' width) and square to them is parked too.
   double lines_margin_m = 0.1;
@@ -111,6 +116,7 @@ class Navigator {
   // The entry into place_ from `itinerary`, and the follower along them.
   void planEntry(const std::vector<Pose2>& itinerary);
   bool withinTheLines(const VehicleState& ego) const;
+  ClearanceAt standingClearance() const;
   void refreshEntry(const VehicleState& ego);
 
   const VehicleModel& model_;

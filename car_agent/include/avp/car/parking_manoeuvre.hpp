@@ -26,4 +26,8 @@ ParkingManoeuvre forwardIntoPlace(const Pose2& final_pose, double aisle_heading,
 // sampled every `spacing` m.
 ParkingManoeuvre reedsShepp(const Pose2& from, const Pose2& to, double radius, double spacing = 0.5);
 
+// The shortest forward-only (Dubins) path between two poses, sampled every
+// `spacing` m.
+ParkingManoeuvre dubins(const Pose2& from, const Pose2& to, double radius, double spacing = 0.5);
+
 }  // namespace avp::car
