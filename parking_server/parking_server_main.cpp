@@ -358,6 +358,10 @@ int run(int argc, char** argv) {
   cli.addOption("spacing-radius", "M", "see --spacing-penalty", "8");
   cli.addOption("summon-hold-radius", "M",
                 "a summoned car waits (90 s at most) while another manoeuvres this near its place (0: never)", "12");
+  cli.addOption("max-moving-cars", "N",
+                "traffic control: a car starts a drive (to its place, to the pick-up) only while fewer than N others "
+                "drive; the rest wait where they stand, first come first served, 180 s at most (0: no limit)",
+                "1");
   cli.addOption("snapshot-every", "N", "write a compacted snapshot after N changes", "1000");
   cli.addOption("clock", "MODE", "real, or lockstep (acknowledge the simulator's ticks)", "real");
   cli.addOption("motion-patterns", "FILE",
@@ -392,6 +396,11 @@ int run(int argc, char** argv) {
                                   std::pair{"--summon-hold-radius", config.summon_hold_radius_m}}) {
       if (!std::isfinite(v) || v < 0.0) throw std::runtime_error(fmt::format("{} must be a number >= 0, not {}", name, v));
     }
+    const auto max_moving = valueOrThrow(cli.integer("max-moving-cars"));
+    if (max_moving < 0 || max_moving > 1000) {
+      throw std::runtime_error(fmt::format("--max-moving-cars must be 0 (no limit) to 1000, not {}", max_moving));
+    }
+    config.max_moving_cars = static_cast<int>(max_moving);
     const auto snapshot_every = valueOrThrow(cli.integer("snapshot-every"));
     const ClockMode clock = valueOrThrow(parseClockMode(*cli.value("clock")));
     RestoredState restored;

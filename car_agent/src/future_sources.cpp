@@ -7,6 +7,7 @@
 namespace avp::car {
 namespace {
 constexpr double kSlackGrowsWithin = 0.05;  // m
+constexpr double kSlackPace = 0.5;          // m/s
 }  // namespace
 
 std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, const std::string& self_id,
@@ -90,8 +91,11 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   // itself be free. The slack grows only where the car has not moved 5 cm
   // since it was set (the model changed under it), never as it drives:
   // else the estimate's jitter would ratchet it in.
+  // And room for the speed margin at a manoeuvre's pace: on the slack's
+  // very edge the car collided in its model at its first cm/s, whichever
+  // way it went (a car stood 300 s against A02's car, 0.04 m in).
   const double overlap = -future.pointClearance(self);
-  const double wanted = overlap > 0.0 ? overlap + 1e-6 : 0.0;
+  const double wanted = overlap > 0.0 ? overlap + future.speedMargin() * kSlackPace + 1e-6 : 0.0;
   const double before = future.staticSlack();
   const bool moved_since = (self.translation() - future.staticSlackPose().translation()).norm() > kSlackGrowsWithin;
   if (wanted <= before || before == 0.0 || !moved_since) future.setStaticSlack(wanted, self);

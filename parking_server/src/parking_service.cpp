@@ -1,5 +1,6 @@
 #include "avp/parking/parking_service.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -126,6 +127,7 @@ void ParkingService::allocate(const std::string& car_id, std::uint64_t request_i
   a.place_id = allocation->place->id;
   a.itinerary = planner_.itinerary(allocation->route, car.vehicle.minTurningRadius());
   publishAssignment(std::move(a), fx);
+  moving_.insert(car_id);
 }
 
 Effects ParkingService::onRequest(const ParkingRequest& r, TimeNs now) {
@@ -175,9 +177,47 @@ Effects ParkingService::onRequest(const ParkingRequest& r, TimeNs now) {
     publishAssignment(std::move(a), fx);
     return fx;
   }
-  const auto drop_off = premises_.lane_graph.nodeIndex(premises_.drop_off.lane_node);
-  allocate(r.car_id, r.request_id, *drop_off, now, fx);
+  startOrHold(r.car_id, r.request_id, now, fx);
   return fx;
+}
+
+std::optional<std::string> ParkingService::driveHeldBy(const std::string& car_id, bool retrieval) const {
+  if (retrieval) {
+    if (const auto other = manoeuvringNear(car_id)) return *other + " manoeuvres near its place";
+  }
+  if (config_.max_moving_cars <= 0) return std::nullopt;
+  int moving = 0;
+  for (const std::string& other : moving_) {
+    if (other != car_id && !unresponsive_.contains(other) && !departed_.contains(other)) ++moving;
+  }
+  if (moving < config_.max_moving_cars) return std::nullopt;
+  return fmt::format("{} other car(s) driving (at most {} at once)", moving, config_.max_moving_cars);
+}
+
+void ParkingService::startOrHold(const std::string& car_id, std::optional<std::uint64_t> park_request, TimeNs now,
+                                 Effects& fx) {
+  const auto held = held_.find(car_id);
+  if (held != held_.end()) {
+    if (park_request) held->second.park_request = park_request;  // the newest request is the one answered
+    return;  // waits its turn
+  }
+  if (const auto why = driveHeldBy(car_id, !park_request)) {
+    spdlog::info("{} of {} waits: {}", park_request ? "the drive to a place" : "the summon", car_id, *why);
+    count(park_request ? "park_requests_held" : "summons_held");
+    held_.emplace(car_id, HeldDrive{now, park_request});
+    return;
+  }
+  startDrive(car_id, park_request, now, fx);
+}
+
+void ParkingService::startDrive(const std::string& car_id, std::optional<std::uint64_t> park_request, TimeNs now,
+                                Effects& fx) {
+  if (park_request) {
+    const auto drop_off = premises_.lane_graph.nodeIndex(premises_.drop_off.lane_node);
+    allocate(car_id, *park_request, *drop_off, now, fx);
+  } else {
+    retrieve(car_id, std::nullopt, now, fx);
+  }
 }
 
 void ParkingService::command(const std::string& car_id, CommandKind kind, std::string reason, TimeNs now, Effects& fx) {
@@ -216,6 +256,7 @@ void ParkingService::retrieve(const std::string& car_id, std::optional<std::uint
   a.itinerary = planner_.itinerary(*route, car.vehicle.minTurningRadius());
   publishAssignment(std::move(a), fx);
   command(car_id, CommandKind::kRetrieve, "summoned", now, fx);
+  moving_.insert(car_id);
 }
 
 Effects ParkingService::onOperator(const OperatorRequest& r, TimeNs now) {
@@ -242,13 +283,11 @@ Effects ParkingService::onOperator(const OperatorRequest& r, TimeNs now) {
         count("summon_unknown_car");
         break;
       }
-      if (const auto other = manoeuvringNear(r.car_id)) {
-        spdlog::info("summon of {} waits: {} manoeuvres near its place", r.car_id, *other);
-        count("summons_held");
-        held_summons_.try_emplace(r.car_id, now);
+      if (const Assignment* last = state_.assignment(r.car_id); last != nullptr && last->kind == AssignmentKind::kRetrieval) {
+        count("summons_repeated");  // on its way already
         break;
       }
-      retrieve(r.car_id, std::nullopt, now, fx);
+      startOrHold(r.car_id, std::nullopt, now, fx);
       break;
   }
   return fx;
@@ -268,19 +307,27 @@ std::optional<std::string> ParkingService::manoeuvringNear(const std::string& ca
   return std::nullopt;
 }
 
-void ParkingService::releaseHeldSummons(TimeNs now, Effects& fx) {
-  for (auto it = held_summons_.begin(); it != held_summons_.end();) {
-    const bool overdue = toSeconds(now - it->second) >= config_.summon_hold_max_s;
-    if (!state_.placeOf(it->first)) {
-      it = held_summons_.erase(it);  // its place went meanwhile (operation stop, a move)
-    } else if (overdue || !manoeuvringNear(it->first)) {
-      if (overdue) count("summons_held_too_long");
-      const std::string car = it->first;
-      it = held_summons_.erase(it);
-      retrieve(car, std::nullopt, now, fx);
-    } else {
-      ++it;
+void ParkingService::releaseHeldDrives(TimeNs now, Effects& fx) {
+  // First come first served; one that must still wait does not hold up
+  // another that may go (a summon waits for a manoeuvre near its place).
+  std::vector<std::pair<TimeNs, std::string>> queue;
+  for (const auto& [car, h] : held_) queue.emplace_back(h.since, car);
+  std::sort(queue.begin(), queue.end());
+  for (const auto& [since, car] : queue) {
+    const HeldDrive h = held_.at(car);
+    if (!h.park_request && !state_.placeOf(car)) {
+      held_.erase(car);  // its place went meanwhile (operation stop, a move)
+      continue;
     }
+    if (unresponsive_.contains(car) || operation_stopped_) continue;
+    // (A summon held only for a manoeuvre near its place waits the shorter time.)
+    const bool traffic_control = config_.max_moving_cars > 0;
+    const double max_s = h.park_request || traffic_control ? config_.drive_hold_max_s : config_.summon_hold_max_s;
+    const bool overdue = toSeconds(now - since) >= max_s;
+    if (!overdue && driveHeldBy(car, !h.park_request)) continue;
+    if (overdue) count("drives_held_too_long");
+    held_.erase(car);
+    startDrive(car, h.park_request, now, fx);
   }
 }
 
@@ -318,7 +365,27 @@ Effects ParkingService::onCarStatus(const CarStatus& s, TimeNs now) {
     traffic_.remove(*car.route);
     car.route.reset();
   }
-  if (!held_summons_.empty()) releaseHeldSummons(now, fx);
+  // Driving, or done driving, for the traffic control. (A status from
+  // before the car read its new assignment says what it did: PARKED before
+  // a retrieval, REQUESTING before a place.)
+  switch (s.mission) {
+    case MissionState::kAssigned:
+    case MissionState::kDriving:
+    case MissionState::kManoeuvring:
+    case MissionState::kStopped:
+      moving_.insert(s.car_id);
+      break;
+    case MissionState::kParked:
+      if (a == nullptr || a->kind != AssignmentKind::kRetrieval) moving_.erase(s.car_id);
+      break;
+    case MissionState::kAtPickup:
+    case MissionState::kFailed:
+      moving_.erase(s.car_id);
+      break;
+    default:
+      break;
+  }
+  if (!held_.empty()) releaseHeldDrives(now, fx);
   return fx;
 }
 
@@ -385,6 +452,8 @@ Effects ParkingService::onCarSilent(const std::string& car_id, TimeNs now) {
       count("cars_departed");
       spdlog::info("{} has left with its driver (silent at the pick-up zone, holding no place)", car_id);
     }
+    moving_.erase(car_id);
+    if (!held_.empty()) releaseHeldDrives(now, fx);
     return fx;
   }
   if (unresponsive_.insert(car_id).second) {
@@ -394,6 +463,9 @@ Effects ParkingService::onCarSilent(const std::string& car_id, TimeNs now) {
                  held ? "; its place " + *held + " stays held" : "");
     if (held) fx.places.push_back(statusOf(*held, now));
   }
+  // It no longer counts as driving: the others go on (it stands where the
+  // world's command timeout stopped it).
+  if (!held_.empty()) releaseHeldDrives(now, fx);
   return fx;
 }
 

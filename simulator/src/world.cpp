@@ -169,12 +169,14 @@ void World::bookkeeping() {
       if (config_.retrieve_after_s && !b.summoned) b.summon_at = now_ + fromSeconds(*config_.retrieve_after_s);
     }
     if (!parked && !place) b.parked_place.reset();
-    if (b.summon_at && !b.summoned && now_ >= *b.summon_at) {
+    const bool again = b.summoned && parked && now_ - b.last_summon >= fromSeconds(config_.summon_repeat_s);
+    if ((b.summon_at && !b.summoned && now_ >= *b.summon_at) || again) {
+      if (!b.summoned) b.summoned_at = now_;
       b.summoned = true;
-      b.summoned_at = now_;
-      outputs_.operator_requests.push_back(
-          {now_, "avp_world", next_request_id_++, OperatorAction::kSummon, "", c.id(), "scheduled retrieval"});
-      spdlog::info("t={:.1f}s the driver of {} asks for it back", toSeconds(now_), c.id());
+      b.last_summon = now_;
+      outputs_.operator_requests.push_back({now_, "avp_world", next_request_id_++, OperatorAction::kSummon, "", c.id(),
+                                            again ? "scheduled retrieval, asked again" : "scheduled retrieval"});
+      spdlog::info("t={:.1f}s the driver of {} asks for it back{}", toSeconds(now_), c.id(), again ? " again" : "");
     }
     const bool at_pickup = b.summoned && at_rest && premises_.pick_up.area.contains(c.footprint().pose().translation());
     if (!at_pickup) {

@@ -33,9 +33,12 @@ std::string stateDir(const std::string& name) {
   return dir.string();
 }
 
+// The test clients are not cars that drive: every request is answered at
+// once (no traffic control; the service's tests cover it).
 ChildProcess startServer(int domain, const std::string& state_dir, const std::string& map = "default.textproto") {
   return ChildProcess({AVP_PARKING_SERVER, "--domain", std::to_string(domain), "--transport", "udp-loopback",
-                       "--state-dir", state_dir, "--map", std::string(AVP_MAPS_DIR) + "/" + map, "--log-level", "warn"});
+                       "--state-dir", state_dir, "--map", std::string(AVP_MAPS_DIR) + "/" + map, "--log-level", "warn",
+                       "--max-moving-cars", "0"});
 }
 
 // One participant speaking for several cars.

@@ -236,6 +236,92 @@ TEST(ParkingService, ASummonWaitsWhileAnotherCarManoeuvresNearTheCarsPlace) {
   EXPECT_EQ(overdue.assignments[0].kind, AssignmentKind::kRetrieval);
 }
 
+CarStatus withMission(CarStatus s, MissionState m) {
+  s.mission = m;
+  return s;
+}
+
+TEST(ParkingService, WithOneCarMovingAtATimeTheNextDriveWaitsForTheFirstToPark) {
+  const Premises& map = loadMap("default.textproto");
+  MemoryJournal journal;
+  ServerConfig config;
+  config.max_moving_cars = 1;
+  ParkingService service(map, config, journal);
+  const Effects first = service.onRequest(request("car-1", 1), fromSeconds(1));
+  ASSERT_EQ(first.assignments.size(), 1u);
+  const std::string place_1 = first.assignments[0].place_id;
+  // car-2 arrives while car-1 drives: no answer yet, and a retry gets none either.
+  EXPECT_TRUE(service.onRequest(request("car-2", 1), fromSeconds(2)).assignments.empty());
+  EXPECT_EQ(service.counters().at("park_requests_held"), 1u);
+  EXPECT_TRUE(service.onRequest(request("car-2", 1), fromSeconds(3)).assignments.empty());
+  CarStatus driving = withMission(parkedAt(map, "car-1", place_1), MissionState::kDriving);
+  driving.state.state.y += 6.0;
+  EXPECT_TRUE(service.onCarStatus(driving, fromSeconds(10)).assignments.empty());
+  // car-1 parks: car-2 gets its place, in the effects of that status.
+  const Effects parked = service.onCarStatus(parkedAt(map, "car-1", place_1), fromSeconds(20));
+  ASSERT_EQ(parked.assignments.size(), 1u);
+  EXPECT_EQ(parked.assignments[0].car_id, "car-2");
+  EXPECT_EQ(parked.assignments[0].request_id, 1u);
+  EXPECT_EQ(parked.assignments[0].kind, AssignmentKind::kPlace);
+  const std::string place_2 = parked.assignments[0].place_id;
+  EXPECT_NE(place_2, place_1);
+  // car-1's summon waits for car-2 (its assignment counts before its first status).
+  EXPECT_TRUE(service.onOperator({21, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, fromSeconds(21))
+                  .assignments.empty());
+  EXPECT_EQ(service.counters().at("summons_held"), 1u);
+  // A status car-1 sent before: still parked, nothing changes.
+  EXPECT_TRUE(service.onCarStatus(parkedAt(map, "car-1", place_1), fromSeconds(22)).assignments.empty());
+  const Effects released = service.onCarStatus(parkedAt(map, "car-2", place_2), fromSeconds(40));
+  ASSERT_EQ(released.assignments.size(), 1u);
+  EXPECT_EQ(released.assignments[0].car_id, "car-1");
+  EXPECT_EQ(released.assignments[0].kind, AssignmentKind::kRetrieval);
+  ASSERT_EQ(released.commands.size(), 1u);
+  EXPECT_EQ(released.commands[0].kind, CommandKind::kRetrieve);
+  // Summoned again (the driver asks twice) while on its way: nothing new.
+  EXPECT_TRUE(service.onOperator({41, "desk", 2, OperatorAction::kSummon, "", "car-1", ""}, fromSeconds(41)).empty());
+  EXPECT_EQ(service.counters().at("summons_repeated"), 1u);
+  // car-2's summon waits for car-1 until car-1 is at the pick-up zone.
+  EXPECT_TRUE(service.onOperator({42, "desk", 3, OperatorAction::kSummon, "", "car-2", ""}, fromSeconds(42))
+                  .assignments.empty());
+  CarStatus at_pickup = parkedAt(map, "car-1", place_1);
+  at_pickup.state.state.y += 12.0;
+  at_pickup.mission = MissionState::kAtPickup;
+  at_pickup.place_id.clear();
+  const Effects done = service.onCarStatus(at_pickup, fromSeconds(80));
+  ASSERT_EQ(done.assignments.size(), 1u);
+  EXPECT_EQ(done.assignments[0].car_id, "car-2");
+  EXPECT_EQ(done.assignments[0].kind, AssignmentKind::kRetrieval);
+}
+
+TEST(ParkingService, AHeldDriveGoesWhenTheDriverFallsSilentOrWhenItHasWaitedTooLong) {
+  const Premises& map = loadMap("default.textproto");
+  for (const bool silent : {true, false}) {
+    MemoryJournal journal;
+    ServerConfig config;
+    config.max_moving_cars = 1;
+    ParkingService service(map, config, journal);
+    const std::string place_1 = service.onRequest(request("car-1", 1), fromSeconds(1)).assignments.at(0).place_id;
+    CarStatus driving = withMission(parkedAt(map, "car-1", place_1), MissionState::kDriving);
+    service.onCarStatus(driving, fromSeconds(2));
+    EXPECT_TRUE(service.onRequest(request("car-2", 1), fromSeconds(3)).assignments.empty());
+    const Effects next = silent ? service.onCarSilent("car-1", fromSeconds(10))
+                                : service.onCarStatus(driving, fromSeconds(3 + config.drive_hold_max_s));
+    ASSERT_EQ(next.assignments.size(), 1u) << (silent ? "car-1 silent" : "held too long");
+    EXPECT_EQ(next.assignments[0].car_id, "car-2");
+    EXPECT_EQ(service.counters().contains("drives_held_too_long"), !silent);
+  }
+}
+
+TEST(ParkingService, WithoutALimitOnMovingCarsEveryRequestIsAnsweredAtOnce) {
+  const Premises& map = loadMap("default.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);  // max_moving_cars 0
+  for (int i = 1; i <= 5; ++i) {
+    EXPECT_EQ(service.onRequest(request(fmt::format("car-{}", i), 1), fromSeconds(i)).assignments.size(), 1u);
+  }
+  EXPECT_FALSE(service.counters().contains("park_requests_held"));
+}
+
 TEST(ParkingService, OperationStopAndResumeCommandEveryCar) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;

@@ -22,6 +22,15 @@ struct ServerConfig {
   // most summon_hold_max_s. 0: sent at once.
   double summon_hold_radius_m = 12.0;
   double summon_hold_max_s = 90.0;
+  // Traffic control: a drive (a park request's answer, a summon) starts only
+  // while fewer than this many other cars drive; the others wait where they
+  // stand (at the drop-off, in their places), first come first served, for
+  // at most drive_hold_max_s. 0: no limit. (Cars that meet in an aisle,
+  // one manoeuvring, can wall each other in: DESIGN.md's planner avoids
+  // collisions, not deadlocks.) The parking_server's --max-moving-cars
+  // sets 1.
+  int max_moving_cars = 0;
+  double drive_hold_max_s = 180.0;
   double standing_vehicle_s = 5.0;     // infrastructure: a vehicle this long in a place occupies it
   double detection_gap_s = 1.0;        // ...seen again within this counts as still there
   double own_car_radius_m = 1.5;       // a vehicle detected this near an AVP car's reported middle is that car
@@ -90,7 +99,12 @@ class ParkingService {
   std::size_t nearestNode(const Vec2& p) const;
   // The car manoeuvring near `car_id`'s place, if any (a summon waits for it).
   std::optional<std::string> manoeuvringNear(const std::string& car_id) const;
-  void releaseHeldSummons(TimeNs now, Effects& fx);
+  // Why `car_id` may not start a drive now (empty: it may).
+  std::optional<std::string> driveHeldBy(const std::string& car_id, bool retrieval) const;
+  // A drive that waits for traffic: held, or started at once.
+  void startOrHold(const std::string& car_id, std::optional<std::uint64_t> park_request, TimeNs now, Effects& fx);
+  void startDrive(const std::string& car_id, std::optional<std::uint64_t> park_request, TimeNs now, Effects& fx);
+  void releaseHeldDrives(TimeNs now, Effects& fx);
   PlaceStatus statusOf(const std::string& place_id, TimeNs now) const;
   void count(const std::string& name) { ++counters_[name]; }
 
@@ -107,9 +121,17 @@ class ParkingService {
   std::set<std::string> departed_;  // retrieved, and gone with their drivers
   std::map<std::string, std::uint64_t> counters_;
   bool operation_stopped_ = false;
-  // Summons waiting for a manoeuvre nearby to end: car -> when summoned.
-  // Not journaled: after a restart the operator summons again.
-  std::map<std::string, TimeNs> held_summons_;
+  // Drives waiting for traffic (held, not answered): a park request (its
+  // id) or a summon. Not journaled: after a restart a car's request is
+  // retried, and the operator summons again.
+  struct HeldDrive {
+    TimeNs since = 0;
+    std::optional<std::uint64_t> park_request;
+  };
+  std::map<std::string, HeldDrive> held_;
+  // The cars driving (or sent to drive), for the traffic control; from
+  // their statuses after a restart.
+  std::set<std::string> moving_;
   std::uint64_t next_command_id_ = 1;
 };
 

@@ -31,6 +31,10 @@ struct WorldConfig {
   // Seconds after a car has come to rest in a place at which the world asks
   // (operator channel, SUMMON) for its retrieval; none: never.
   std::optional<double> retrieve_after_s;
+  // A summoned car still at rest in its place this long after the last
+  // summon is summoned again (the server may have restarted meanwhile, and
+  // a summon it held for traffic died with it).
+  double summon_repeat_s = 30.0;
   double parked_confirm_s = 2.0;  // at rest in a place this long counts as parked
   // Seconds a summoned car stands at rest in the pick-up zone before its
   // driver drives it away (it leaves the world and counts as retrieved);
@@ -147,6 +151,7 @@ class World {
     std::optional<TimeNs> first_parked_at;
     std::optional<std::string> first_place;
     std::optional<TimeNs> summoned_at;
+    TimeNs last_summon = 0;
     std::optional<TimeNs> at_pickup_since;  // summoned and at rest in the pick-up zone
     std::optional<TimeNs> retrieved_at;
   };
