@@ -7,7 +7,6 @@
 namespace avp::car {
 namespace {
 constexpr double kSlackGrowsWithin = 0.05;  // m
-constexpr double kSlackPace = 0.5;          // m/s
 }  // namespace
 
 std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, const std::string& self_id,
@@ -91,11 +90,11 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   // itself be free. The slack grows only where the car has not moved 5 cm
   // since it was set (the model changed under it), never as it drives:
   // else the estimate's jitter would ratchet it in.
-  // And room for the speed margin at a manoeuvre's pace: on the slack's
-  // very edge the car collided in its model at its first cm/s, whichever
-  // way it went (a car stood 300 s against A02's car, 0.04 m in).
+  // (No room for the speed margin on top: with 4 cm of it, less than the
+  // 5 cm below, a car crept 1-2 cm/s deeper and deeper, the slack set
+  // again each time it stood, 0.16 to 0.56 m in a minute, into A02's car.)
   const double overlap = -future.pointClearance(self);
-  const double wanted = overlap > 0.0 ? overlap + future.speedMargin() * kSlackPace + 1e-6 : 0.0;
+  const double wanted = overlap > 0.0 ? overlap + 1e-6 : 0.0;
   const double before = future.staticSlack();
   const bool moved_since = (self.translation() - future.staticSlackPose().translation()).norm() > kSlackGrowsWithin;
   if (wanted <= before || before == 0.0 || !moved_since) future.setStaticSlack(wanted, self);

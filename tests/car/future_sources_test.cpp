@@ -147,6 +147,7 @@ TEST(FutureSources, ACarStandingInItsStaticObstaclesMayMoveButNotDeeperIn) {
   const VehicleParams params;
   FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {}, 0.05),
                      carCover(params, 0.04));
+  future.setSpeedMargin(0.08);  // as the car agent: the slack is the overlap, no room for it on top
   CarPerception perception;
   // A post 0.05 m off the car's left side: inside its cover, outside its body.
   const Pose2 self(20.0, 10.0, 0.0);  // the body: y 9.1 .. 10.9
@@ -182,28 +183,6 @@ TEST(FutureSources, ACarStandingInItsStaticObstaclesMayMoveButNotDeeperIn) {
   // Standing where it was set, the slack follows the model.
   updateFutureModel(future, perception, "car-1", params, Pose2(20.0, 10.02, 0.0), 1.2, {}, {});
   EXPECT_GT(future.staticSlack(), slack);
-}
-
-TEST(FutureSources, TheSlackLeavesRoomForTheSpeedMarginAtAManoeuvresPace) {
-  const VehicleParams params;
-  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {}, 0.05),
-                     carCover(params, 0.04));
-  future.setSpeedMargin(0.08);  // m per m/s, as the car agent
-  CarPerception perception;
-  const Pose2 self(20.0, 10.0, 0.0);
-  sim::Scene scene;
-  scene.circles.push_back({"post", Vec2(21.4, 10.9 + 0.05 + 0.1), 0.1, Vec2::Zero()});
-  perceive(perception, scene, Pose2(21.4, 16.0, -1.57));
-  updateFutureModel(future, perception, "car-1", params, self, 1.0, {}, {});
-  const double overlap = -future.pointClearance(self);
-  ASSERT_GT(overlap, 0.0);
-  EXPECT_NEAR(future.staticSlack(), overlap + 0.08 * 0.5, 1e-5);
-  // Away from the post at 0.3 m/s, from where it stands on: free.
-  EXPECT_FALSE(future.collidesStatic(self, 0.3));
-  EXPECT_FALSE(future.collidesStatic(Pose2(20.0, 9.98, 0.0), 0.3));
-  // Faster than the pace, or 5 cm deeper in: not.
-  EXPECT_TRUE(future.collidesStatic(self, 1.0));
-  EXPECT_TRUE(future.collidesStatic(Pose2(20.0, 10.05, 0.0), 0.0));
 }
 
 TEST(FutureSources, NoSlackForTheMapsWallsAndPillars) {
