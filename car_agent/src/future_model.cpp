@@ -72,21 +72,21 @@ void FutureModel::setOccupiedPoints(std::vector<Vec2> points, double radius) {
   point_radius_ = radius;
 }
 
-double FutureModel::staticClearance(const Pose2& rear_axle) const {
+double FutureModel::fieldClearance(const Pose2& rear_axle) const {
   double gap = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < car_.centres.size(); ++i) {
     gap = std::min(gap, field_.clearance(rear_axle.transformPoint(car_.centres[i])) - car_.radii[i]);
   }
-  return lowerByPoints(rear_axle, gap);
+  return gap;
+}
+
+double FutureModel::staticClearance(const Pose2& rear_axle) const {
+  return lowerByPoints(rear_axle, fieldClearance(rear_axle));
 }
 
 double FutureModel::staticClearanceWithSlack(const Pose2& rear_axle) const {
-  double gap = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < car_.centres.size(); ++i) {
-    gap = std::min(gap, field_.clearance(rear_axle.transformPoint(car_.centres[i])) - car_.radii[i]);
-  }
   // min(gap, points' gap + slack), the points searched only as far as they matter.
-  return lowerByPoints(rear_axle, gap - static_slack_) + static_slack_;
+  return lowerByPoints(rear_axle, fieldClearance(rear_axle) - static_slack_) + static_slack_;
 }
 
 double FutureModel::pointClearance(const Pose2& rear_axle) const {

@@ -31,6 +31,12 @@ ParkingRequest request(const std::string& car, std::uint64_t id, RequestKind kin
   return {1, car, id, kind, VehicleParams{}};
 }
 
+// Where the lane graph meets the place (its approach node).
+Vec2 approachOf(const Premises& premises, const std::string& place_id) {
+  const auto& g = premises.lane_graph;
+  return g.nodes()[*g.nodeIndex(premises.findPlace(place_id)->approach_node)].position;
+}
+
 CarStatus parkedAt(const Premises& premises, const std::string& car, const std::string& place_id) {
   CarStatus s;
   s.car_id = car;
@@ -56,7 +62,7 @@ TEST(ParkingService, AssignsTheNearestFittingPlaceWithARouteAndRetriesGetTheSame
   EXPECT_LT((a.itinerary.front().pose.translation() - g.nodes()[*g.nodeIndex("dropoff")].position).norm(), 1e-9);
   const Place* place = map.findPlace(a.place_id);
   ASSERT_NE(place, nullptr);
-  EXPECT_LT((a.itinerary.back().pose.translation() - g.nodes()[*g.nodeIndex(place->approach_node)].position).norm(), 1e-9);
+  EXPECT_LT((a.itinerary.back().pose.translation() - approachOf(map, a.place_id)).norm(), 1e-9);
   ASSERT_EQ(first.places.size(), 1u);
   EXPECT_EQ(first.places[0].state, PlaceState::kReserved);
   // Aisle 1 is entered first: the nearest place is on it, in the first column.
@@ -90,9 +96,7 @@ TEST(ParkingService, SuccessiveArrivalsParkApartUntilTheFirstHasParked) {
     }
     return ids;
   };
-  const auto centre = [&](const std::string& id) {
-    return map.lane_graph.nodes()[*map.lane_graph.nodeIndex(map.findPlace(id)->approach_node)].position;
-  };
+  const auto centre = [&](const std::string& id) { return approachOf(map, id); };
   ServerConfig spaced;  // 30 s per reserved place within 8 m
   const auto apart = places(spaced, false);
   for (std::size_t a = 0; a < apart.size(); ++a) {
@@ -119,8 +123,7 @@ TEST(ParkingService, APlaceJustLeftIsNotGivenWhileItsCarIsStillInFrontOfIt) {
     service.onOperator({3, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, 3);
     // Out of its place, in the aisle in front of it (or at the pick-up).
     CarStatus leaving = parkedAt(map, "car-1", first);
-    const Place* place = map.findPlace(first);
-    const Vec2 aisle = map.lane_graph.nodes()[*map.lane_graph.nodeIndex(place->approach_node)].position;
+    const Vec2 aisle = approachOf(map, first);
     const VehicleParams params;
     const Pose2 rear = params.rearAxleFor(Pose2(aisle, 0.0));
     leaving.state.state = {rear.x(), rear.y(), 0.0, 0.5, 0.0};
@@ -210,8 +213,7 @@ TEST(ParkingService, ASummonWaitsWhileAnotherCarManoeuvresNearTheCarsPlace) {
     service.onCarStatus(parkedAt(map, "car-1", place), 2);
     const std::string other = service.onRequest(request("car-2", 1), 3).assignments.at(0).place_id;
     // car-2 manoeuvres 3 m from car-1's place's approach node.
-    const auto& g = map.lane_graph;
-    const Vec2 approach = g.nodes()[*g.nodeIndex(map.findPlace(place)->approach_node)].position;
+    const Vec2 approach = approachOf(map, place);
     CarStatus manoeuvring;
     manoeuvring.car_id = "car-2";
     manoeuvring.mission = MissionState::kManoeuvring;

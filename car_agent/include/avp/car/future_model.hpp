@@ -110,6 +110,8 @@ class FutureModel {
   double staticClearanceWithSlack(const Pose2& rear_axle) const;
 
  private:
+  // The gap between the cover and the map's static obstacles only.
+  double fieldClearance(const Pose2& rear_axle) const;
   // `gap` lowered to the gap between the cover and perception's points, where they are nearer.
   double lowerByPoints(const Pose2& rear_axle, double gap) const;
 
