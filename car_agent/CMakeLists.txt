@@ -24,7 +24,8 @@ add_library(avp_car STATIC
   src/localisation_filter.cpp
   src/mission.cpp
   src/car_perception.cpp
-  src/future_sources.cpp)
+  src/future_sources.cpp
+  src/blind_spot_memory.cpp)
 add_library(avp::car ALIAS avp_car)
 target_include_directories(avp_car PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avp_car PUBLIC avp::common PRIVATE avp::ompl OpenMP::OpenMP_CXX avp::warnings)

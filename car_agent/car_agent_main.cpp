@@ -301,6 +301,7 @@ class CarNode {
       }
     }
     perception_.onScan(obs, toSeconds(s.stamp), people);
+    scan_seen_ = std::move(obs);
   }
 
   void checkSafety() {
@@ -318,7 +319,7 @@ class CarNode {
 
   void updateModelOfTheFuture(double t) {
     static_points_ = updateFutureModel(*future_, perception_, o_.id, params_, localisation_.pose(), t, others_status_,
-                                       moving_objects_);
+                                       moving_objects_, {}, &blind_spot_, scan_seen_ ? &*scan_seen_ : nullptr);
   }
 
   void drive(std::uint64_t tick) {
@@ -375,13 +376,20 @@ class CarNode {
                       closest ? closest->id : "-", closest ? closest->poseAt(t).x() : NAN,
                       closest ? closest->poseAt(t).y() : NAN, closest ? closest->path.size() : std::size_t{0}, gap);
         spdlog::debug("{}: t {:.1f} at ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) sigma {:.2f} m, phase {}, path {}, "
-                      "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} off track {} retries {}, {} static points, {} movers, "
+                      "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} off track {} retries {}, {} static points, {} movers ({} remembered), "
                       "clearance static {:.2f} m (slack {:.2f}) moving {:.2f} m, max ms: model {:.1f} cycle {:.1f}",
                       o_.id, t, ego.x, ego.y, ego.heading, ego.speed, localisation_.positionSigma(),
                       static_cast<int>(navigator_->phase()), navigator_->driver().followingPath(), navigator_->remaining(),
                       st.cycles, st.replaced, st.kept, st.emergencies, st.off_track, navigator_->retries(), static_points_,
-                      future_->movingObstacles().size(), future_->staticClearance(ego.pose()), future_->staticSlack(),
+                      future_->movingObstacles().size(), blind_spot_.remembered(), future_->staticClearance(ego.pose()), future_->staticSlack(),
                       gap, model_ms_max_, cycle_ms_max_);
+        if (const Navigator::Remedy& r = navigator_->lastRemedy(); r.t >= 0.0) {
+          static constexpr const char* kStops[] = {"-", "the horizon", "something standing", "something moving",
+                                                   "a cusp"};
+          spdlog::debug("{}: last remedy at t {:.1f}: {} ({:.1f} m), {}; {} of {} samples free, stopped by {}", o_.id,
+                        r.t, r.what, r.check.length_m, r.check.committed ? "committed" : "refused", r.check.free,
+                        r.check.samples, kStops[static_cast<int>(r.check.stopped_by)]);
+        }
         model_ms_max_ = cycle_ms_max_ = 0.0;
       }
     }
@@ -549,6 +557,8 @@ class CarNode {
   TimeNs server_heard_ = 0;
   bool server_heard_once_ = false;
   std::optional<TimeNs> last_scan_;
+  std::optional<LaserObservation> scan_seen_;  // the latest scan, in the world frame
+  BlindSpotMemory blind_spot_;
   double speed_ = 0.0, steering_ = 0.0;
   bool car_seen_ = false;
   TimeNs last_odometry_ = 0;

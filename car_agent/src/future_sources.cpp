@@ -12,7 +12,7 @@ constexpr double kSlackGrowsWithin = 0.05;  // m
 std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, const std::string& self_id,
                               const VehicleParams& params, const Pose2& self, double t,
                               const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
-                              const FutureSourcesConfig& c) {
+                              const FutureSourcesConfig& c, BlindSpotMemory* memory, const LaserObservation* scan) {
   const Vec2 middle = params.centreOf(self).translation();
   const OrientedBox own_body = params.footprint(self).shrunk(-c.own_body_margin_m);
   std::vector<PredictedObstacle> moving;
@@ -37,6 +37,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     moving.push_back(std::move(p));
   }
   std::vector<std::pair<Vec2, double>> movers;  // where a tracked mover is, and how far its cells reach
+  std::vector<BlindSpotMemory::Sighting> people;
+  std::vector<Vec2> others;  // where anything else that moves is
   for (const MovingObject& o : tracked.objects) {
     const bool car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
     const bool vehicle = car || o.object_class == ObjectClass::kUnknown;
@@ -60,6 +62,11 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
       if (at > p.path.back().t + 1e-6) p.path.push_back({at, Pose2(s.position.x(), s.position.y(), o.pose.heading())});
     }
     if (o.velocity.norm() > 0.3) movers.emplace_back(o.pose.translation(), car ? 2.8 : 0.8);
+    if (o.object_class == ObjectClass::kPedestrian) {
+      people.push_back({p.id, o.pose.translation()});
+    } else {
+      others.push_back(o.pose.translation());
+    }
     moving.push_back(std::move(p));
     if (!car) perception.onTrackedObject(o);
   }
@@ -77,7 +84,15 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     return future.field().clearance(q) < c.bof_wall_clearance_m || (q - middle).norm() > c.bof_mover_range_m ||
            told_of(q);
   };
-  for (PredictedObstacle& p : perception.movingObstacles(t, not_a_mover)) moving.push_back(std::move(p));
+  for (PredictedObstacle& p : perception.movingObstacles(t, not_a_mover)) {
+    others.push_back(p.poseAt(t).translation());
+    moving.push_back(std::move(p));
+  }
+  if (memory != nullptr) {
+    for (PredictedObstacle& p : memory->update(t, people, others, params.footprint(self), scan)) {
+      moving.push_back(std::move(p));
+    }
+  }
   future.setMovingObstacles(std::move(moving));
   const OrientedBox inside_us = params.footprint(self).shrunk(c.own_body_point_inset_m);
   auto points = perception.occupiedPoints(self, [&](const Vec2& q) { return told_of(q) || inside_us.contains(q); });

@@ -146,7 +146,10 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     const double stalled = to_place_.stalledFor(now);
     if (near_place && stalled > config_.retry_after_s && (alone || stalled > config_.crowd_patience_s)) {
       const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
-      if (driver_->commitPath(back.path, config_.manoeuvre_speed, ego, now, true)) {
+      if (squareUp(ego, now)) {
+        ++retries_;
+        phase_ = NavPhase::kManoeuvring;
+      } else if (tryRemedy("back to the manoeuvre's start", back.path, ego, now)) {
         ++retries_;
         retrying_ = true;
         phase_ = NavPhase::kDriving;
@@ -154,7 +157,7 @@ void Navigator::cycle(const VehicleState& ego, double now) {
         // No way back to the start (it may lie ahead, out of reach): the
         // manoeuvre from here, cusps and all.
         const auto direct = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
-        if (driver_->commitPath(direct.path, config_.manoeuvre_speed, ego, now, true)) {
+        if (tryRemedy("the manoeuvre from here", direct.path, ego, now)) {
           ++retries_;
           phase_ = NavPhase::kManoeuvring;
         }
@@ -170,7 +173,7 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     const double stalled = along_.stalledFor(now);
     if (stalled > config_.unstick_after_s && (alone || stalled > config_.crowd_patience_s)) {
       const auto turn = reedsShepp(ego.pose(), goal.pose, 1.02 * model_.params().minTurningRadius(), 0.25);
-      if (driver_->commitPath(turn.path, config_.manoeuvre_speed, ego, now, true)) ++unsticks_;
+      if (tryRemedy("unstick", turn.path, ego, now)) ++unsticks_;
       along_.restart(now);
     }
   }
@@ -219,6 +222,32 @@ void Navigator::cycle(const VehicleState& ego, double now) {
   if (std::abs(ego.speed) < config_.arrived_speed && (goalSatisfied(final_, ego.pose()) || withinTheLines(ego))) {
     phase_ = NavPhase::kArrived;
   }
+}
+
+bool Navigator::squareUp(const VehicleState& ego, double now) {
+  // Nearly in, square to the place but beside its line (the tracking cut
+  // the turn's corner, or the car kept off a neighbour it saw): back out
+  // along the place onto its middle line, and in again straight. Going
+  // back to the manoeuvre's start instead, the car drove the same turn
+  // and ended 0.6-0.8 m off again, five times in a row (seed 7, A01).
+  const Pose2 in_place = ego.pose().inverse() * final_.pose;
+  const bool square = std::abs(normalizeAngle(ego.heading - final_.pose.heading())) < config_.square_up_within_rad;
+  const bool nearly_in = in_place.translation().norm() < config_.square_up_within_m;
+  if (!square || !nearly_in) return false;
+  for (double out : config_.square_up_back_m) {
+    const Pose2 on_line = final_.pose * Pose2(-out, 0.0, 0.0);
+    auto path = reedsShepp(ego.pose(), on_line, entry_->turning_radius, 0.25).path;
+    const auto in = reedsShepp(on_line, final_.pose, entry_->turning_radius, 0.25).path;
+    path.insert(path.end(), in.begin() + 1, in.end());
+    if (tryRemedy("square up", path, ego, now)) return true;
+  }
+  return false;
+}
+
+bool Navigator::tryRemedy(const char* what, const std::vector<Pose2>& path, const VehicleState& ego, double now) {
+  const bool committed = driver_->commitPath(path, config_.manoeuvre_speed, ego, now, true);
+  last_remedy_ = Remedy{now, what, driver_->lastPathCheck()};
+  return committed;
 }
 
 bool Navigator::withinTheLines(const VehicleState& ego) const {

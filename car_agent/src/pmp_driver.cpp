@@ -78,6 +78,8 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
 
 bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t,
                            bool reverse_allowed) {
+  last_check_ = PathCheck{};
+  for (std::size_t i = 1; i < path.size(); ++i) last_check_.length_m += (path[i].translation() - path[i - 1].translation()).norm();
   if (path.size() < 2 || !(speed > 0.0)) return false;
   const VehicleParams& p = model_.params();
   // The path in stretches of one direction (a Reeds-Shepp path reverses at
@@ -98,7 +100,10 @@ bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const V
     }
   }
   if (stretches.empty()) return false;
-  if (!reverse_allowed && (stretches.size() > 1 || stretches.front().direction < 0)) return false;
+  if (!reverse_allowed && (stretches.size() > 1 || stretches.front().direction < 0)) {
+    last_check_.stopped_by = PathCheck::Stop::kReverse;
+    return false;
+  }
   // The trajectory the car will drive: the model from its state now,
   // steered by pure pursuit along each stretch (its curvature jumps, the
   // steering cannot; the same circle through the target serves forward and
@@ -172,12 +177,27 @@ bool PmpDriver::commitPathPrefix(double t0) {
   while (first < path_.size() && path_[first].t < t0 - 1e-9) ++first;
   if (first >= path_.size()) return false;
   std::size_t last = first;
+  PathCheck check;
+  check.length_m = last_check_.length_m;
+  check.samples = path_.size() - first;
   for (std::size_t i = first; i < path_.size(); ++i) {
     const TimedState& s = path_[i];
-    if (s.t + model_.brakingTime(s.state.speed) > ics.horizonEnd()) break;
-    if (future_.collides(s.state.pose(), s.t, s.state.speed)) break;
+    if (s.t + model_.brakingTime(s.state.speed) > ics.horizonEnd()) {
+      check.stopped_by = PathCheck::Stop::kHorizon;
+      break;
+    }
+    if (future_.collidesStatic(s.state.pose(), s.state.speed)) {
+      check.stopped_by = PathCheck::Stop::kStatic;
+      break;
+    }
+    if (future_.collidesMoving(s.state.pose(), s.t, s.state.speed)) {
+      check.stopped_by = PathCheck::Stop::kMoving;
+      break;
+    }
     last = i;
+    ++check.free;
   }
+  last_check_ = check;
   // The longest prefix with an escape, looked for from its far end back; at
   // most 40 escapes tried (each is a few braking trajectories checked), the
   // nearer ends in strides.
@@ -195,6 +215,7 @@ bool PmpDriver::commitPathPrefix(double t0) {
     next.insert(next.end(), escape->begin(), escape->end());
     committed_ = std::move(next);
     partial_end_ = path_[k].t;
+    last_check_.committed = true;
     return true;
   }
   return false;

@@ -202,3 +202,105 @@ TEST(FutureSources, NoSlackForTheMapsWallsAndPillars) {
 
 }  // namespace
 }  // namespace avp::car
+
+namespace avp::car {
+namespace {
+
+// 181 beams over the half plane ahead of a scanner at the origin facing +x,
+// every one 10 m (nothing seen) but those within 2 degrees of straight
+// ahead, which hit at 2 m.
+LaserObservation halfPlaneScan() {
+  LaserObservation scan{Pose2(), -M_PI / 2.0, M_PI / 180.0, 30.0, std::vector<float>(181, 10.0f)};
+  for (int i = 88; i <= 92; ++i) scan.ranges[static_cast<std::size_t>(i)] = 2.0f;
+  return scan;
+}
+
+TEST(BlindSpotMemory, ABeamSeesAPlaceFreeOnlyWhereItPassesBeyondIt) {
+  const LaserObservation scan = halfPlaneScan();
+  EXPECT_TRUE(seenFree(scan, Vec2(0.0, 3.0), 0.3));    // 90 degrees left: 10 m > 3.3 m
+  EXPECT_TRUE(seenFree(scan, Vec2(4.0, -4.0), 0.3));   // 45 degrees right, 5.66 m
+  EXPECT_FALSE(seenFree(scan, Vec2(3.0, 0.0), 0.3));   // behind the hit at 2 m
+  EXPECT_FALSE(seenFree(scan, Vec2(0.5, 9.8), 0.3));   // the beams end at 10 m, short of 9.8 + 0.3
+  EXPECT_FALSE(seenFree(scan, Vec2(-3.0, 0.0), 0.3));  // behind the scanner: outside the field of view
+  LaserObservation moved = scan;
+  moved.sensor = Pose2(10.0, 0.0, M_PI);                // now at (10, 0) facing -x: (7, 0) is 3 m ahead
+  EXPECT_FALSE(seenFree(moved, Vec2(7.0, 0.0), 0.3));
+  EXPECT_TRUE(seenFree(moved, Vec2(10.0, -3.0), 0.3));  // 90 degrees left of -x is -y
+}
+
+// The car at the origin facing +x; a person half a metre behind its rear
+// bumper, then seen by nobody.
+struct Behind {
+  VehicleParams params;
+  Pose2 self{0.0, 0.0, 0.0};
+  OrientedBox body = params.footprint(self);
+  Vec2 at{-params.rear_overhang - 0.5, 0.3};
+  BlindSpotMemory memory;
+};
+
+TEST(BlindSpotMemory, APersonSeenBesideTheCarThenByNobodyStaysWhereLastSeen) {
+  Behind b;
+  EXPECT_TRUE(b.memory.update(0.0, {{"track-7", b.at}}, {}, b.body, nullptr).empty());  // seen: not remembered
+  const auto held = b.memory.update(0.1, {}, {}, b.body, nullptr);
+  ASSERT_EQ(held.size(), 1u);
+  EXPECT_EQ(held[0].id, "remembered-track-7");
+  EXPECT_NEAR((held[0].poseAt(5.0).translation() - b.at).norm(), 0.0, 1e-12);  // standing
+  EXPECT_EQ(held[0].spreadAt(5.0), held[0].spreadAt(0.1));                      // and not spreading
+  EXPECT_EQ(b.memory.update(10.0, {}, {}, b.body, nullptr).size(), 1u);
+  EXPECT_EQ(b.memory.update(20.05, {}, {}, b.body, nullptr).size(), 1u);  // 19.95 s of the 20
+  EXPECT_TRUE(b.memory.update(20.2, {}, {}, b.body, nullptr).empty());    // then forgotten
+}
+
+TEST(BlindSpotMemory, FarAwayOrSeenAgainOrSeenGoneIsNotRemembered) {
+  {
+    Behind b;  // 2.5 m behind the bumper: beyond the 2 m
+    b.memory.update(0.0, {{"track-7", Vec2(-b.params.rear_overhang - 2.5, 0.0)}}, {}, b.body, nullptr);
+    EXPECT_TRUE(b.memory.update(0.1, {}, {}, b.body, nullptr).empty());
+  }
+  {
+    Behind b;  // found again under another id, 0.4 m on
+    b.memory.update(0.0, {{"track-7", b.at}}, {}, b.body, nullptr);
+    EXPECT_EQ(b.memory.update(0.1, {}, {}, b.body, nullptr).size(), 1u);
+    EXPECT_TRUE(b.memory.update(0.2, {{"track-9", b.at + Vec2(0.0, 0.4)}}, {}, b.body, nullptr).empty());
+  }
+  {
+    Behind b;  // the BOF sees something move there
+    b.memory.update(0.0, {{"track-7", b.at}}, {}, b.body, nullptr);
+    EXPECT_TRUE(b.memory.update(0.1, {}, {b.at + Vec2(0.5, 0.0)}, b.body, nullptr).empty());
+  }
+  {
+    Behind b;  // a scanner behind the car sees through the place
+    LaserObservation scan = halfPlaneScan();
+    scan.sensor = Pose2(-5.0, 0.3, 0.0);
+    b.memory.update(0.0, {{"track-7", b.at}}, {}, b.body, nullptr);
+    EXPECT_EQ(b.memory.update(0.1, {}, {}, b.body, nullptr).size(), 1u);
+    scan.ranges.assign(181, 10.0f);
+    EXPECT_TRUE(b.memory.update(0.2, {}, {}, b.body, &scan).empty());
+  }
+}
+
+// Through the model of the future: the person who vanished behind the car
+// stops it reversing (a moving obstacle where they were), and without the
+// memory nothing does.
+TEST(BlindSpotMemory, TheModelOfTheFutureKeepsTheRememberedPersonBehindTheCar) {
+  for (const bool remember : {true, false}) {
+    Behind b;
+    FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(-20, -20), Vec2(20, 20)), {}, 0.05),
+                       carCover(b.params, 0.04));
+    CarPerception perception;
+    MovingObjects seen;
+    seen.stamp = fromSeconds(10.0);
+    seen.objects = {track(7, ObjectClass::kPedestrian, b.at, Vec2::Zero())};
+    BlindSpotMemory* memory = remember ? &b.memory : nullptr;
+    updateFutureModel(future, perception, "self", b.params, b.self, 10.0, {}, seen, {}, memory);
+    MovingObjects nobody;
+    nobody.stamp = fromSeconds(10.1);
+    updateFutureModel(future, perception, "self", b.params, b.self, 10.1, {}, nobody, {}, memory);
+    const Pose2 backed(-0.5, 0.0, 0.0);
+    EXPECT_EQ(future.collidesMoving(backed, 12.0, -0.5), remember);
+    EXPECT_FALSE(future.collidesMoving(Pose2(3.0, 0.0, 0.0), 12.0, 0.5));  // ahead is free
+  }
+}
+
+}  // namespace
+}  // namespace avp::car

@@ -15,6 +15,12 @@
 namespace avp::car {
 namespace {
 
+sim::Scenario withParked(std::vector<std::string> places) {
+  sim::Scenario s;
+  s.parked_places = std::move(places);
+  return s;
+}
+
 struct Loop {
   Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
   sim::WorldConfig config = [] {
@@ -24,7 +30,7 @@ struct Loop {
     c.infrastructure_sensors = false;
     return c;
   }();
-  sim::World world{premises, config};
+  sim::World world;
   VehicleModel model{config.vehicle};
   std::unique_ptr<FutureModel> future;
   std::unique_ptr<Navigator> navigator;
@@ -32,14 +38,20 @@ struct Loop {
   std::vector<NavPhase> phases;
   std::function<void(const sim::SimCar&)> watch;  // after every physics step
 
-  explicit Loop(const VehicleState& start, NavigatorConfig nc = {}) {
+  // `parked`: places with a parked car in them (the world's, known to the car exactly).
+  // `nodes`: the planner's tree nodes per cycle.
+  explicit Loop(const VehicleState& start, NavigatorConfig nc = {}, std::vector<std::string> parked = {},
+                long nodes = 150)
+      : world(premises, config, withParked(std::move(parked))) {
     world.spawnCar("ego", start);
-    // What the car agent keeps out of (the world has no parked cars here).
-    future = std::make_unique<FutureModel>(StaticObstacleField(premises.bounds, premises.solids(), 0.025),
+    // What the car agent keeps out of: the map's solids and the parked cars.
+    std::vector<Polygon> statics;
+    for (const sim::StaticShape& s : world.scene().statics) statics.push_back(s.polygon);
+    future = std::make_unique<FutureModel>(StaticObstacleField(premises.bounds, statics, 0.025),
                                            carCover(config.vehicle, 0.04));
     future->setSpeedMargin(0.08);
     PmpConfig pc;
-    pc.max_nodes = 150;
+    pc.max_nodes = nodes;
     pc.max_wall_s = 0.0;
     pc.horizon_s = 8.0;
     navigator = std::make_unique<Navigator>(model, *future, pc, nc);
@@ -98,6 +110,45 @@ TEST(Navigator, ACarAtRestWithinThePlacesLinesHasArrived) {
     ASSERT_GT(from_goal, loop.navigator->finalGoal().tolerance_m);
     loop.navigator->cycle(loop.world.car("ego")->state(), 0.0);
     EXPECT_EQ(loop.navigator->phase() == NavPhase::kArrived, inside) << "lateral offset " << lateral;
+  }
+}
+
+// Stopped in the place, square to it but 0.6 m beside its middle line (over
+// the line by 0.25 m), toward the empty place beside it, with the planner
+// all but stopped (one tree node a cycle: in the demo, among walkers, it
+// found no way): the car backs out straight onto the line and drives in
+// again, never leaving the place's mouth (the way back to the manoeuvre's
+// start is 10 m and more).
+TEST(Navigator, SquaresUpInAPlaceItEnteredBesideTheLine) {
+  for (const auto& [lateral, neighbour] : {std::pair{0.6, "A09"}, std::pair{-0.6, "A11"}}) {
+    const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+    const Place& place = *premises.findPlace("A10");
+    const Pose2 at = VehicleParams{}.rearAxleFor(place.pose * Pose2(0.0, lateral, 0.0)) * Pose2(-0.35, 0.0, 0.0);
+    NavigatorConfig nc;
+    nc.refresh_within_m = 0.0;  // the neighbour is known from the start
+    Loop loop(VehicleState{at.x(), at.y(), at.heading(), 0.0, 0.0}, nc, {neighbour}, 1);
+    loop.navigator->toPlace({Pose2(place.pose.x() - 6.0, 8.55, 0.0), Pose2(place.pose.x(), 8.55, 0.0)}, place);
+    // It came along the manoeuvre's path.
+    for (const Pose2& p : loop.navigator->entry()->manoeuvre.path) loop.navigator->follower()->localGoal(p);
+    ASSERT_TRUE(loop.navigator->follower()->inPrecisePart());
+    const Vec2 goal = loop.navigator->finalGoal().pose.translation();
+    ASSERT_GT(loop.future->staticClearance(at), 0.0) << "lateral " << lateral;
+    double farthest = 0.0;
+    loop.watch = [&](const sim::SimCar& car) {
+      farthest = std::max(farthest, (car.state().pose().translation() - goal).norm());
+    };
+    const bool arrived = loop.run(60.0);
+    const VehicleState end = loop.world.car("ego")->state();
+    const Navigator::Remedy& remedy = loop.navigator->lastRemedy();
+    ASSERT_TRUE(arrived) << "lateral " << lateral << ": at " << end.x << ", " << end.y << ", " << end.heading
+                         << "; last remedy " << remedy.what << " at " << remedy.t << ": " << remedy.check.free << " of "
+                         << remedy.check.samples << " free, stopped by " << static_cast<int>(remedy.check.stopped_by);
+    EXPECT_STREQ(loop.navigator->lastRemedy().what, "square up");
+    EXPECT_GE(loop.navigator->retries(), 1);
+    EXPECT_LT(farthest, 5.5) << "lateral " << lateral;
+    loop.world.advanceTo(loop.world.now() + fromSeconds(3.0));
+    EXPECT_EQ(loop.world.parkedPlace("ego").value_or("none"), "A10");
+    EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
   }
 }
 

@@ -3,6 +3,7 @@
 #include <map>
 #include <string>
 
+#include "avp/car/blind_spot_memory.hpp"
 #include "avp/car/car_perception.hpp"
 #include "avp/car/future_model.hpp"
 #include "avp/protocol/messages.hpp"
@@ -56,10 +57,13 @@ struct FutureSourcesConfig {
 // those of other cars and tracked movers, which are moving obstacles).
 // Tracked pedestrians also weight the BOF's velocities. Where the car stands
 // in its static obstacles, the model's static slack lets it move but not
-// deeper in. Returns the number of occupied points.
+// deeper in. With a `memory`, the persons it remembers (seen next to the
+// car, then by nobody) stand where they were; `scan`, the car's latest, sees
+// their places free. Returns the number of occupied points.
 std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, const std::string& self_id,
                               const VehicleParams& params, const Pose2& self, double t,
                               const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
-                              const FutureSourcesConfig& config = {});
+                              const FutureSourcesConfig& config = {}, BlindSpotMemory* memory = nullptr,
+                              const LaserObservation* scan = nullptr);
 
 }  // namespace avp::car

@@ -30,6 +30,13 @@ struct NavigatorConfig {
   double retry_within_m = 5.0;
   double retry_after_s = 5.0;
   double retry_clear_m = 4.0;
+  // Stalled within `square_up_within_m` of the place's goal and within
+  // `square_up_within_rad` of its heading: first back out straight along
+  // the place onto its middle line (each of these distances in turn) and
+  // drive in again.
+  double square_up_within_m = 3.5;
+  double square_up_within_rad = 0.35;
+  std::vector<double> square_up_back_m{3.0, 4.0, 2.0};
   // Along the itinerary, no 0.2 m of progress for this long with nothing
   // moving near: a Reeds-Shepp path (cusps allowed) to the local goal.
   double unstick_after_s = 8.0;
@@ -109,6 +116,15 @@ class Navigator {
   ItineraryFollower* follower() { return follower_ ? &*follower_ : nullptr; }
   int retries() const { return retries_; }
   int unsticks() const { return unsticks_; }
+  // The last remedy tried (backing out to retry, the manoeuvre from where
+  // the car stands, the Reeds-Shepp unstick) and what the driver's check of
+  // its path found: for the logs, when a car stands for long.
+  struct Remedy {
+    double t = -1.0;           // when (-1: none yet)
+    const char* what = "";
+    PmpDriver::PathCheck check;
+  };
+  const Remedy& lastRemedy() const { return last_remedy_; }
   const PmpDriver& driver() const { return *driver_; }
   PmpDriver& driver() { return *driver_; }
 
@@ -138,6 +154,11 @@ class Navigator {
   ProgressWatch along_;     // what is left of the itinerary
   int unsticks_ = 0;
   bool retrying_ = false;  // backing out to the manoeuvre's start
+  Remedy last_remedy_;
+  // The square-up remedy (NavigatorConfig::square_up_within_m), when the car is where it applies.
+  bool squareUp(const VehicleState& ego, double now);
+  // Commits `path` through the driver, and keeps what its check found as the last remedy.
+  bool tryRemedy(const char* what, const std::vector<Pose2>& path, const VehicleState& ego, double now);
 };
 
 }  // namespace avp::car

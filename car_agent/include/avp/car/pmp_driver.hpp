@@ -32,6 +32,18 @@ class PmpDriver {
   bool commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t,
                   bool reverse_allowed = false);
   bool followingPath() const { return following_path_; }
+  // What the last commitPath (or the re-check of the path it follows) found:
+  // how far along the path its samples were free, what stopped them, and
+  // whether a prefix had an escape. For the logs: why a car stands.
+  struct PathCheck {
+    enum class Stop { kNone, kHorizon, kStatic, kMoving, kReverse };  // kReverse: a cusp where none is allowed
+    std::size_t samples = 0;  // from now to the path's end
+    std::size_t free = 0;     // of them, free before the first that is not (or the horizon)
+    Stop stopped_by = Stop::kNone;
+    bool committed = false;   // a prefix with an escape was found
+    double length_m = 0.0;    // of the geometric path
+  };
+  const PathCheck& lastPathCheck() const { return last_check_; }
   // Commits the first free escape from `actual` (or plain braking): a stop.
   void brake(const VehicleState& actual, double t);
 
@@ -72,6 +84,7 @@ class PmpDriver {
   Trajectory path_;  // the geometric path being followed, as a trajectory
   bool commitPathPrefix(double t0);
   Stats stats_;
+  PathCheck last_check_;
 };
 
 }  // namespace avp::car

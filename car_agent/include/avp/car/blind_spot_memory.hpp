@@ -1,0 +1,68 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "avp/car/future_model.hpp"
+#include "avp/car/laser_marking.hpp"
+#include "avp/geometry/oriented_box.hpp"
+
+namespace avp::car {
+
+struct BlindSpotMemoryConfig {
+  // A person last seen this near the car's body (m) who is then seen by
+  // nobody is remembered where they were.
+  double near_m = 2.0;
+  // For this long at most (s): in the simulator a walker blocked by a car
+  // gives up after 10 s; a person who walked off unseen holds the car no longer.
+  double hold_s = 20.0;
+  // Anyone seen this near a remembered person (m) is that person again
+  // (the car park's tracker gives a new id to a track it lost and found).
+  double rematch_m = 1.0;
+  // A laser beam that passes this far beyond a remembered person's place
+  // (m) sees it free.
+  double seen_free_beyond_m = 0.3;
+  double radius_m = 0.35;  // of a remembered person's body, as the tracks' pedestrians
+  double spread_m = 0.2;   // the doubt about where they stand (it does not grow: they stand)
+};
+
+// A person seen next to the car and then by nobody — in the laser's blind
+// cone behind its mount, hidden from the car park's sensors by the car
+// itself — is still there. Forgotten, a person standing at the rear bumper
+// went out of the model of the future, and the car reversed into three
+// people at once (demo seed 7, 0.34 m/s). They are kept as standing
+// obstacles where they were last seen until someone is seen there again,
+// a laser beam passes through the place, or `hold_s` has gone by.
+class BlindSpotMemory {
+ public:
+  explicit BlindSpotMemory(BlindSpotMemoryConfig config = {}) : config_(config) {}
+
+  struct Sighting {
+    std::string id;
+    Vec2 position;
+  };
+  // One cycle at time t: `people`, the persons seen now (by id, stable
+  // across cycles); `others`, where anything else moving is seen now (the
+  // BOF's movers, tracks of other classes); `body`, the car's footprint;
+  // `scan`, the car's latest laser scan (none: no place is seen free).
+  // Returns the remembered persons, as obstacles standing from now on.
+  std::vector<PredictedObstacle> update(double t, const std::vector<Sighting>& people, const std::vector<Vec2>& others,
+                                        const OrientedBox& body, const LaserObservation* scan);
+  std::size_t remembered() const { return held_.size(); }
+
+ private:
+  struct Held {
+    std::string id;
+    Vec2 position;
+    double since;
+  };
+  BlindSpotMemoryConfig config_;
+  std::vector<Sighting> near_;  // persons near the car at the last cycle
+  std::vector<Held> held_;
+};
+
+// Whether a beam of `scan` passes `beyond_m` or more beyond `q` (the beams
+// on either side of its bearing, all of them): the laser sees `q` free.
+bool seenFree(const LaserObservation& scan, const Vec2& q, double beyond_m);
+
+}  // namespace avp::car
