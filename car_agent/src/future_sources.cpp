@@ -62,7 +62,7 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
       if (at > p.path.back().t + 1e-6) p.path.push_back({at, Pose2(s.position.x(), s.position.y(), o.pose.heading())});
     }
     if (o.velocity.norm() > 0.3) movers.emplace_back(o.pose.translation(), car ? 2.8 : 0.8);
-    if (o.object_class == ObjectClass::kPedestrian) {
+    if (!car) {  // a person, or what the car park cannot tell (near a car, a person's track may be voted so)
       people.push_back({p.id, o.pose.translation()});
     } else {
       others.push_back(o.pose.translation());

@@ -146,7 +146,7 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     const double stalled = to_place_.stalledFor(now);
     if (near_place && stalled > config_.retry_after_s && (alone || stalled > config_.crowd_patience_s)) {
       const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
-      if (squareUp(ego, now)) {
+      if (squareUp(ego, now) || shunt(ego, now)) {
         ++retries_;
         phase_ = NavPhase::kManoeuvring;
       } else if (tryRemedy("back to the manoeuvre's start", back.path, ego, now)) {
@@ -206,11 +206,14 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     if (near_manoeuvre) {
       const auto path = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
       // (In reverse where needed only after backing out: the cusp is then in the aisle.)
-      bool committed =
-          path.length < 1.6 * m.length && driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, retrying_);
+      // Either only where it keeps the manoeuvres' room from what stands:
+      // 2.7 m beside the start, a Dubins join into A01 turned so much
+      // tighter than the manoeuvre that it ended against A02's car (seed 7).
+      bool committed = path.length < 1.6 * m.length && roomyFor(path.path) == path.path.size() &&
+                       driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, retrying_);
       if (!committed && !retrying_ && near_start) {
         const auto forward = dubins(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
-        committed = forward.length < 1.6 * m.length &&
+        committed = forward.length < 1.6 * m.length && roomyFor(forward.path) == forward.path.size() &&
                     driver_->commitPath(forward.path, config_.manoeuvre_speed, ego, now, false);
       }
       if (committed) phase_ = NavPhase::kManoeuvring;
@@ -230,10 +233,11 @@ bool Navigator::squareUp(const VehicleState& ego, double now) {
   // along the place onto its middle line, and in again straight. Going
   // back to the manoeuvre's start instead, the car drove the same turn
   // and ended 0.6-0.8 m off again, five times in a row (seed 7, A01).
-  const Pose2 in_place = ego.pose().inverse() * final_.pose;
+  // (Short of the goal on its line, it would only drive in to the same stop.)
+  const Vec2 off = final_.pose.inverseTransformPoint(ego.pose().translation());
   const bool square = std::abs(normalizeAngle(ego.heading - final_.pose.heading())) < config_.square_up_within_rad;
-  const bool nearly_in = in_place.translation().norm() < config_.square_up_within_m;
-  if (!square || !nearly_in) return false;
+  const bool nearly_in = off.norm() < config_.square_up_within_m;
+  if (!square || !nearly_in || std::abs(off.y()) < config_.square_up_beside_m) return false;
   for (double out : config_.square_up_back_m) {
     const Pose2 on_line = final_.pose * Pose2(-out, 0.0, 0.0);
     auto path = reedsShepp(ego.pose(), on_line, entry_->turning_radius, 0.25).path;
@@ -244,7 +248,55 @@ bool Navigator::squareUp(const VehicleState& ego, double now) {
   return false;
 }
 
+std::size_t Navigator::roomyFor(const std::vector<Pose2>& path) const {
+  const ClearanceAt clearance = standingClearance();
+  const double least = path.empty() ? 0.0 : std::min(config_.manoeuvre_min_room, clearance(path.front())) - 1e-3;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    if (clearance(path[i]) < least) return i;
+  }
+  return path.size();
+}
+
+bool Navigator::shunt(const VehicleState& ego, double now) {
+  // Turned in too late (or wide), the car's front against the neighbour's
+  // corner: back up a little, straight or on full lock either way, and go
+  // in forward from there, as a driver would. The Reeds-Shepp path from
+  // where it stands went forward first, into the corner, and backing out to
+  // the manoeuvre's start led to the same place again: seed 7, A01, 600 s.
+  // Wider than the least turn: the steering's lag needs room to catch up.
+  const double radius = 1.2 * model_.params().minTurningRadius();
+  for (const double back : config_.shunt_back_m) {
+    for (const double curvature : {0.0, 1.0 / radius, -1.0 / radius}) {
+      std::vector<Pose2> path{ego.pose()};
+      for (double d = 0.25; d < back + 1e-9; d += 0.25) {
+        // Along the arc of `curvature` in reverse, in the car's frame.
+        const double a = -d * curvature;
+        const Pose2 step = std::abs(curvature) < 1e-9 ? Pose2(-d, 0.0, 0.0)
+                                                       : Pose2(std::sin(a) / curvature, (1.0 - std::cos(a)) / curvature, a);
+        path.push_back(ego.pose() * step);
+      }
+      const auto in = dubins(path.back(), final_.pose, radius, 0.25);
+      if (in.length > 1.6 * entry_->manoeuvre.length) continue;
+      path.insert(path.end(), in.path.begin() + 1, in.path.end());
+      if (tryRemedy("shunt", path, ego, now)) return true;
+    }
+  }
+  return false;
+}
+
 bool Navigator::tryRemedy(const char* what, const std::vector<Pose2>& path, const VehicleState& ego, double now) {
+  // The driver commits the prefix that is free now; a remedy must also be
+  // free of what stands all along (no worse anywhere than where the car
+  // stands), or it drives the car into the next dead end: the first shunt
+  // out of A01's corner went forward into it again.
+  if (const std::size_t free = roomyFor(path); free < path.size()) {
+    PmpDriver::PathCheck blocked;
+    blocked.samples = path.size();
+    blocked.free = free;
+    blocked.stopped_by = PmpDriver::PathCheck::Stop::kStatic;
+    last_remedy_ = Remedy{now, what, blocked};
+    return false;
+  }
   const bool committed = driver_->commitPath(path, config_.manoeuvre_speed, ego, now, true);
   last_remedy_ = Remedy{now, what, driver_->lastPathCheck()};
   return committed;

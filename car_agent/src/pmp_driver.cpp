@@ -148,8 +148,14 @@ bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const V
       const double gamma = std::clamp(4.0 * (steer - s.steering), -p.max_steering_rate, p.max_steering_rate);
       // Ease to `speed`, and brake so as to stop where the stretch ends.
       const double stop_speed = std::sqrt(std::max(0.0, 2.0 * 0.5 * p.max_deceleration * left));
+      // Off from rest, the wheels are turned first, as a driver does: moving
+      // off straight into a full-lock arc, the car lagged 0.3 m outside it
+      // (at 1.02 times the least radius, for good) and the manoeuvre into
+      // A01 ended against A02's car.
+      const bool steer_first = std::abs(s.speed) < 0.02 && std::abs(steer - s.steering) > 0.05 && along < 0.3;
       const double v_target =
-          st.direction * std::min(st.direction > 0 ? speed : std::min(speed, p.max_reverse_speed), stop_speed);
+          steer_first ? 0.0
+                      : st.direction * std::min(st.direction > 0 ? speed : std::min(speed, p.max_reverse_speed), stop_speed);
       const double a = std::clamp(2.0 * (v_target - s.speed), -p.max_deceleration, p.max_acceleration);
       const VehicleControl u_cmd{a, gamma};
       out.push_back({time, s, u_cmd});
@@ -164,12 +170,12 @@ bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const V
   path_ = std::move(out);
   planner_.ics().setHorizonEnd(t + planner_.config().horizon_s);
   committed_.clear();
-  if (!commitPathPrefix(t)) return false;
+  if (!commitPathPrefix(t, true)) return false;
   following_path_ = true;
   return true;
 }
 
-bool PmpDriver::commitPathPrefix(double t0) {
+bool PmpDriver::commitPathPrefix(double t0, bool from_the_car) {
   IcsChecker& ics = planner_.ics();
   // The samples of the path from t0 on that are free, as far as the
   // horizon allows; the last of them with an escape ends the prefix.
@@ -186,7 +192,12 @@ bool PmpDriver::commitPathPrefix(double t0) {
       check.stopped_by = PathCheck::Stop::kHorizon;
       break;
     }
-    if (future_.collidesStatic(s.state.pose(), s.state.speed)) {
+    // Where the car stands is not judged by what stands (the static slack
+    // is set where the model was last updated; the car's estimate has moved
+    // by a millimetre since, and every path out of an overlap was refused
+    // at its first sample): only where it goes.
+    const bool where_the_car_is = from_the_car && i == first;
+    if (!where_the_car_is && future_.collidesStatic(s.state.pose(), s.state.speed)) {
       check.stopped_by = PathCheck::Stop::kStatic;
       break;
     }

@@ -152,6 +152,46 @@ TEST(Navigator, SquaresUpInAPlaceItEnteredBesideTheLine) {
   }
 }
 
+// Turned into A01 too late, 0.65 rad from square, the front toward A02's
+// car, with the planner all but stopped: the forward path from here would
+// graze A02's car; the car backs up 1.5 m and goes in forward, within 6 m
+// of the place's goal all along (back at the manoeuvre's start it would be
+// 9-10 m away).
+TEST(Navigator, ShuntsIntoAPlaceItTurnedIntoTooLate) {
+  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  const Place& place = *premises.findPlace("A01");
+  NavigatorConfig nc;
+  nc.refresh_within_m = 0.0;
+  const VehicleState start{15.25, 8.75, -0.90, 0.0, 0.0};
+  Loop loop(start, nc, {"A02"}, 1);
+  loop.navigator->toPlace({Pose2(3.5, 8.55, 0.0), Pose2(10.5, 8.55, 0.0), Pose2(20.0, 8.55, 0.0)}, place);
+  for (const Pose2& p : loop.navigator->entry()->manoeuvre.path) {
+    if ((p.translation() - start.pose().translation()).norm() < 1.0) {
+      loop.navigator->follower()->localGoal(p);
+      break;
+    }
+    loop.navigator->follower()->localGoal(p);
+  }
+  ASSERT_TRUE(loop.navigator->follower()->inPrecisePart());
+  ASSERT_GT(loop.future->staticClearance(start.pose()), 0.0);
+  const Vec2 goal = loop.navigator->finalGoal().pose.translation();
+  double farthest = 0.0;
+  loop.watch = [&](const sim::SimCar& car) {
+    farthest = std::max(farthest, (car.state().pose().translation() - goal).norm());
+  };
+  const bool arrived = loop.run(60.0);
+  const VehicleState end = loop.world.car("ego")->state();
+  const Navigator::Remedy& remedy = loop.navigator->lastRemedy();
+  ASSERT_TRUE(arrived) << "at " << end.x << ", " << end.y << ", " << end.heading << "; last remedy " << remedy.what
+                       << " at " << remedy.t << ": " << remedy.check.free << " of " << remedy.check.samples
+                       << " free, stopped by " << static_cast<int>(remedy.check.stopped_by);
+  EXPECT_STREQ(remedy.what, "shunt");
+  EXPECT_LT(farthest, 6.0);
+  loop.world.advanceTo(loop.world.now() + fromSeconds(3.0));
+  EXPECT_EQ(loop.world.parkedPlace("ego").value_or("none"), "A01");
+  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+}
+
 TEST(Navigator, LeavesAPlaceInReverseAndDrivesDownTheAisle) {
   const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
   const Place& place = *premises.findPlace("A10");

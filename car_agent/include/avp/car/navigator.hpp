@@ -30,13 +30,17 @@ struct NavigatorConfig {
   double retry_within_m = 5.0;
   double retry_after_s = 5.0;
   double retry_clear_m = 4.0;
-  // Stalled within `square_up_within_m` of the place's goal and within
-  // `square_up_within_rad` of its heading: first back out straight along
-  // the place onto its middle line (each of these distances in turn) and
-  // drive in again.
+  // Stalled within `square_up_within_m` of the place's goal, within
+  // `square_up_within_rad` of its heading and `square_up_beside_m` or more
+  // beside its line: first back out straight along the place onto its
+  // middle line (each of these distances in turn) and drive in again.
   double square_up_within_m = 3.5;
   double square_up_within_rad = 0.35;
+  double square_up_beside_m = 0.2;
   std::vector<double> square_up_back_m{3.0, 4.0, 2.0};
+  // Then (or where that does not apply) back up each of these distances,
+  // straight or on full lock either way, and go in forward from there.
+  std::vector<double> shunt_back_m{1.0, 1.5, 2.0, 2.5, 3.0, 3.5};
   // Along the itinerary, no 0.2 m of progress for this long with nothing
   // moving near: a Reeds-Shepp path (cusps allowed) to the local goal.
   double unstick_after_s = 8.0;
@@ -157,6 +161,12 @@ class Navigator {
   Remedy last_remedy_;
   // The square-up remedy (NavigatorConfig::square_up_within_m), when the car is where it applies.
   bool squareUp(const VehicleState& ego, double now);
+  // How many poses of `path` keep the manoeuvres' room (manoeuvre_min_room,
+  // or what the first has, if less) from what stands: all of them, or the
+  // index of the first that does not.
+  std::size_t roomyFor(const std::vector<Pose2>& path) const;
+  // The shunt remedy (NavigatorConfig::shunt_back_m).
+  bool shunt(const VehicleState& ego, double now);
   // Commits `path` through the driver, and keeps what its check found as the last remedy.
   bool tryRemedy(const char* what, const std::vector<Pose2>& path, const VehicleState& ego, double now);
 };

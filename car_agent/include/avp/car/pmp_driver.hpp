@@ -82,7 +82,8 @@ class PmpDriver {
   double partial_end_ = 0.0;
   bool following_path_ = false;
   Trajectory path_;  // the geometric path being followed, as a trajectory
-  bool commitPathPrefix(double t0);
+  // `from_the_car`: path_ starts at the car's measured state (a new path).
+  bool commitPathPrefix(double t0, bool from_the_car = false);
   Stats stats_;
   PathCheck last_check_;
 };
