@@ -287,6 +287,10 @@ class WorldNode {
   }
 
   void publish(const WorldOutputs& out) {
+    for (const std::string& car : out.departures) {
+      barrier_.retire(car);
+      spdlog::info("{} has left the world: its car and its agent are no longer waited for", car);
+    }
     for (LaserScan s : out.scans) {
       s.tick = tick_;
       s.stamp = stampNow();

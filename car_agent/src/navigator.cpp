@@ -249,8 +249,14 @@ bool Navigator::squareUp(const VehicleState& ego, double now) {
 }
 
 std::size_t Navigator::roomyFor(const std::vector<Pose2>& path) const {
+  // No less than the manoeuvre into the place had (among what the car had
+  // seen then; where none kept the least room, the quarter circle it fell
+  // back on may have less), nor than where the car stands.
   const ClearanceAt clearance = standingClearance();
-  const double least = path.empty() ? 0.0 : std::min(config_.manoeuvre_min_room, clearance(path.front())) - 1e-3;
+  double least = config_.manoeuvre_min_room;
+  if (entry_) least = std::min(least, entry_->room);
+  if (!path.empty()) least = std::min(least, clearance(path.front()));
+  least -= 1e-3;
   for (std::size_t i = 1; i < path.size(); ++i) {
     if (clearance(path[i]) < least) return i;
   }

@@ -22,7 +22,7 @@ struct Best {
     for (const Pose2& p : m.path) least = std::min(least, clearance(p));
     if (least > min_room && least > room) {
       room = least;
-      entry = PlaceEntry{goal, m, radius};
+      entry = PlaceEntry{goal, m, radius, least};
     }
   }
 };
@@ -56,7 +56,10 @@ PlaceEntry planPlaceEntry(const Place& place, double aisle_heading, const Vehicl
   }
   if (best.entry) return *best.entry;
   const double radius = 1.25 * params.minTurningRadius();
-  return {goal, forwardIntoPlace(goal.pose, heading, radius, 6.0), radius};
+  PlaceEntry fallback{goal, forwardIntoPlace(goal.pose, heading, radius, 6.0), radius};
+  fallback.room = std::numeric_limits<double>::infinity();
+  for (const Pose2& p : fallback.manoeuvre.path) fallback.room = std::min(fallback.room, clearance(p));
+  return fallback;
 }
 
 std::optional<PlaceEntry> planPlaceExit(const Place& place, const Pose2& parked, double leave_heading,

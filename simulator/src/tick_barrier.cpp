@@ -5,11 +5,13 @@
 namespace avp::sim {
 
 void TickBarrier::acknowledge(const std::string& process_id, std::uint64_t tick) {
+  if (retired_.contains(process_id)) return;
   auto [it, fresh] = processes_.emplace(process_id, tick);
   if (!fresh) it->second = std::max(it->second, tick);
 }
 
 void TickBarrier::commandReceived(const std::string& car_id, std::uint64_t tick) {
+  if (retired_.contains(car_id)) return;
   auto [it, fresh] = cars_.emplace(car_id, tick);
   if (!fresh) it->second = std::max(it->second, tick);
 }
@@ -38,6 +40,12 @@ std::vector<std::string> TickBarrier::dropSilent(Clock::time_point now) {
     }
   }
   return dropped;
+}
+
+void TickBarrier::retire(const std::string& id) {
+  retired_.insert(id);
+  processes_.erase(id);
+  cars_.erase(id);
 }
 
 }  // namespace avp::sim

@@ -45,5 +45,27 @@ TEST(TickBarrier, DropsTheSilentAfterTheTimeout) {
   EXPECT_TRUE(barrier.knows("stuck"));
 }
 
+// A car driven away by its driver: neither it nor its agent is waited for
+// any longer, and the agent's last acknowledgements do not bring it back.
+TEST(TickBarrier, ARetiredCarAndItsAgentAreNotWaitedFor) {
+  TickBarrier barrier(100ms);
+  const auto t0 = TickBarrier::Clock::time_point{};
+  barrier.acknowledge("server", 0);
+  barrier.acknowledge("car-1", 0);
+  barrier.commandReceived("car-1", 0);
+  barrier.opened(1, t0);
+  barrier.acknowledge("server", 1);
+  EXPECT_FALSE(barrier.complete());
+  barrier.retire("car-1");
+  EXPECT_TRUE(barrier.complete());
+  barrier.acknowledge("car-1", 1);
+  barrier.commandReceived("car-1", 1);
+  barrier.opened(2, t0);
+  barrier.acknowledge("server", 2);
+  EXPECT_TRUE(barrier.complete()) << "the agent's late acknowledgement of tick 1 brought it back";
+  EXPECT_FALSE(barrier.knows("car-1"));
+  EXPECT_TRUE(barrier.dropSilent(t0 + 150ms).empty());
+}
+
 }  // namespace
 }  // namespace avp::sim

@@ -161,9 +161,9 @@ class Navigator {
   Remedy last_remedy_;
   // The square-up remedy (NavigatorConfig::square_up_within_m), when the car is where it applies.
   bool squareUp(const VehicleState& ego, double now);
-  // How many poses of `path` keep the manoeuvres' room (manoeuvre_min_room,
-  // or what the first has, if less) from what stands: all of them, or the
-  // index of the first that does not.
+  // How many poses of `path` keep the manoeuvres' room from what stands
+  // (manoeuvre_min_room, or less where the entry's manoeuvre or the path's
+  // first pose has less): all of them, or the index of the first that does not.
   std::size_t roomyFor(const std::vector<Pose2>& path) const;
   // The shunt remedy (NavigatorConfig::shunt_back_m).
   bool shunt(const VehicleState& ego, double now);

@@ -20,6 +20,7 @@ struct PlaceEntry {
   PlanGoal final_goal;
   ParkingManoeuvre manoeuvre;
   double turning_radius = 0.0;  // of the manoeuvre (and of its re-plans from where the car is)
+  double room = 0.0;            // the least clearance along the manoeuvre, when it was planned
 };
 
 // `aisle_heading`: the direction the car drives along the aisle toward the

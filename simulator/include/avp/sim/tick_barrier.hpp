@@ -29,6 +29,11 @@ class TickBarrier {
   bool complete() const;
   // Drops those silent since the tick opened longer than the timeout; returns them.
   std::vector<std::string> dropSilent(Clock::time_point now);
+  // A car that has left the world (retrieved and driven away), and the
+  // process of the same id: no longer waited for, and what they still send
+  // is ignored (the agent acknowledges a tick or two before it ends, which
+  // brought it back into the wait and cost 2 s a tick twice).
+  void retire(const std::string& id);
 
   std::size_t registeredProcesses() const { return processes_.size(); }
   bool knows(const std::string& process_id) const { return processes_.contains(process_id); }
@@ -40,6 +45,7 @@ class TickBarrier {
   Clock::time_point opened_at_{};
   std::map<std::string, std::uint64_t> processes_;  // last tick acknowledged
   std::map<std::string, std::uint64_t> cars_;       // last tick commanded
+  std::set<std::string> retired_;
 };
 
 }  // namespace avp::sim
