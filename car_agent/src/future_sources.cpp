@@ -14,7 +14,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
                               const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
                               const FutureSourcesConfig& c, BlindSpotMemory* memory, const LaserObservation* scan) {
   const Vec2 middle = params.centreOf(self).translation();
-  const OrientedBox own_body = params.footprint(self).shrunk(-c.own_body_margin_m);
+  const OrientedBox body = params.footprint(self);
+  const OrientedBox own_body = body.shrunk(-c.own_body_margin_m);
   std::vector<PredictedObstacle> moving;
   std::vector<OrientedBox> cars;
   for (const auto& [id, s] : other_cars) {
@@ -89,12 +90,12 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     moving.push_back(std::move(p));
   }
   if (memory != nullptr) {
-    for (PredictedObstacle& p : memory->update(t, people, others, params.footprint(self), scan)) {
+    for (PredictedObstacle& p : memory->update(t, people, others, body, scan)) {
       moving.push_back(std::move(p));
     }
   }
   future.setMovingObstacles(std::move(moving));
-  const OrientedBox inside_us = params.footprint(self).shrunk(c.own_body_point_inset_m);
+  const OrientedBox inside_us = body.shrunk(c.own_body_point_inset_m);
   auto points = perception.occupiedPoints(self, [&](const Vec2& q) { return told_of(q) || inside_us.contains(q); });
   const std::size_t n = points.size();
   future.setOccupiedPoints(std::move(points), perception.pointRadius());

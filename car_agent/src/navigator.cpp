@@ -145,11 +145,12 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     const bool near_place = follower_->inPrecisePart() || d < config_.retry_within_m;
     const double stalled = to_place_.stalledFor(now);
     if (near_place && stalled > config_.retry_after_s && (alone || stalled > config_.crowd_patience_s)) {
-      const auto back = reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25);
       if (squareUp(ego, now) || shunt(ego, now)) {
         ++retries_;
         phase_ = NavPhase::kManoeuvring;
-      } else if (tryRemedy("back to the manoeuvre's start", back.path, ego, now)) {
+      } else if (tryRemedy("back to the manoeuvre's start",
+                           reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25).path, ego,
+                           now)) {
         ++retries_;
         retrying_ = true;
         phase_ = NavPhase::kDriving;
@@ -204,17 +205,17 @@ void Navigator::cycle(const VehicleState& ego, double now) {
                                 (retrying_ || close_to(m.start, 0.8, 0.15) || on_manoeuvre_path || near_start) &&
                                 (ego.pose().translation() - final_.pose.translation()).norm() > final_.tolerance_m;
     if (near_manoeuvre) {
-      const auto path = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
+      // Either join only where it keeps the manoeuvres' room from what
+      // stands: 2.7 m beside the start, a Dubins join into A01 turned so
+      // much tighter than the manoeuvre that it ended against A02's car (seed 7).
+      const auto join = [&](const ParkingManoeuvre& path, bool reverse_allowed) {
+        return path.length < 1.6 * m.length && roomyFor(path.path) == path.path.size() &&
+               driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, reverse_allowed);
+      };
       // (In reverse where needed only after backing out: the cusp is then in the aisle.)
-      // Either only where it keeps the manoeuvres' room from what stands:
-      // 2.7 m beside the start, a Dubins join into A01 turned so much
-      // tighter than the manoeuvre that it ended against A02's car (seed 7).
-      bool committed = path.length < 1.6 * m.length && roomyFor(path.path) == path.path.size() &&
-                       driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, retrying_);
+      bool committed = join(reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25), retrying_);
       if (!committed && !retrying_ && near_start) {
-        const auto forward = dubins(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
-        committed = forward.length < 1.6 * m.length && roomyFor(forward.path) == forward.path.size() &&
-                    driver_->commitPath(forward.path, config_.manoeuvre_speed, ego, now, false);
+        committed = join(dubins(ego.pose(), final_.pose, entry_->turning_radius, 0.25), false);
       }
       if (committed) phase_ = NavPhase::kManoeuvring;
       retrying_ = false;

@@ -12,14 +12,20 @@ Vec2 alongAisle(const Place& place, double heading) {
   return left.dot(Vec2(std::cos(heading), std::sin(heading))) >= 0.0 ? left : Vec2(-left);
 }
 
+// The least clearance along `path`.
+double roomAlong(const std::vector<Pose2>& path, const ClearanceAt& clearance) {
+  double least = std::numeric_limits<double>::infinity();
+  for (const Pose2& p : path) least = std::min(least, clearance(p));
+  return least;
+}
+
 // The path with the most room along it, if it keeps at least `min_room`.
 struct Best {
   double room = 0.0;
   std::optional<PlaceEntry> entry;
   void consider(const ParkingManoeuvre& m, double radius, const PlanGoal& goal, const ClearanceAt& clearance,
                 double min_room) {
-    double least = std::numeric_limits<double>::infinity();
-    for (const Pose2& p : m.path) least = std::min(least, clearance(p));
+    const double least = roomAlong(m.path, clearance);
     if (least > min_room && least > room) {
       room = least;
       entry = PlaceEntry{goal, m, radius, least};
@@ -56,10 +62,8 @@ PlaceEntry planPlaceEntry(const Place& place, double aisle_heading, const Vehicl
   }
   if (best.entry) return *best.entry;
   const double radius = 1.25 * params.minTurningRadius();
-  PlaceEntry fallback{goal, forwardIntoPlace(goal.pose, heading, radius, 6.0), radius};
-  fallback.room = std::numeric_limits<double>::infinity();
-  for (const Pose2& p : fallback.manoeuvre.path) fallback.room = std::min(fallback.room, clearance(p));
-  return fallback;
+  const ParkingManoeuvre quarter = forwardIntoPlace(goal.pose, heading, radius, 6.0);
+  return {goal, quarter, radius, roomAlong(quarter.path, clearance)};
 }
 
 std::optional<PlaceEntry> planPlaceExit(const Place& place, const Pose2& parked, double leave_heading,

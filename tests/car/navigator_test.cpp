@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <random>
+#include <sstream>
 
 #include "avp/car/navigator.hpp"
 #include "avp/car/zone_stop.hpp"
@@ -81,6 +82,40 @@ struct Loop {
   }
 };
 
+// The simulator's judgement after a parking: at rest in `place` long
+// enough, and no collision on the way.
+void expectParkedIn(Loop& loop, const std::string& place) {
+  loop.world.advanceTo(loop.world.now() + fromSeconds(3.0));
+  EXPECT_EQ(loop.world.parkedPlace("ego").value_or("none"), place);
+  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+}
+
+// A run toward the place that `loop`'s navigator was sent to: whether the
+// car arrived, the farthest it went from the place's goal, and where it
+// ended with the last remedy it tried (for a failure's message).
+struct ParkingRun {
+  bool arrived = false;
+  double farthest_m = 0.0;
+  std::string story;
+};
+ParkingRun runIntoThePlace(Loop& loop, double limit_s) {
+  ParkingRun r;
+  const Vec2 goal = loop.navigator->finalGoal().pose.translation();
+  loop.watch = [&](const sim::SimCar& car) {
+    r.farthest_m = std::max(r.farthest_m, (car.state().pose().translation() - goal).norm());
+  };
+  r.arrived = loop.run(limit_s);
+  loop.watch = nullptr;
+  const VehicleState end = loop.world.car("ego")->state();
+  const Navigator::Remedy& remedy = loop.navigator->lastRemedy();
+  std::ostringstream story;
+  story << "at " << end.x << ", " << end.y << ", " << end.heading << "; last remedy " << remedy.what << " at "
+        << remedy.t << ": " << remedy.check.free << " of " << remedy.check.samples << " free, stopped by "
+        << static_cast<int>(remedy.check.stopped_by);
+  r.story = story.str();
+  return r;
+}
+
 TEST(Navigator, ParksForwardIntoAPlaceFromTheAisle) {
   Loop loop(VehicleState{20.0, 7.0, 0.0, 0.0, 0.0});
   const Place& place = *loop.premises.findPlace("A10");
@@ -91,10 +126,7 @@ TEST(Navigator, ParksForwardIntoAPlaceFromTheAisle) {
                        << loop.navigator->finalGoal().pose.x() << ", " << loop.navigator->finalGoal().pose.y() << ", "
                        << loop.navigator->finalGoal().pose.heading();
   EXPECT_TRUE(std::find(loop.phases.begin(), loop.phases.end(), NavPhase::kManoeuvring) != loop.phases.end());
-  // The simulator's judgement: at rest in that place long enough.
-  loop.world.advanceTo(loop.world.now() + fromSeconds(3.0));
-  EXPECT_EQ(loop.world.parkedPlace("ego").value_or("none"), "A10");
-  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+  expectParkedIn(loop, "A10");
 }
 
 // 0.46 m from the manoeuvre's goal (beyond its 0.4 m) but inside the place's
@@ -131,24 +163,13 @@ TEST(Navigator, SquaresUpInAPlaceItEnteredBesideTheLine) {
     // It came along the manoeuvre's path.
     for (const Pose2& p : loop.navigator->entry()->manoeuvre.path) loop.navigator->follower()->localGoal(p);
     ASSERT_TRUE(loop.navigator->follower()->inPrecisePart());
-    const Vec2 goal = loop.navigator->finalGoal().pose.translation();
     ASSERT_GT(loop.future->staticClearance(at), 0.0) << "lateral " << lateral;
-    double farthest = 0.0;
-    loop.watch = [&](const sim::SimCar& car) {
-      farthest = std::max(farthest, (car.state().pose().translation() - goal).norm());
-    };
-    const bool arrived = loop.run(60.0);
-    const VehicleState end = loop.world.car("ego")->state();
-    const Navigator::Remedy& remedy = loop.navigator->lastRemedy();
-    ASSERT_TRUE(arrived) << "lateral " << lateral << ": at " << end.x << ", " << end.y << ", " << end.heading
-                         << "; last remedy " << remedy.what << " at " << remedy.t << ": " << remedy.check.free << " of "
-                         << remedy.check.samples << " free, stopped by " << static_cast<int>(remedy.check.stopped_by);
+    const ParkingRun run = runIntoThePlace(loop, 60.0);
+    ASSERT_TRUE(run.arrived) << "lateral " << lateral << ": " << run.story;
     EXPECT_STREQ(loop.navigator->lastRemedy().what, "square up");
     EXPECT_GE(loop.navigator->retries(), 1);
-    EXPECT_LT(farthest, 5.5) << "lateral " << lateral;
-    loop.world.advanceTo(loop.world.now() + fromSeconds(3.0));
-    EXPECT_EQ(loop.world.parkedPlace("ego").value_or("none"), "A10");
-    EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+    EXPECT_LT(run.farthest_m, 5.5) << "lateral " << lateral;
+    expectParkedIn(loop, "A10");
   }
 }
 
@@ -174,22 +195,11 @@ TEST(Navigator, ShuntsIntoAPlaceItTurnedIntoTooLate) {
   }
   ASSERT_TRUE(loop.navigator->follower()->inPrecisePart());
   ASSERT_GT(loop.future->staticClearance(start.pose()), 0.0);
-  const Vec2 goal = loop.navigator->finalGoal().pose.translation();
-  double farthest = 0.0;
-  loop.watch = [&](const sim::SimCar& car) {
-    farthest = std::max(farthest, (car.state().pose().translation() - goal).norm());
-  };
-  const bool arrived = loop.run(60.0);
-  const VehicleState end = loop.world.car("ego")->state();
-  const Navigator::Remedy& remedy = loop.navigator->lastRemedy();
-  ASSERT_TRUE(arrived) << "at " << end.x << ", " << end.y << ", " << end.heading << "; last remedy " << remedy.what
-                       << " at " << remedy.t << ": " << remedy.check.free << " of " << remedy.check.samples
-                       << " free, stopped by " << static_cast<int>(remedy.check.stopped_by);
-  EXPECT_STREQ(remedy.what, "shunt");
-  EXPECT_LT(farthest, 6.0);
-  loop.world.advanceTo(loop.world.now() + fromSeconds(3.0));
-  EXPECT_EQ(loop.world.parkedPlace("ego").value_or("none"), "A01");
-  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+  const ParkingRun run = runIntoThePlace(loop, 60.0);
+  ASSERT_TRUE(run.arrived) << run.story;
+  EXPECT_STREQ(loop.navigator->lastRemedy().what, "shunt");
+  EXPECT_LT(run.farthest_m, 6.0);
+  expectParkedIn(loop, "A01");
 }
 
 TEST(Navigator, LeavesAPlaceInReverseAndDrivesDownTheAisle) {
