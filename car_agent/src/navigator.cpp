@@ -301,6 +301,7 @@ bool Navigator::tryRemedy(const char* what, const std::vector<Pose2>& path, cons
     blocked.samples = path.size();
     blocked.free = free;
     blocked.stopped_by = PmpDriver::PathCheck::Stop::kStatic;
+    blocked.length_m = pathLength(path);
     last_remedy_ = Remedy{now, what, blocked};
     return false;
   }

@@ -58,4 +58,10 @@ ParkingManoeuvre forwardIntoPlace(const Pose2& final_pose, double aisle_heading,
   return reedsShepp(Pose2(begin.x(), begin.y(), aisle_heading), final_pose, radius, spacing);
 }
 
+double pathLength(const std::vector<Pose2>& path) {
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i].translation() - path[i - 1].translation()).norm();
+  return length;
+}
+
 }  // namespace avp::car

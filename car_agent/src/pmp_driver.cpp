@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "avp/car/parking_manoeuvre.hpp"
+
 namespace avp::car {
 
 PmpDriver::PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config, TrackerConfig tracker)
@@ -79,7 +81,7 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
 bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t,
                            bool reverse_allowed) {
   last_check_ = PathCheck{};
-  for (std::size_t i = 1; i < path.size(); ++i) last_check_.length_m += (path[i].translation() - path[i - 1].translation()).norm();
+  last_check_.length_m = pathLength(path);
   if (path.size() < 2 || !(speed > 0.0)) return false;
   const VehicleParams& p = model_.params();
   // The path in stretches of one direction (a Reeds-Shepp path reverses at

@@ -26,6 +26,9 @@ ParkingManoeuvre forwardIntoPlace(const Pose2& final_pose, double aisle_heading,
 // sampled every `spacing` m.
 ParkingManoeuvre reedsShepp(const Pose2& from, const Pose2& to, double radius, double spacing = 0.5);
 
+// The length of the polyline through `path`'s positions.
+double pathLength(const std::vector<Pose2>& path);
+
 // The shortest forward-only (Dubins) path between two poses, sampled every
 // `spacing` m.
 ParkingManoeuvre dubins(const Pose2& from, const Pose2& to, double radius, double spacing = 0.5);
