@@ -126,6 +126,11 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   nc.manoeuvre_speed = kManoeuvreSpeed;
   nc.manoeuvre_min_room = kSpeedMargin * kManoeuvreSpeed;
   nc.refresh_within_m = 0.0;  // the scene is known from the start
+  // Off what was checked by more than the cover's margin at cruise (0.04 m
+  // + 0.08 s x 1.5 m/s), the car is no longer covered by it: start again
+  // from where it is. (At the agent's 0.5 m, which its localisation's jumps
+  // need, the car grazed a parked car in 041-hidden.)
+  nc.tracker.off_track_m = 0.15;
   Navigator navigator(model, future, pc, nc);
   PlanGoal goal_pose;
   if (!task.goal_place.empty()) {

@@ -30,7 +30,7 @@ void ProgressWatch::restart(double now) {
 }
 
 Navigator::Navigator(const VehicleModel& model, const FutureModel& future, PmpConfig pmp, NavigatorConfig config)
-    : model_(model), future_(future), config_(config), driver_(std::make_unique<PmpDriver>(model, future, pmp)) {}
+    : model_(model), future_(future), config_(config), driver_(std::make_unique<PmpDriver>(model, future, pmp, config.tracker)) {}
 
 ClearanceAt Navigator::standingClearance() const {
   // The manoeuvres' geometry against what stands, with the slack where the

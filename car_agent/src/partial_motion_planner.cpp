@@ -105,6 +105,10 @@ struct SamplerLimits {
   double speed = 2.0;
   const Polyline* corridor = nullptr;  // the goal's, when it has one
   double corridor_half_width = 0.0;
+  // Off in the search out of an ICS (see EscapeGoal): there the tree grows
+  // through states the conservative check condemns, and only its end must
+  // be free.
+  bool ics_free_nodes = true;
 };
 
 struct SamplerStats {
@@ -180,7 +184,7 @@ class NineControlSampler : public oc::DirectedControlSampler {
         }
       }
       // The end must be ICS-free (off only for the baseline of evaluations).
-      if (config_.ics_check) {
+      if (config_.ics_check && limits_.ics_free_nodes) {
         const auto start = Clock::now();
         const bool ics = ics_.isIcs(s, t_end);
         stats_.ics_us += std::chrono::duration<double, std::micro>(Clock::now() - start).count();
@@ -231,6 +235,33 @@ class LocalGoal : public ob::GoalSampleableRegion {
   PlanGoal goal_;
   double t_mid_;
   double cruise_;
+};
+
+// The goal of the search out of a state the check condemns: any state from
+// which a braking trajectory is free. The check only knows braking, so a car
+// standing where something will come (a car swinging into its lane beyond
+// the last cycle's horizon) is condemned, and so is every state a few edges
+// of reversing or swerving take it through on its way out; a tree of
+// ICS-free nodes cannot grow from there. This one grows through them, on
+// collision-free edges, and a plan is only the path to a free state: the car
+// then again has a way out at the end of what it commits to.
+class EscapeGoal : public ob::Goal {
+ public:
+  EscapeGoal(const ob::SpaceInformationPtr& si, const IcsChecker& ics, SamplerStats& stats)
+      : ob::Goal(si), ics_(ics), stats_(stats) {}
+  bool isSatisfied(const ob::State* st) const override {
+    double t = 0.0;
+    const VehicleState s = fromOmpl(st, &t);
+    const auto start = Clock::now();
+    const bool free = !ics_.isIcs(s, t);
+    stats_.ics_us += std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+    ++stats_.ics_checks;
+    return free;
+  }
+
+ private:
+  const IcsChecker& ics_;
+  SamplerStats& stats_;
 };
 
 void seedOmplOnce(std::uint32_t seed) {
@@ -326,7 +357,8 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   const auto wall_start = Clock::now();
   auto& o = *ompl_;
   ics_.setHorizonEnd(t0 + config_.horizon_s);
-  if (config_.ics_check && ics_.isIcs(start, t0)) return std::nullopt;
+  // A start the check condemns: the search is for a way out (EscapeGoal).
+  const bool condemned = config_.ics_check && ics_.isIcs(start, t0);
 
   // The sampling window: around the start, within the map.
   auto* se2 = o.space->getSubspace(0)->as<ob::SE2StateSpace>();
@@ -353,7 +385,12 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   inside.steering = std::clamp(start.steering, -model_.params().max_steering_angle, model_.params().max_steering_angle);
   toOmpl(inside, t0, s.get());
   pdef->addStartState(s);
-  pdef->setGoal(std::make_shared<LocalGoal>(o.si, goal, t0 + 0.5 * config_.horizon_s, 0.7 * config_.max_speed));
+  if (condemned) {
+    pdef->setGoal(std::make_shared<EscapeGoal>(o.si, ics_, o.stats));
+  } else {
+    pdef->setGoal(std::make_shared<LocalGoal>(o.si, goal, t0 + 0.5 * config_.horizon_s, 0.7 * config_.max_speed));
+  }
+  o.limits.ics_free_nodes = !condemned;
   o.rrt->clear();
   o.rrt->setProblemDefinition(pdef);
   o.rrt->setup();
@@ -363,7 +400,7 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   o.limits.corridor_half_width = goal.corridor_half_width_m;
 
   o.stats = {};
-  const long max_nodes = config_.max_nodes;
+  const long max_nodes = condemned ? config_.escape_node_factor * config_.max_nodes : config_.max_nodes;
   const double max_wall = config_.max_wall_s;
   ob::PlannerTerminationCondition ptc([&] {
     if (max_nodes > 0 && (o.stats.nodes >= max_nodes || o.stats.attempts >= config_.max_attempts_per_node * max_nodes)) {
@@ -374,12 +411,15 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
   });
   o.rrt->solve(ptc);
   o.limits.corridor = nullptr;  // the goal it points to is the caller's
+  o.limits.ics_free_nodes = true;
   o.ics_checks_total += o.stats.ics_checks;
   o.ics_us_total += o.stats.ics_us;
 
   PartialPlan out;
   out.nodes = o.stats.nodes;
   out.attempts = o.stats.attempts;
+  out.out_of_ics = condemned;
+  if (condemned && !pdef->hasExactSolution()) return std::nullopt;  // no way out found: only braking is left
   // The partial motion: the edges of the path to the node closest to the goal.
   Trajectory partial;
   VehicleState end = start;
@@ -403,13 +443,13 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
     t_end = t;
   }
   auto escape = ics_.escape(end, t_end);
-  if (!escape && config_.ics_check) return std::nullopt;  // cannot happen: every node was ICS-checked; the start too
+  if (!escape && config_.ics_check) return std::nullopt;  // cannot happen: the end was ICS-checked
   if (!escape) escape = ics_.brakeStraight(end, t_end);
   out.trajectory = std::move(partial);
   out.partial_end = t_end;
   out.trajectory.insert(out.trajectory.end(), escape->begin(), escape->end());
   out.goal_distance = goalDistance(goal, end.pose());
-  out.reached = pdef->hasExactSolution();
+  out.reached = !condemned && pdef->hasExactSolution();
   out.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   return out;
 }

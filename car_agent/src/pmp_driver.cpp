@@ -17,7 +17,9 @@ bool PmpDriver::stillFree(double from) const {
     const TimedState& s = committed_[i];
     if (s.t < from) continue;
     if (future_.collides(s.state.pose(), s.t, s.state.speed)) return false;
-    if (i + 1 == committed_.size() && s.t < planner_.ics().horizonEnd() &&
+    // Standing at the end until the horizon is the ICS check's idea: the
+    // evaluation's baseline without it judges a trajectory on its own span.
+    if (planner_.config().ics_check && i + 1 == committed_.size() && s.t < planner_.ics().horizonEnd() &&
         future_.collidesStanding(s.state.pose(), s.t, planner_.ics().horizonEnd())) {
       return false;
     }
@@ -62,7 +64,7 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
   // What is committed gets the car to the end of its partial motion.
   const VehicleState committed_end = stateAt(committed_, std::max(partial_end_, t0), model_);
   const double committed_distance = goalDistance(goal, committed_end.pose());
-  if (plan && (plan->goal_distance < committed_distance - 1e-3 || plan->reached)) {
+  if (plan && (plan->goal_distance < committed_distance - 1e-3 || plan->reached || plan->out_of_ics)) {
     Trajectory next;
     for (const TimedState& s : committed_) {
       if (s.t < t0 - 1e-9) next.push_back(s);

@@ -5,6 +5,7 @@
 
 #include "avp/car/ics_checker.hpp"
 #include "avp/car/partial_motion_planner.hpp"
+#include "avp/car/pmp_driver.hpp"
 #include "planning_world.hpp"
 
 namespace avp::car {
@@ -147,20 +148,104 @@ TEST(Pmp, ACutBudgetStillGivesASafeMotion) {
     if (!plan) continue;
     EXPECT_LE(plan->nodes, 1);
     ASSERT_FALSE(plan->trajectory.empty());
-    EXPECT_FALSE(pmp.ics().isIcs(plan->trajectory.front().state, 0.0));
+    EXPECT_EQ(pmp.ics().isIcs(plan->trajectory.front().state, 0.0), plan->out_of_ics);
+    EXPECT_FALSE(pmp.ics().isIcs(stateAt(plan->trajectory, plan->partial_end, model), plan->partial_end));
     EXPECT_EQ(w.collisions(plan->trajectory, model, plan->trajectory.back().t), 0) << "world " << world;
     EXPECT_NEAR(plan->trajectory.back().state.speed, 0.0, 1e-9) << "it ends standing";
   }
 }
 
+// A car standing where a walker will cross it in 5.6 s: standing is its only
+// braking trajectory, so the check condemns it, and every state within a few
+// edges of it too. The planner finds a way out through them (forward or back
+// 3.4 m and more clears the walker's line), collision-free to a free state;
+// with walls 0.3 m beyond either bumper there is none, and it says so.
+TEST(Pmp, FromAStateTheCheckCondemnsItFindsAWayOutWhenThereIsOne) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  const VehicleState start{10.0, 10.0, 0.0, 0.0, 0.0};
+  const auto world = [&](bool walled) {
+    test::PlanningWorld w;
+    w.bounds = Eigen::AlignedBox2d(Vec2(0, 0), Vec2(40, 20));
+    w.walkers.push_back({"w", Vec2(12.0, 0.0), Vec2(0.0, 1.5)});
+    if (walled) {
+      const double front = start.x + p.length - p.rear_overhang + kMargin + 0.3;
+      const double rear = start.x - p.rear_overhang - kMargin - 0.3;
+      w.boxes.push_back(OrientedBox(Pose2(front + 0.5, 10.0, 0.0), 1.0, 6.0));
+      w.boxes.push_back(OrientedBox(Pose2(rear - 0.5, 10.0, 0.0), 1.0, 6.0));
+    }
+    return w;
+  };
+  PmpConfig config;
+  config.horizon_s = 8.0;
+  config.max_nodes = 300;
+  config.max_wall_s = 0.0;
+  {
+    const test::PlanningWorld w = world(false);
+    const FutureModel f = w.future(p, kMargin, 10.0);
+    PartialMotionPlanner pmp(model, f, config);
+    pmp.ics().setHorizonEnd(config.horizon_s);
+    ASSERT_TRUE(pmp.ics().isIcs(start, 0.0)) << "not vacuous: the start is condemned";
+    const auto plan = pmp.plan(start, 0.0, PlanGoal{Pose2(30, 10, 0)});
+    ASSERT_TRUE(plan.has_value());
+    EXPECT_TRUE(plan->out_of_ics);
+    EXPECT_FALSE(plan->reached);
+    EXPECT_EQ(w.collisions(plan->trajectory, model, plan->trajectory.back().t), 0);
+    const VehicleState end = stateAt(plan->trajectory, plan->partial_end, model);
+    EXPECT_FALSE(pmp.ics().isIcs(end, plan->partial_end));
+    EXPECT_GT(std::abs(end.x - start.x), 3.0) << "out of the walker's way";
+  }
+  {
+    const test::PlanningWorld w = world(true);
+    const FutureModel f = w.future(p, kMargin, 10.0);
+    PartialMotionPlanner pmp(model, f, config);
+    EXPECT_FALSE(pmp.plan(start, 0.0, PlanGoal{Pose2(30, 10, 0)}).has_value()) << "walled in: no way out";
+  }
+}
+
+// The same car in closed loop: the driver takes the way out over the braking
+// it had committed to (which stands where the walker will pass), and the
+// car is never touched. Before, a condemned start gave no plan, and the car
+// stood and was hit.
+TEST(PmpDriver, ACarStandingWhereAWalkerWillCrossMovesOutOfTheWay) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  test::PlanningWorld w;
+  w.bounds = Eigen::AlignedBox2d(Vec2(0, 0), Vec2(40, 20));
+  w.walkers.push_back({"w", Vec2(12.0, 0.0), Vec2(0.0, 1.5)});
+  const FutureModel f = w.future(p, kMargin, 25.0);
+  PmpConfig config;
+  config.horizon_s = 8.0;
+  config.max_nodes = 150;
+  config.max_wall_s = 0.0;
+  PmpDriver driver(model, f, config);
+  const PlanGoal goal{Pose2(10, 10, 0)};  // where it stands: it would rather not move
+  VehicleState car{10.0, 10.0, 0.0, 0.0, 0.0};
+  Trajectory driven;
+  const double dt = 0.01;
+  for (int k = 0; k <= 1200; ++k) {
+    const double t = k * dt;
+    if (k % 10 == 0) driver.cycle(car, t, goal);
+    const VehicleControl u = driver.command(car, t);
+    driven.push_back({t, car, u});
+    car = model.stepMidpoint(car, u, dt);
+  }
+  EXPECT_EQ(w.collisions(driven, model, driven.back().t), 0);
+  double farthest = 0.0;
+  for (const TimedState& s : driven) farthest = std::max(farthest, std::abs(s.state.x - 10.0));
+  EXPECT_GT(farthest, 3.0) << "not vacuous: it had to move";
+}
+
 // A planner with 2,000 nodes a cycle in an empty rectangle from (0, 0) to `far`.
 struct OpenSpace {
-  explicit OpenSpace(const Vec2& far)
-      : f(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), far), {}), carCover(p, kMargin)), pmp(model, f, budget()) {}
-  static PmpConfig budget() {
+  explicit OpenSpace(const Vec2& far, double horizon_s = PmpConfig{}.horizon_s)
+      : f(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), far), {}), carCover(p, kMargin)),
+        pmp(model, f, budget(horizon_s)) {}
+  static PmpConfig budget(double horizon_s) {
     PmpConfig config;
     config.max_nodes = 2000;
     config.max_wall_s = 0.0;
+    config.horizon_s = horizon_s;
     return config;
   }
   const VehicleParams p;
@@ -210,7 +295,9 @@ TEST(Pmp, AGoalsSpeedLimitHoldsInEveryPlan) {
 // Along an aisle the planner keeps the car within the goal's corridor, and a
 // car outside it gets no farther out; without one, it goes where the goal is.
 TEST(Pmp, ACorridorHoldsTheCarNearTheItinerary) {
-  OpenSpace space(Vec2(60, 30));
+  // 8 s: time enough to turn from the aisle's heading and reach the goal,
+  // so that without a corridor the plans go well beyond it.
+  OpenSpace space(Vec2(60, 30), 8.0);
   PartialMotionPlanner& pmp = space.pmp;
   const Polyline aisle({Vec2(0, 10), Vec2(60, 10)});
   // The farthest the partial motion's rear axle gets from the aisle's line.
@@ -227,7 +314,7 @@ TEST(Pmp, ACorridorHoldsTheCarNearTheItinerary) {
     return out;
   };
   PlanGoal beside{Pose2(20, 16, 0.8)};  // 6 m off the line
-  EXPECT_GT(farthest({10, 10, 0, 0, 0}, beside), 2.9) << "not vacuous: it heads for the goal";
+  EXPECT_GT(farthest({10, 10, 0, 0, 0}, beside), 4.0) << "not vacuous: it heads for the goal";
   beside.corridor = aisle;
   beside.corridor_half_width_m = 2.5;
   // Edges are checked at their ends; within one a turning car strays a little.

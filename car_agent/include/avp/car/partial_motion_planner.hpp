@@ -28,6 +28,12 @@ struct PmpConfig {
   // per budgeted node: a car boxed in (every sample fails) must not spend
   // seconds on a cycle.
   long max_attempts_per_node = 10;
+  // The search out of a state the ICS check condemns (PartialPlan::
+  // out_of_ics) may add this many times max_nodes: it is what stands
+  // between the car and a collision, and it ends at its first way out. (A
+  // car boxed in between a van and a waiting car found none in 150 nodes a
+  // cycle, and was hit when that car went on.)
+  long escape_node_factor = 8;
   std::uint32_t seed = 1;      // OMPL's RNG, seeded once per process
   // Off only for evaluations: nodes are then checked for collision along
   // their edge but not for ICS, and the fallback is plain braking.
@@ -61,6 +67,11 @@ struct PartialPlan {
   double partial_end = 0.0; // time at which the partial motion ends and the escape begins
   double goal_distance = 0.0;
   bool reached = false;     // the partial motion ends within the goal's tolerance
+  // The start was condemned by the check, and this is a way out of it: a
+  // collision-free motion through condemned states to a free one, however
+  // far from the goal (the driver takes it over what it has committed to,
+  // whose end is condemned too).
+  bool out_of_ics = false;
   long nodes = 0;           // nodes added to the tree this cycle
   long attempts = 0;        // directed samples tried (nodes + those no control could reach)
   double wall_s = 0.0;
@@ -84,8 +95,9 @@ class PartialMotionPlanner {
   PmpConfig& config() { return config_; }
 
   // One cycle from `start` at time `t0`: the best partial plan found within
-  // the budget, or nothing when even the start state is an ICS (then only
-  // braking is left: see IcsChecker::escape).
+  // the budget. From a start the check condemns, the first way out found
+  // (PartialPlan::out_of_ics), or nothing when none was found within the
+  // budget (then only braking is left: see IcsChecker::escape).
   std::optional<PartialPlan> plan(const VehicleState& start, double t0, const PlanGoal& goal);
 
   const IcsChecker& ics() const { return ics_; }
