@@ -66,6 +66,11 @@ constexpr double kSpeedMargin = 0.08;  // m per m/s
 // A Reeds-Shepp path changes curvature at once; the steering cannot: slowly.
 constexpr double kManoeuvreSpeed = 0.5;
 constexpr double kFieldResolution = 0.025;
+// Around what moves, room for the car's own tracking error: in stop-and-go
+// the car ran 0.1 m ahead of its plan, which passed a walker at 0.03 m.
+// (It also reaches more goals: ics_exact 98.6 % against 94.6 % without it,
+// both without collision, when off track was 0.15 m.)
+constexpr double kTrackingBerth = 0.1;
 
 std::vector<PredictedObstacle> predictions(const sim::World& world, const VehicleParams& car, bool exact,
                                            double horizon) {
@@ -88,6 +93,7 @@ std::vector<PredictedObstacle> predictions(const sim::World& world, const Vehicl
       }
     }
     if (!exact) p.spread_rate = 0.3;
+    p.spread = kTrackingBerth;
     out.push_back(std::move(p));
   }
   return out;
@@ -126,11 +132,15 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   nc.manoeuvre_speed = kManoeuvreSpeed;
   nc.manoeuvre_min_room = kSpeedMargin * kManoeuvreSpeed;
   nc.refresh_within_m = 0.0;  // the scene is known from the start
-  // Off what was checked by more than the cover's margin at cruise (0.04 m
-  // + 0.08 s x 1.5 m/s), the car is no longer covered by it: start again
-  // from where it is. (At the agent's 0.5 m, which its localisation's jumps
-  // need, the car grazed a parked car in 041-hidden.)
-  nc.tracker.off_track_m = 0.15;
+  // Off what was checked by more than the cover's margin at manoeuvring
+  // speed (0.04 m + 0.08 s x 0.5 m/s), the car is no longer covered by it
+  // where it slows near something: start again from where it is. Plans
+  // brake and steer at the car's limits, which leaves the tracker nothing
+  // to catch up with: at 0.15 m the car ran 0.1 m ahead of a plan that
+  // slowed past a pillar at 0.04 m, and hit it. (At the agent's 0.5 m,
+  // which its localisation's jumps need, the car grazed a parked car in
+  // 041-hidden.)
+  nc.tracker.off_track_m = 0.08;
   Navigator navigator(model, future, pc, nc);
   PlanGoal goal_pose;
   if (!task.goal_place.empty()) {

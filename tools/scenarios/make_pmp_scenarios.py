@@ -13,9 +13,18 @@ eastbound in the south lane (rear axle y = 7.0):
   backing_out  a car reversing out of a B-row place into the aisle
   blocked      a car standing in the ego's lane (some with an oncoming car waiting its turn)
   parking      parking into an A-row place between two parked cars
+  followed_north, followed_south
+               a group of walkers crossing ahead, and a car behind that does
+               not stop (its driver looking for a place) on its way through
+               the crossing into a place of the B row (north), or of the A
+               row (south) beyond it, the others there taken
 Timings are drawn so that the other actors meet the car where it will be
 when driving at about 1.8 m/s: hard enough that a planner without the ICS
-check collides.
+check collides. The two `followed` families are where that shows most: a
+car waiting for the walkers is hit by the one behind unless it gets out of
+its way, which a planner that judges a trajectory only over its own span
+never sees coming (its trajectory ends standing, and standing is never
+checked).
 """
 import argparse
 import os
@@ -163,7 +172,49 @@ def parking(r, i):
     return body
 
 
-FAMILIES = [crossing, hidden, oncoming, backing_out, blocked, parking]
+def followed(r, i, north):
+    x0 = r.uniform(11.5, 14.0)
+    side = "north" if north else "south"
+    body = ego(f"followed, {side} {i}", x0, (r.uniform(44.0, 50.0), EGO_Y, 0.0), limit=60.0)
+    # A group crossing one after the other: the car waits for them.
+    xc = r.uniform(22.0, 32.0)
+    t_lane = when(xc - 3.6, x0) + r.uniform(-1.0, 0.5)
+    for w in range(r.choice([3, 4, 5])):
+        v = r.uniform(0.9, 1.3)
+        y_from, y_to = (12.3, 4.8) if r.random() < 0.5 else (4.8, 12.3)
+        t_from = max(0.5, t_lane + w * r.uniform(1.5, 2.5) - abs(EGO_Y - y_from) / v)
+        t_to = t_from + abs(y_to - y_from) / v
+        x = xc + r.uniform(-1.0, 1.0)
+        body += walker(f"walker-{w}", [(0.0, x, y_from), (t_from, x, y_from), (t_to, x, y_to), (t_to + 20, x + 8, y_to)])
+    # The car behind, from the drop-off along the ego's lane at 1.8-2.5 m/s,
+    # its front at the waiting car's rear bumper (about xc - 6) 1-4 s after
+    # the walkers begin to pass; then on into a place 3-6 m beyond them.
+    vf = r.uniform(1.8, 2.5)
+    xf, yf = 3.0, EGO_Y + r.uniform(-0.2, 0.2)
+    t_f = max(5.0, t_lane + r.uniform(1.0, 4.0) - (xc - 6.0 - 3.6 - xf) / vf)
+    k = min(15, max(1, int(round((xc + r.uniform(3.0, 6.0) - 14.0) / PLACE_W + 0.5))))
+    xp = col_x(k)
+    t_turn = t_f + (xp - 4.0 - xf) / vf
+    if north:
+        into = [(t_turn + 6.0 / vf, xp, 10.5, 90.0), (t_turn + 6.0 / vf + 3.5 / 0.8, xp, ROW_B_Y, 90.0)]
+    else:
+        # Its place the only free one in that stretch of the A row: the way
+        # out is north, across the aisle.
+        body += "".join(f'parked_place: "A{j:02d}"\n' for j in range(max(1, k - 4), min(15, k + 2) + 1) if j != k)
+        into = [(t_turn + 6.0 / vf, xp, 4.5, -90.0), (t_turn + 6.0 / vf + 1.7 / 0.8, xp, ROW_A_Y, -90.0)]
+    body += car("car-0", [(0.0, xf, yf, 0.0), (t_f, xf, yf, 0.0), (t_turn, xp - 4.0, yf, 0.0)] + into)
+    return body
+
+
+def followed_north(r, i):
+    return followed(r, i, True)
+
+
+def followed_south(r, i):
+    return followed(r, i, False)
+
+
+FAMILIES = [crossing, hidden, oncoming, backing_out, blocked, parking, followed_north, followed_south]
 
 
 def main():
