@@ -239,8 +239,18 @@ bool PmpDriver::commitPathPrefix(double t0, bool from_the_car) {
 bool PmpDriver::offTrack(const VehicleState& actual, double t) const {
   const VehicleState planned = stateAt(committed_, t, model_);
   const TrackerConfig& c = tracker_.config();
-  return (planned.pose().translation() - actual.pose().translation()).norm() > c.off_track_m ||
-         std::abs(normalizeAngle(planned.heading - actual.heading)) > c.off_track_rad;
+  if (std::abs(normalizeAngle(planned.heading - actual.heading)) > c.off_track_rad) return true;
+  // The body's corners, not the rear axle: what was checked is the body, and
+  // a heading error moves the front corners 3.6 m ahead of the axle (0.05
+  // rad, 0.18 m) while the axle stays on its line. A car 0.06 m off at the
+  // axle and 0.05 rad off in heading ran into the perimeter it was planned
+  // to pass at 0.04 m.
+  const auto a = model_.params().footprint(actual.pose()).corners();
+  const auto b = model_.params().footprint(planned.pose()).corners();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if ((a[i] - b[i]).norm() > c.off_track_m) return true;
+  }
+  return false;
 }
 
 void PmpDriver::brake(const VehicleState& actual, double t) {

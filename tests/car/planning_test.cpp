@@ -236,6 +236,60 @@ TEST(PmpDriver, ACarStandingWhereAWalkerWillCrossMovesOutOfTheWay) {
   EXPECT_GT(farthest, 3.0) << "not vacuous: it had to move";
 }
 
+// A plan's sample times are sums of steps; one due a hair after the
+// command's time is the control from now on, not the one before it (which
+// cost the car a whole command period of steering at the opposite bound).
+TEST(TrajectoryTracker, ASampleDueNowGivesTheControlFromNow) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  const TrajectoryTracker tracker(model);
+  VehicleState s{0.0, 0.0, 0.0, 1.0, 0.0};
+  Trajectory plan;
+  double t = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    const double gamma = k < 15 ? -p.max_steering_rate : p.max_steering_rate;
+    plan.push_back({t, s, {0.0, gamma}});
+    s = model.propagate(s, {0.0, gamma}, 0.05);
+    t += 0.05;  // 0.49999999999999994 at k = 10, 0.7500000000000001 at k = 15
+  }
+  ASSERT_GT(plan[15].t, 0.75);  // not vacuous: the sum is past the command's time
+  for (int k : {3, 10, 15}) {
+    const double now = 0.05 * k;
+    const VehicleControl u = tracker.command(plan, plan[k].state, now);
+    EXPECT_NEAR(u.steering_rate, plan[k].control.steering_rate, 1e-9) << k;
+  }
+}
+
+// Off track is judged at the body's corners: the front ones are
+// hypot(3.6, 0.9) = 3.71 m from the rear axle, so a heading error alone of
+// 0.05 rad moves them 0.186 m (over a 0.15 m bound), 0.03 rad 0.111 m (within it).
+TEST(PmpDriver, OffTrackIsJudgedAtTheBodysCorners) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  const FutureModel f(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(40, 20)), {}), carCover(p, kMargin));
+  PmpConfig config;
+  config.max_nodes = 50;
+  config.max_wall_s = 0.0;
+  TrackerConfig tracker;
+  tracker.off_track_m = 0.15;
+  const PlanGoal goal{Pose2(10, 10, 0)};
+  struct Case {
+    double dx, dy, dheading;
+    bool off;
+  };
+  for (const Case& c : {Case{0.0, 0.0, 0.05, true}, Case{0.0, 0.0, 0.03, false}, Case{0.0, 0.14, 0.0, false},
+                        Case{0.12, 0.12, 0.0, true}, Case{0.0, 0.0, -0.05, true}}) {
+    PmpDriver driver(model, f, config, tracker);
+    driver.cycle({10.0, 10.0, 0.0, 0.0, 0.0}, 0.0, goal);
+    VehicleState actual = stateAt(driver.committed(), 0.1, model);
+    actual.x += c.dx;
+    actual.y += c.dy;
+    actual.heading += c.dheading;
+    driver.cycle(actual, 0.1, goal);
+    EXPECT_EQ(driver.stats().off_track, c.off ? 1 : 0) << c.dx << " " << c.dy << " " << c.dheading;
+  }
+}
+
 // A planner with 2,000 nodes a cycle in an empty rectangle from (0, 0) to `far`.
 struct OpenSpace {
   explicit OpenSpace(const Vec2& far, double horizon_s = PmpConfig{}.horizon_s)

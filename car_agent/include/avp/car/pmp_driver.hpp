@@ -67,8 +67,8 @@ class PmpDriver {
 
  private:
   bool stillFree(double from) const;
-  // Farther from the committed trajectory's state at t than the tracker's
-  // off-track bounds.
+  // A body corner, or the heading, farther from where the committed
+  // trajectory puts it at t than the tracker's off-track bounds.
   bool offTrack(const VehicleState& actual, double t) const;
   // The escape from `actual` (the first free braking trajectory), or plain
   // braking when there is none or the ICS check is off.

@@ -10,8 +10,9 @@ struct TrackerConfig {
   double lateral_gain = 0.6;   // rad per m of lateral error
   double heading_gain = 1.2;   // rad per rad of heading error
   double steering_gain = 4.0;  // 1/s: steering rate per rad of steering error
-  // Farther than this from where the committed trajectory says it is, the
-  // car is off it: what was checked is not what is driven, and the driver
+  // A corner of the body farther than this from where the committed
+  // trajectory puts it (or the heading farther than off_track_rad): the car
+  // is off it, what was checked is not what is driven, and the driver
   // starts again from the car's real state.
   double off_track_m = 0.5;
   double off_track_rad = 0.3;
