@@ -132,14 +132,14 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   nc.manoeuvre_speed = kManoeuvreSpeed;
   nc.manoeuvre_min_room = kSpeedMargin * kManoeuvreSpeed;
   nc.refresh_within_m = 0.0;  // the scene is known from the start
-  // Off what was checked by more than the cover's margin at manoeuvring
-  // speed (0.04 m + 0.08 s x 0.5 m/s), the car is no longer covered by it
-  // where it slows near something: start again from where it is. Plans
-  // brake and steer at the car's limits, which leaves the tracker nothing
-  // to catch up with: at 0.15 m the car ran 0.1 m ahead of a plan that
-  // slowed past a pillar at 0.04 m, and hit it. (At the agent's 0.5 m,
-  // which its localisation's jumps need, the car grazed a parked car in
-  // 041-hidden.)
+  // A corner of the body off what was checked by more than the cover's
+  // margin at manoeuvring speed (0.04 m + 0.08 s x 0.5 m/s): the car is no
+  // longer covered by it where it slows near something, and starts again
+  // from where it is. Plans brake and steer at the car's limits, which
+  // leaves the tracker nothing to catch up with: at 0.15 m the car ran 0.1 m
+  // ahead of a plan that slowed past a pillar at 0.04 m, and hit it. (At
+  // the agent's 0.5 m, which its localisation's jumps need, the car grazed
+  // a parked car in 041-hidden.)
   nc.tracker.off_track_m = 0.08;
   Navigator navigator(model, future, pc, nc);
   PlanGoal goal_pose;
