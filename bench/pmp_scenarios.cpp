@@ -140,7 +140,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   // ahead of a plan that slowed past a pillar at 0.04 m, and hit it. (At
   // the agent's 0.5 m, which its localisation's jumps need, the car grazed
   // a parked car in 041-hidden.)
-  nc.tracker.off_track_m = 0.08;
+  nc.tracker.off_track_m = kCarMargin + kSpeedMargin * kManoeuvreSpeed;
   Navigator navigator(model, future, pc, nc);
   PlanGoal goal_pose;
   if (!task.goal_place.empty()) {
