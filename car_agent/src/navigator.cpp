@@ -212,9 +212,11 @@ void Navigator::cycle(const VehicleState& ego, double now) {
         return path.length < 1.6 * m.length && roomyFor(path.path) == path.path.size() &&
                driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, reverse_allowed);
       };
-      // (In reverse where needed only after backing out: the cusp is then in the aisle.)
-      bool committed = join(reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25), retrying_);
-      if (!committed && !retrying_ && near_start) {
+      // (In reverse where needed only after backing out, the cusp then in
+      // the aisle, or into a place entered tail first.)
+      bool committed = join(reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25),
+                            retrying_ || entry_->reverse_in);
+      if (!committed && !retrying_ && near_start && !entry_->reverse_in) {
         committed = join(dubins(ego.pose(), final_.pose, entry_->turning_radius, 0.25), false);
       }
       if (committed) phase_ = NavPhase::kManoeuvring;
@@ -239,8 +241,10 @@ bool Navigator::squareUp(const VehicleState& ego, double now) {
   const bool square = std::abs(normalizeAngle(ego.heading - final_.pose.heading())) < config_.square_up_within_rad;
   const bool nearly_in = off.norm() < config_.square_up_within_m;
   if (!square || !nearly_in || std::abs(off.y()) < config_.square_up_beside_m) return false;
+  // Out of the place is backward for a car that went in forward, forward for one that backed in.
+  const double outward = entry_->reverse_in ? 1.0 : -1.0;
   for (double out : config_.square_up_back_m) {
-    const Pose2 on_line = final_.pose * Pose2(-out, 0.0, 0.0);
+    const Pose2 on_line = final_.pose * Pose2(outward * out, 0.0, 0.0);
     auto path = reedsShepp(ego.pose(), on_line, entry_->turning_radius, 0.25).path;
     const auto in = reedsShepp(on_line, final_.pose, entry_->turning_radius, 0.25).path;
     path.insert(path.end(), in.begin() + 1, in.end());
@@ -271,6 +275,8 @@ bool Navigator::shunt(const VehicleState& ego, double now) {
   // where it stands went forward first, into the corner, and backing out to
   // the manoeuvre's start led to the same place again: seed 7, A01, 600 s.
   // Wider than the least turn: the steering's lag needs room to catch up.
+  // (Dubins paths go forward only: no shunt into a place entered tail first.)
+  if (entry_->reverse_in) return false;
   const double radius = 1.2 * model_.params().minTurningRadius();
   for (const double back : config_.shunt_back_m) {
     for (const double curvature : {0.0, 1.0 / radius, -1.0 / radius}) {

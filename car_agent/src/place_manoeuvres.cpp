@@ -24,27 +24,34 @@ struct Best {
   double room = 0.0;
   std::optional<PlaceEntry> entry;
   void consider(const ParkingManoeuvre& m, double radius, const PlanGoal& goal, const ClearanceAt& clearance,
-                double min_room) {
+                double min_room, bool reverse_in = false) {
     const double least = roomAlong(m.path, clearance);
     if (least > min_room && least > room) {
       room = least;
-      entry = PlaceEntry{goal, m, radius, least};
+      entry = PlaceEntry{goal, m, radius, least, reverse_in};
     }
   }
 };
+
+// Where the car stops in `place`, facing into it or (tail first) out of it.
+// The car's middle on the place's centre would bring its cover (0.58 m past
+// the bumper) beyond the place's far end: it stops 0.35 m short of it,
+// within the 0.4 m that counts as parked.
+PlanGoal stopIn(const Place& place, const VehicleParams& params, bool tail_first) {
+  PlanGoal goal;
+  const Pose2 facing = tail_first ? place.pose * Pose2(0.0, 0.0, M_PI) : place.pose;
+  goal.pose = params.rearAxleFor(facing) * Pose2(tail_first ? 0.35 : -0.35, 0.0, 0.0);
+  goal.heading_matters = true;
+  goal.tolerance_m = 0.4;
+  goal.tolerance_rad = 0.2;
+  return goal;
+}
 
 }  // namespace
 
 PlaceEntry planPlaceEntry(const Place& place, double aisle_heading, const VehicleParams& params,
                           const ClearanceAt& clearance, double min_room) {
-  PlanGoal goal;
-  // The car's middle on the place's centre would bring its cover (0.58 m
-  // past the bumper) beyond the place's far end: it stops 0.35 m short of
-  // it, within the 0.4 m that counts as parked.
-  goal.pose = params.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
-  goal.heading_matters = true;
-  goal.tolerance_m = 0.4;
-  goal.tolerance_rad = 0.2;
+  const PlanGoal goal = stopIn(place, params, false);
   const Vec2 u = alongAisle(place, aisle_heading);
   const double heading = std::atan2(u.y(), u.x());
   Best best;
@@ -57,6 +64,22 @@ PlaceEntry planPlaceEntry(const Place& place, double aisle_heading, const Vehicl
         const double radius = k * params.minTurningRadius();
         best.consider(reedsShepp(Pose2(at.x(), at.y(), heading), goal.pose, radius, 0.25), radius, goal, clearance,
                       min_room);
+      }
+    }
+  }
+  if (best.entry) return *best.entry;
+  // Tail first: past the place, in the aisle's middle to over its near side
+  // (the far side is where a place across would be taken), heading on. The
+  // widest turn of equal room: in reverse the steering's lag swings the
+  // tail wide of a tight turn.
+  const PlanGoal tail_first = stopIn(place, params, true);
+  for (double out : {3.2, 2.7, 3.7, 2.2}) {
+    for (double ahead : {3.0, 4.0, 5.0, 6.0}) {
+      for (double k : {1.4, 1.2, 1.02}) {
+        const Vec2 at = (place.pose * Pose2(-(0.5 * place.length + out), 0.0, 0.0)).translation() + ahead * u;
+        const double radius = k * params.minTurningRadius();
+        best.consider(reedsShepp(Pose2(at.x(), at.y(), heading), tail_first.pose, radius, 0.25), radius, tail_first,
+                      clearance, min_room, true);
       }
     }
   }

@@ -332,5 +332,27 @@ TEST(Navigator, TurnsRoundAfterWaitingThirtySecondsWithSomeoneNear) {
   }
 }
 
+// From the drop-off along the aisle into A01 (the first place the server
+// gives), with A02 beside it and B01 across the aisle taken: no forward
+// swing keeps its room (place_entry_test.cpp), the car drives past the
+// place and backs in. (Before, the forward quarter circle it fell back on
+// ran it against A02's car, and the remedies took it round for minutes: the
+// demo's commonest stall.)
+TEST(Navigator, BacksIntoA01FromTheDropOffWithA02AndB01Taken) {
+  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  const Place& place = *premises.findPlace("A01");
+  NavigatorConfig nc;
+  nc.refresh_within_m = 0.0;
+  Loop loop(VehicleState{3.5, 8.55, 0.0, 0.0, 0.0}, nc, {"A02", "B01"});
+  std::vector<Pose2> itinerary;
+  for (double x = 3.5; x <= 15.25 + 1e-9; x += 1.0) itinerary.emplace_back(x, 8.55, 0.0);
+  loop.navigator->toPlace(itinerary, place);
+  ASSERT_TRUE(loop.navigator->entry()->reverse_in);
+  const ParkingRun run = runIntoThePlace(loop, 90.0);
+  ASSERT_TRUE(run.arrived) << run.story;
+  EXPECT_LT(loop.min_speed, -0.2);  // it backed in
+  expectParkedIn(loop, "A01");
+}
+
 }  // namespace
 }  // namespace avp::car

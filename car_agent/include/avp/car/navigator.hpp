@@ -36,7 +36,8 @@ struct NavigatorConfig {
   // Stalled within `square_up_within_m` of the place's goal, within
   // `square_up_within_rad` of its heading and `square_up_beside_m` or more
   // beside its line: first back out straight along the place onto its
-  // middle line (each of these distances in turn) and drive in again.
+  // middle line (each of these distances in turn) and drive in again (out
+  // forward and in reverse, for a place entered tail first).
   double square_up_within_m = 3.5;
   double square_up_within_rad = 0.35;
   double square_up_beside_m = 0.2;

@@ -1,0 +1,101 @@
+// Where a car goes into a place (place_manoeuvres.hpp) and how the local
+// goals follow a path that folds back on itself (itinerary_follower.hpp).
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "avp/car/future_model.hpp"
+#include "avp/car/itinerary_follower.hpp"
+#include "avp/car/place_manoeuvres.hpp"
+#include "avp/premises/premises_loader.hpp"
+#include "avp/sim/world.hpp"
+
+namespace avp::car {
+namespace {
+
+// What stands in the default car park with cars parked in `parked`: the
+// map's solids and those cars, as the car agent's model holds them.
+struct Standing {
+  Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  VehicleParams params;
+  std::unique_ptr<FutureModel> future;
+
+  explicit Standing(std::vector<std::string> parked) {
+    sim::WorldConfig c;
+    c.pedestrians.count = 0;
+    c.occupied_places = 0;
+    c.infrastructure_sensors = false;
+    sim::Scenario s;
+    s.parked_places = std::move(parked);
+    const sim::World world(premises, c, s);
+    std::vector<Polygon> statics;
+    for (const sim::StaticShape& shape : world.scene().statics) statics.push_back(shape.polygon);
+    future = std::make_unique<FutureModel>(StaticObstacleField(premises.bounds, statics, 0.025),
+                                           carCover(params, 0.04));
+  }
+  ClearanceAt clearance() const {
+    return [this](const Pose2& p) { return future->staticClearance(p); };
+  }
+  double roomAlong(const std::vector<Pose2>& path) const {
+    double least = 1e9;
+    for (const Pose2& p : path) least = std::min(least, future->staticClearance(p));
+    return least;
+  }
+};
+
+constexpr double kMinRoom = 0.04;
+
+// A01 by the entrance, with A02 beside it and B01 across the 6.5 m aisle
+// taken: every forward swing at the least turn sweeps the car's cover over
+// A02's car or B01's (the quarter circle it would fall back on too), so the
+// car backs in from past the place, and ends facing the aisle inside it.
+TEST(PlaceEntry, BacksIntoAPlaceNoForwardSwingReachesWithRoom) {
+  const Standing standing({"A02", "B01"});
+  const Place& place = *standing.premises.findPlace("A01");
+  const PlaceEntry entry = planPlaceEntry(place, 0.0, standing.params, standing.clearance(), kMinRoom);
+  ASSERT_TRUE(entry.reverse_in);
+  EXPECT_NEAR(normalizeAngle(entry.final_goal.pose.heading() - (place.pose.heading() + M_PI)), 0.0, 1e-9);
+  // The car's middle at the stop is inside the place, 0.35 m short of its far end.
+  const Vec2 middle = entry.final_goal.pose.transformPoint({standing.params.centreAhead(), 0.0});
+  EXPECT_TRUE(place.footprint().contains(middle));
+  EXPECT_GT(standing.roomAlong(entry.manoeuvre.path), kMinRoom);
+  EXPECT_NEAR(entry.room, standing.roomAlong(entry.manoeuvre.path), 1e-9);
+  // It starts past the place along the aisle (x grows along it here).
+  EXPECT_GT(entry.manoeuvre.start.x(), place.pose.x() + 2.0);
+  // Not vacuous: the forward fallback, a quarter circle, would hit.
+  const double radius = 1.25 * standing.params.minTurningRadius();
+  const PlanGoal forward_stop{standing.params.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0)};
+  EXPECT_LT(standing.roomAlong(forwardIntoPlace(forward_stop.pose, 0.0, radius, 6.0).path), 0.0);
+}
+
+// With the aisle's far side free the same place is entered forward, as before.
+TEST(PlaceEntry, GoesForwardIntoAPlaceWhereTheSwingHasRoom) {
+  const Standing standing({"A02"});
+  const Place& place = *standing.premises.findPlace("A01");
+  const PlaceEntry entry = planPlaceEntry(place, 0.0, standing.params, standing.clearance(), kMinRoom);
+  EXPECT_FALSE(entry.reverse_in);
+  EXPECT_NEAR(normalizeAngle(entry.final_goal.pose.heading() - place.pose.heading()), 0.0, 1e-9);
+  EXPECT_GT(standing.roomAlong(entry.manoeuvre.path), kMinRoom);
+}
+
+// East 10 m, then back west 1.2 m to the south (past a place and into it in
+// reverse). A car on the way east, short of the turn, but nearer the way
+// back than the way out, is where it is on the way out.
+TEST(ItineraryFollower, APathThatFoldsBackIsFollowedInOrder) {
+  std::vector<Pose2> path;
+  for (double x = 0.0; x <= 10.0 + 1e-9; x += 1.0) path.emplace_back(x, 0.0, 0.0);
+  for (double x = 9.0; x >= 4.0 - 1e-9; x -= 1.0) path.emplace_back(x, -1.2, 0.0);
+  PlanGoal end;
+  end.pose = Pose2(3.0, -1.2, 0.0);
+  ItineraryFollower follower(path, end, 8.0);  // the navigator's lookahead: the search reaches the way back
+  const double total = follower.remaining();  // 10 + 1.2 (the turn) + 7 m
+  follower.localGoal(Pose2(4.0, -0.9, 0.0));  // 0.9 m from the way out, 0.3 m from the way back
+  EXPECT_NEAR(follower.remaining(), total - 4.0, 1e-6);
+  // Further on, on the way back, it is on the way back.
+  follower.localGoal(Pose2(10.0, -0.6, 0.0));
+  follower.localGoal(Pose2(7.0, -1.1, 0.0));
+  EXPECT_NEAR(follower.remaining(), total - (10.0 + std::hypot(1.0, 1.2) + 2.0), 1e-6);
+}
+
+}  // namespace
+}  // namespace avp::car
