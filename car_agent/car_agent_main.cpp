@@ -383,6 +383,13 @@ class CarNode {
                       st.cycles, st.replaced, st.kept, st.emergencies, st.off_track, navigator_->retries(), static_points_,
                       future_->movingObstacles().size(), blind_spot_.remembered(), future_->staticClearance(ego.pose()), future_->staticSlack(),
                       gap, model_ms_max_, cycle_ms_max_);
+        if (const auto& entry = navigator_->entry()) {
+          // Room below the least a manoeuvre must keep: no entry kept it, this is the quarter circle.
+          spdlog::debug("{}: into the place {}, from ({:.2f}, {:.2f}, {:.2f} rad), room {:.3f} m, radius {:.2f} m", o_.id,
+                        entry->reverse_in ? "tail first" : "forward", entry->manoeuvre.start.x(),
+                        entry->manoeuvre.start.y(), entry->manoeuvre.start.heading(), entry->room,
+                        entry->turning_radius);
+        }
         if (const Navigator::Remedy& r = navigator_->lastRemedy(); r.t >= 0.0) {
           static constexpr const char* kStops[] = {"-", "the horizon", "something standing", "something moving",
                                                    "a cusp"};

@@ -336,8 +336,7 @@ TEST(Navigator, TurnsRoundAfterWaitingThirtySecondsWithSomeoneNear) {
 // gives), with A02 beside it and B01 across the aisle taken: no forward
 // swing keeps its room (place_entry_test.cpp), the car drives past the
 // place and backs in. (Before, the forward quarter circle it fell back on
-// ran it against A02's car, and the remedies took it round for minutes: the
-// demo's commonest stall.)
+// ran it against A02's car, and the remedies took it round for minutes.)
 TEST(Navigator, BacksIntoA01FromTheDropOffWithA02AndB01Taken) {
   const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
   const Place& place = *premises.findPlace("A01");

@@ -55,10 +55,12 @@ TEST(PlaceEntry, BacksIntoAPlaceNoForwardSwingReachesWithRoom) {
   const PlaceEntry entry = planPlaceEntry(place, 0.0, standing.params, standing.clearance(), kMinRoom);
   ASSERT_TRUE(entry.reverse_in);
   EXPECT_NEAR(normalizeAngle(entry.final_goal.pose.heading() - (place.pose.heading() + M_PI)), 0.0, 1e-9);
-  // The car's middle at the stop is inside the place, 0.35 m short of its far end.
+  // The car's middle at the stop is inside the place.
   const Vec2 middle = entry.final_goal.pose.transformPoint({standing.params.centreAhead(), 0.0});
   EXPECT_TRUE(place.footprint().contains(middle));
   EXPECT_GT(standing.roomAlong(entry.manoeuvre.path), kMinRoom);
+  // The stop leaves the laser's points of the wall behind the place room to scatter.
+  EXPECT_GT(standing.future->staticClearance(entry.final_goal.pose), 0.15);
   EXPECT_NEAR(entry.room, standing.roomAlong(entry.manoeuvre.path), 1e-9);
   // It starts past the place along the aisle (x grows along it here).
   EXPECT_GT(entry.manoeuvre.start.x(), place.pose.x() + 2.0);
