@@ -297,6 +297,35 @@ TEST(Navigator, LeavesAPlaceForThePickUpZone) {
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
+// Parked tail first in A01 (as it backs in with A02 and B01 taken): out
+// forward, and on to the pick-up zone. (The way out ends 1 m short of the
+// corner into the west aisle, past the itinerary's start at A01's approach
+// node: the itinerary is taken on from there, or the car is sent back east.)
+TEST(Navigator, LeavesAPlaceItBackedIntoForward) {
+  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  const Place& place = *premises.findPlace("A01");
+  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose * Pose2(0.0, 0.0, M_PI)) * Pose2(0.5, 0.0, 0.0);
+  Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0}, {}, {"A02", "B01"});
+  std::vector<Pose2> itinerary;
+  for (double x = 15.25; x > 10.5; x -= 0.5) itinerary.emplace_back(x, 8.55, M_PI);
+  for (double y = 8.55; y < 25.65; y += 0.5) itinerary.emplace_back(10.5, y, M_PI / 2);
+  for (double x = 10.5; x >= 3.5; x -= 0.5) itinerary.emplace_back(x, 25.65, M_PI);
+  const Zone& zone = premises.pick_up;
+  loop.navigator->toPose(itineraryIntoZone(itinerary, zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place,
+                         parked);
+  ASSERT_EQ(loop.navigator->phase(), NavPhase::kLeaving);
+  double first_speed = 0.0;
+  loop.watch = [&](const sim::SimCar& c) {
+    if (first_speed == 0.0 && std::abs(c.state().speed) > 0.1) first_speed = c.state().speed;
+  };
+  const bool arrived = loop.run(150.0);
+  const sim::SimCar& car = *loop.world.car("ego");
+  ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
+  EXPECT_GT(first_speed, 0.0);  // out forward
+  EXPECT_TRUE(zone.area.contains(car.footprint().pose().translation()));
+  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+}
+
 // Facing the wrong way down aisle 1 with someone standing in an empty place
 // 3 m off: the Reeds-Shepp turn waits while that person might move, and
 // goes ahead after 30 s without progress (someone near a door always is).
