@@ -45,14 +45,16 @@ done
 mkdir -p "$logs"
 : >"$logs/pids"
 
-# `run_in NAME CMD...`: CMD in namespace PREFIX-NAME, or here.
+# `run_in NAME CMD...`: becomes CMD, in namespace PREFIX-NAME or here. Run
+# in a subshell (`&` or `( )`), so that the pid recorded is the process's
+# own: the tests kill it by that pid, and the benchmark reads its CPU time.
 run_in() {
   local name=$1
   shift
   if [[ -n "$netns" ]]; then
-    ip netns exec "$netns-$name" "$@"
+    exec ip netns exec "$netns-$name" "$@"
   else
-    "$@"
+    exec "$@"
   fi
 }
 
@@ -85,5 +87,5 @@ done
 expect=()
 [[ "$clock" == lockstep ]] && expect=(--expect $((cars + 1)))
 status=0
-run_in world "$bin/simulator/avp_world" "${common[@]}" "${map_args[@]}" "${expect[@]}" --cars "$cars" "$@" || status=$?
+(run_in world "$bin/simulator/avp_world" "${common[@]}" "${map_args[@]}" "${expect[@]}" --cars "$cars" "$@") || status=$?
 exit $status

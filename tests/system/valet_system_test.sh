@@ -83,31 +83,13 @@ case "$mode" in
     prefix="avp$domain"
     names=(server world)
     for ((c = 1; c <= cars; ++c)); do names+=("car-$c"); done
-    teardown() {
-      for n in "${names[@]}"; do ip netns del "$prefix-$n" 2>/dev/null || true; done
-      ip netns del "$prefix-hub" 2>/dev/null || true
-    }
-    trap teardown EXIT
-    if ! ip netns add "$prefix-hub" 2>"$work/netns.err"; then
+    # shellcheck source=../../deploy/netns.sh
+    source "$src/deploy/netns.sh"
+    trap 'avp_netns_down "$prefix" "${names[@]}"' EXIT
+    if ! avp_netns_up "$prefix" "10.77.$domain" "${names[@]}" 2>"$work/netns.err"; then
       echo "SKIPPED: the kernel refuses network namespaces: $(cat "$work/netns.err")"
       exit 77
     fi
-    ip -n "$prefix-hub" link add br0 type bridge
-    ip -n "$prefix-hub" link set br0 up
-    k=1
-    for n in "${names[@]}"; do
-      ns="$prefix-$n"
-      ip netns add "$ns"
-      ip -n "$ns" link set lo up
-      # One end in the process's namespace (eth0), the other on the bridge.
-      ip -n "$prefix-hub" link add "v$k" type veth peer name eth0 netns "$ns"
-      ip -n "$prefix-hub" link set "v$k" master br0 up
-      ip -n "$ns" addr add "10.77.$domain.$((k + 1))/24" dev eth0
-      ip -n "$ns" link set eth0 up
-      # Multicast (SPDP discovery) leaves through eth0.
-      ip -n "$ns" route add 224.0.0.0/4 dev eth0
-      k=$((k + 1))
-    done
     launcher_args+=(--netns "$prefix" --transport udp-lan)
     status=0
     run_system || status=$?
@@ -115,8 +97,7 @@ case "$mode" in
     ((status == 0)) || fail "the world exited $status"
     k=1
     for n in "${names[@]}"; do
-      rx=$(ip netns exec "$prefix-hub" cat "/sys/class/net/v$k/statistics/rx_bytes")
-      tx=$(ip netns exec "$prefix-hub" cat "/sys/class/net/v$k/statistics/tx_bytes")
+      read -r rx tx < <(avp_netns_bytes "$prefix" "$k")
       echo "veth of $n: $rx bytes from it, $tx bytes to it"
       ((rx > 100000 && tx > 100000)) || fail "too little traffic crossed the veth of $n ($rx / $tx bytes)"
       k=$((k + 1))
