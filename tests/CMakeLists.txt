@@ -148,6 +148,17 @@ if(TARGET motion_eval)
   set_tests_properties(bench.motion_eval_names_a_bad_csv_line PROPERTIES
     PASS_REGULAR_EXPRESSION "bad_number.csv:7: t, x and y must be numbers")
 endif()
+# The end-to-end benchmark: a short one-car run reports (without network
+# namespaces, which a CI machine may refuse), and a bad option is refused.
+add_test(NAME bench.valet_e2e_reports
+  COMMAND ${AVP_SOURCE_ROOT}/bench/valet_e2e.sh --cars 1 --pedestrians 0 --duration 40 --domain 166 --no-netns
+          --bin ${CMAKE_BINARY_DIR})
+set_tests_properties(bench.valet_e2e_reports PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"sim_s\": 40\\.0.*\"agent_cpu_s_median\": [0-9.]+.*\"car_dds_bytes\": null"
+  TIMEOUT 240 LABELS dds)
+add_test(NAME bench.valet_e2e_refuses_a_bad_car_count
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=${AVP_SOURCE_ROOT}/bench/valet_e2e.sh -DARGS=--cars\;0 -DEXPECT_CODE=64
+          -DEXPECT_OUTPUT=--cars\ must\ be\ 1..20 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 if(TARGET collision_bench)
   add_test(NAME bench.collision_bench_runs COMMAND collision_bench --benchmark_min_time=0.01)
   set_tests_properties(bench.collision_bench_runs PROPERTIES PASS_REGULAR_EXPRESSION "BM_FclBroadPhase")
