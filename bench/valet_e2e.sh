@@ -72,6 +72,8 @@ finish() {
   ((keep)) || rm -rf "$logs"
 }
 trap finish EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM  # so that the namespaces go on a timeout too
 
 launcher=(--bin "$bin" --logs "$logs" --cars "$cars" --domain "$domain")
 [[ -n "$map" ]] && launcher+=(--map "$map")
