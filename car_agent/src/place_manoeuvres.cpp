@@ -35,12 +35,13 @@ struct Best {
 
 // Where the car stops in `place`, facing into it or (tail first) out of it.
 // The car's middle on the place's centre would bring its cover (0.58 m past
-// the bumper) beyond the place's far end: it stops 0.35 m short of it,
-// within the 0.4 m that counts as parked. That leaves the cover 0.07 m from
-// a wall behind the place (the A row's), which the laser's points of the
-// wall bring under the least room a manoeuvre keeps: tail first, the entry
-// taken when no forward one keeps it, stops 0.5 m short (0.19 m), or it
-// would fail for the same reason.
+// the bumper) beyond the place's far end: the middle stops 0.35 m short of
+// the centre, within the 0.4 m that counts as parked. That leaves the cover
+// 0.07 m from a wall behind the place (the A row's), which the laser's
+// points of the wall bring under the least room a manoeuvre keeps: tail
+// first, the entry taken when no forward one keeps it, the middle stops
+// 0.5 m short of the centre (the cover 0.19 m from that wall), or it would
+// fail for the same reason.
 PlanGoal stopIn(const Place& place, const VehicleParams& params, bool tail_first) {
   PlanGoal goal;
   const Pose2 facing = tail_first ? place.pose * Pose2(0.0, 0.0, M_PI) : place.pose;
