@@ -73,10 +73,20 @@ PlaceEntry planPlaceEntry(const Place& place, double aisle_heading, const Vehicl
     }
   }
   if (best.entry) return *best.entry;
-  // Tail first: past the place, in the aisle's middle to over its near side
-  // (the far side is where a place across would be taken), heading on. The
-  // widest turn of equal room: in reverse the steering's lag swings the
-  // tail wide of a tight turn.
+  // None keeps the least room: the quarter circle forward, where it is free
+  // at all (a stop 0.07 m from the wall behind the place, once the laser's
+  // points of it are in, is under that room, and the car parks that way).
+  const double quarter_radius = 1.25 * params.minTurningRadius();
+  const ParkingManoeuvre quarter = forwardIntoPlace(goal.pose, heading, quarter_radius, 6.0);
+  const PlaceEntry fallback{goal, quarter, quarter_radius, roomAlong(quarter.path, clearance)};
+  if (fallback.room > 0.0) return fallback;
+  // Where even that would hit, tail first: past the place, in the aisle's
+  // middle to over its near side (the far side is where a place across
+  // would be taken), heading on. The widest turn of equal room: in reverse
+  // the steering's lag swings the tail wide of a tight turn. (Taken
+  // whenever no forward entry kept the room, it sent the car to wait among
+  // the people walking to the doors of the cars parked past A01 in the demo:
+  // parked at 356 s where the quarter circle parked it at 186 s.)
   const PlanGoal tail_first = stopIn(place, params, true);
   for (double out : {3.2, 2.7, 3.7, 2.2}) {
     for (double ahead : {3.0, 4.0, 5.0, 6.0}) {
@@ -88,10 +98,7 @@ PlaceEntry planPlaceEntry(const Place& place, double aisle_heading, const Vehicl
       }
     }
   }
-  if (best.entry) return *best.entry;
-  const double radius = 1.25 * params.minTurningRadius();
-  const ParkingManoeuvre quarter = forwardIntoPlace(goal.pose, heading, radius, 6.0);
-  return {goal, quarter, radius, roomAlong(quarter.path, clearance)};
+  return best.entry ? *best.entry : fallback;
 }
 
 std::optional<PlaceEntry> planPlaceExit(const Place& place, const Pose2& parked, double leave_heading,
