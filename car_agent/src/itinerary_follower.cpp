@@ -21,12 +21,7 @@ double ItineraryFollower::remaining() const { return arc_.back() - progress_; }
 
 PlanGoal ItineraryFollower::localGoal(const Pose2& car) {
   // The projection: the nearest point of the segments from the current
-  // progress on (a few metres back are allowed, the car may have been pushed
-  // back), up to where the path has gone well away from the car: a path
-  // that folds back (past a place, then in reverse into it) passes near the
-  // car again further on, and the car is not there yet (it took the way in
-  // for where it was, and reversed toward it from short of the turn).
-  constexpr double kGoneAway = 1.5;
+  // progress on (a few metres back are allowed, the car may have been pushed back).
   double best = std::numeric_limits<double>::infinity(), best_arc = progress_;
   for (std::size_t i = 0; i + 1 < points_.size(); ++i) {
     if (arc_[i + 1] < progress_ - 3.0) continue;
@@ -38,8 +33,6 @@ PlanGoal ItineraryFollower::localGoal(const Pose2& car) {
     if (d < best) {
       best = d;
       best_arc = arc_[i] + s * len;
-    } else if (d > best + kGoneAway) {
-      break;
     }
     if (arc_[i] > progress_ + 2.0 * lookahead_) break;  // far enough ahead
   }

@@ -95,17 +95,7 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
         standingClearance(), config_.manoeuvre_min_room);
   }
   std::vector<Pose2> points = itinerary;
-  if (exit_) {
-    // The way out ends in the aisle, past the itinerary's first poses (it
-    // starts at the place's approach node): on from its pose nearest that
-    // end, or the car's projection would be held back where the path folds
-    // (ItineraryFollower). Out of A01 tail first, 1 m short of the corner,
-    // the car was sent 4 m back east and dithered there.
-    const std::size_t nearest = nearestPose(itinerary, exit_->final_goal.pose.translation());
-    points.assign(itinerary.begin() + static_cast<std::ptrdiff_t>(std::min(nearest + 1, itinerary.size() - 1)),
-                  itinerary.end());
-    points.insert(points.begin(), exit_->final_goal.pose);
-  }
+  if (exit_) points.insert(points.begin(), exit_->final_goal.pose);
   follower_.emplace(points, final_, config_.lookahead_m);
   follower_->setCorridor(config_.corridor_half_width_m);
   along_.forget();

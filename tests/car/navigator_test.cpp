@@ -298,9 +298,7 @@ TEST(Navigator, LeavesAPlaceForThePickUpZone) {
 }
 
 // Parked tail first in A01 (as it backs in with A02 and B01 taken): out
-// forward, and on to the pick-up zone. (The way out ends 1 m short of the
-// corner into the west aisle, past the itinerary's start at A01's approach
-// node: the itinerary is taken on from there, or the car is sent back east.)
+// forward, and on to the pick-up zone.
 TEST(Navigator, LeavesAPlaceItBackedIntoForward) {
   const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
   const Place& place = *premises.findPlace("A01");

@@ -1,11 +1,10 @@
-// Where a car goes into a place (place_manoeuvres.hpp) and how the local
-// goals follow a path that folds back on itself (itinerary_follower.hpp).
+// Where a car goes into a place (place_manoeuvres.hpp), against what stands
+// in the default car park.
 #include <cmath>
 
 #include <gtest/gtest.h>
 
 #include "avp/car/future_model.hpp"
-#include "avp/car/itinerary_follower.hpp"
 #include "avp/car/place_manoeuvres.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/world.hpp"
@@ -78,25 +77,6 @@ TEST(PlaceEntry, GoesForwardIntoAPlaceWhereTheSwingHasRoom) {
   EXPECT_FALSE(entry.reverse_in);
   EXPECT_NEAR(normalizeAngle(entry.final_goal.pose.heading() - place.pose.heading()), 0.0, 1e-9);
   EXPECT_GT(standing.roomAlong(entry.manoeuvre.path), kMinRoom);
-}
-
-// East 10 m, then back west 1.2 m to the south (past a place and into it in
-// reverse). A car on the way east, short of the turn, but nearer the way
-// back than the way out, is where it is on the way out.
-TEST(ItineraryFollower, APathThatFoldsBackIsFollowedInOrder) {
-  std::vector<Pose2> path;
-  for (double x = 0.0; x <= 10.0 + 1e-9; x += 1.0) path.emplace_back(x, 0.0, 0.0);
-  for (double x = 9.0; x >= 4.0 - 1e-9; x -= 1.0) path.emplace_back(x, -1.2, 0.0);
-  PlanGoal end;
-  end.pose = Pose2(3.0, -1.2, 0.0);
-  ItineraryFollower follower(path, end, 8.0);  // the navigator's lookahead: the search reaches the way back
-  const double total = follower.remaining();  // 10 + 1.2 (the turn) + 7 m
-  follower.localGoal(Pose2(4.0, -0.9, 0.0));  // 0.9 m from the way out, 0.3 m from the way back
-  EXPECT_NEAR(follower.remaining(), total - 4.0, 1e-6);
-  // Further on, on the way back, it is on the way back.
-  follower.localGoal(Pose2(10.0, -0.6, 0.0));
-  follower.localGoal(Pose2(7.0, -1.1, 0.0));
-  EXPECT_NEAR(follower.remaining(), total - (10.0 + std::hypot(1.0, 1.2) + 2.0), 1e-6);
 }
 
 }  // namespace
