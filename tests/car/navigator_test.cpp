@@ -276,6 +276,16 @@ TEST(Navigator, StopsInThePickUpZoneFromTheAisle) {
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
+// The itinerary the server gives from A01's approach node to the pick-up:
+// west along aisle 1, north up the west aisle, west along aisle 2.
+std::vector<Pose2> fromA01ToThePickUp() {
+  std::vector<Pose2> itinerary;
+  for (double x = 15.25; x > 10.5; x -= 0.5) itinerary.emplace_back(x, 8.55, M_PI);
+  for (double y = 8.55; y < 25.65; y += 0.5) itinerary.emplace_back(10.5, y, M_PI / 2);
+  for (double x = 10.5; x >= 3.5; x -= 0.5) itinerary.emplace_back(x, 25.65, M_PI);
+  return itinerary;
+}
+
 // Out of A01 (nose in, next to the drop-off's corner) and round two corners
 // to the pick-up: the car stops with its true middle in the zone.
 TEST(Navigator, LeavesAPlaceForThePickUpZone) {
@@ -283,13 +293,9 @@ TEST(Navigator, LeavesAPlaceForThePickUpZone) {
   const Place& place = *premises.findPlace("A01");
   const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
   Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0});
-  std::vector<Pose2> itinerary;
-  for (double x = 15.25; x > 10.5; x -= 0.5) itinerary.emplace_back(x, 8.55, M_PI);
-  for (double y = 8.55; y < 25.65; y += 0.5) itinerary.emplace_back(10.5, y, M_PI / 2);
-  for (double x = 10.5; x >= 3.5; x -= 0.5) itinerary.emplace_back(x, 25.65, M_PI);
   const Zone& zone = premises.pick_up;
-  loop.navigator->toPose(itineraryIntoZone(itinerary, zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place,
-                         parked);
+  loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5),
+                         &place, parked);
   const bool arrived = loop.run(150.0);
   const sim::SimCar& car = *loop.world.car("ego");
   ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
@@ -304,13 +310,9 @@ TEST(Navigator, LeavesAPlaceItBackedIntoForward) {
   const Place& place = *premises.findPlace("A01");
   const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose * Pose2(0.0, 0.0, M_PI)) * Pose2(0.5, 0.0, 0.0);
   Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0}, {}, {"A02", "B01"});
-  std::vector<Pose2> itinerary;
-  for (double x = 15.25; x > 10.5; x -= 0.5) itinerary.emplace_back(x, 8.55, M_PI);
-  for (double y = 8.55; y < 25.65; y += 0.5) itinerary.emplace_back(10.5, y, M_PI / 2);
-  for (double x = 10.5; x >= 3.5; x -= 0.5) itinerary.emplace_back(x, 25.65, M_PI);
   const Zone& zone = premises.pick_up;
-  loop.navigator->toPose(itineraryIntoZone(itinerary, zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place,
-                         parked);
+  loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5),
+                         &place, parked);
   ASSERT_EQ(loop.navigator->phase(), NavPhase::kLeaving);
   double first_speed = 0.0;
   loop.watch = [&](const sim::SimCar& c) {

@@ -65,8 +65,8 @@ TEST(PlaceEntry, BacksIntoAPlaceNoForwardSwingReachesWithRoom) {
   EXPECT_GT(entry.manoeuvre.start.x(), place.pose.x() + 2.0);
   // Not vacuous: the forward fallback, a quarter circle, would hit.
   const double radius = 1.25 * standing.params.minTurningRadius();
-  const PlanGoal forward_stop{standing.params.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0)};
-  EXPECT_LT(standing.roomAlong(forwardIntoPlace(forward_stop.pose, 0.0, radius, 6.0).path), 0.0);
+  const Pose2 forward_stop = standing.params.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
+  EXPECT_LT(standing.roomAlong(forwardIntoPlace(forward_stop, 0.0, radius, 6.0).path), 0.0);
 }
 
 // With the aisle's far side free the same place is entered forward, as before.
