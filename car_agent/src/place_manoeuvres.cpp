@@ -38,10 +38,10 @@ struct Best {
 // the bumper) beyond the place's far end: the middle stops 0.35 m short of
 // the centre, within the 0.4 m that counts as parked. That leaves the cover
 // 0.07 m from a wall behind the place (the A row's), which the laser's
-// points of the wall bring under the least room a manoeuvre keeps: tail
-// first, the entry taken when no forward one keeps it, the middle stops
-// 0.5 m short of the centre (the cover 0.19 m from that wall), or it would
-// fail for the same reason.
+// points of the wall bring under the least room a manoeuvre keeps (the
+// quarter circle then parks the car, with less). Tail first, the middle
+// stops 0.5 m short of the centre (the cover 0.19 m from that wall): that
+// entry must keep the room, and at 0.35 m it would barely (0.043 m).
 PlanGoal stopIn(const Place& place, const VehicleParams& params, bool tail_first) {
   PlanGoal goal;
   const Pose2 facing = tail_first ? place.pose * Pose2(0.0, 0.0, M_PI) : place.pose;

@@ -16,10 +16,11 @@ using ClearanceAt = std::function<double(const Pose2&)>;
 // Reeds-Shepp manoeuvre to it from an approach pose in the aisle, chosen
 // among a few as the one with the most room along it. Forward in, swinging
 // wide over the far side of the aisle from a few metres before the place;
-// where no forward entry keeps the room (a narrow aisle with the places
-// beside and across taken: the least turn sweeps the car's cover over the
-// neighbour's corner), in reverse from a few metres past it, as a driver
-// backs into a tight place.
+// where none keeps the room, a quarter circle forward if it is free at all;
+// where even that would hit (a narrow aisle with the places beside and
+// across taken: the least turn sweeps the car's cover over the neighbour's
+// corner), in reverse from a few metres past it, as a driver backs into a
+// tight place.
 struct PlaceEntry {
   PlanGoal final_goal;
   ParkingManoeuvre manoeuvre;
@@ -30,8 +31,9 @@ struct PlaceEntry {
 
 // `aisle_heading`: the direction the car drives along the aisle toward the
 // place. `min_room`: the least clearance a manoeuvre must keep to be chosen;
-// when none does either way, a quarter circle forward into the place is
-// returned.
+// the quarter circle is returned with less (its `room` says how much) where
+// no forward entry keeps it and it is free, or where no tail-first one does
+// either.
 PlaceEntry planPlaceEntry(const Place& place, double aisle_heading, const VehicleParams& params,
                           const ClearanceAt& clearance, double min_room);
 
