@@ -181,8 +181,28 @@ Effects ParkingService::onRequest(const ParkingRequest& r, TimeNs now) {
   return fx;
 }
 
+bool ParkingService::stillParking(const std::string& car_id) const {
+  const auto car = cars_.find(car_id);
+  if (car == cars_.end()) return false;
+  const Assignment* last = state_.assignment(car_id);
+  if (last == nullptr || last->kind != AssignmentKind::kPlace) return false;
+  switch (car->second.mission) {
+    case MissionState::kAssigned:
+    case MissionState::kDriving:
+    case MissionState::kManoeuvring:
+    case MissionState::kStopped:
+      return true;
+    default:
+      return false;
+  }
+}
+
 std::optional<std::string> ParkingService::driveHeldBy(const std::string& car_id, bool retrieval) const {
   if (retrieval) {
+    // Sent out now, it would be given the way from a place it is not in yet,
+    // and the place freed as soon as its middle is seen outside it: free for
+    // another car while it still drives in.
+    if (stillParking(car_id)) return std::string("it has not parked yet");
     if (const auto other = manoeuvringNear(car_id)) return *other + " manoeuvres near its place";
   }
   if (config_.max_moving_cars <= 0) return std::nullopt;
@@ -320,6 +340,7 @@ void ParkingService::releaseHeldDrives(TimeNs now, Effects& fx) {
       continue;
     }
     if (unresponsive_.contains(car) || operation_stopped_) continue;
+    if (!h.park_request && stillParking(car)) continue;  // not overdue however long it takes
     // (A summon held only for a manoeuvre near its place waits the shorter time.)
     const bool traffic_control = config_.max_moving_cars > 0;
     const double max_s = h.park_request || traffic_control ? config_.drive_hold_max_s : config_.summon_hold_max_s;

@@ -243,6 +243,38 @@ CarStatus withMission(CarStatus s, MissionState m) {
   return s;
 }
 
+// The driver asks for the car back before it has parked (the demo's world
+// judged a car standing in the wrong place, waiting for a walker, parked).
+// Sent out then, its place was freed as soon as its middle was seen outside
+// it, while it still drove in.
+TEST(ParkingService, ASummonOfACarStillParkingWaitsUntilItHasParked) {
+  const Premises& map = loadMap("default.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  const std::string place = service.onRequest(request("car-1", 1), fromSeconds(1)).assignments.at(0).place_id;
+  CarStatus manoeuvring = withMission(parkedAt(map, "car-1", place), MissionState::kManoeuvring);
+  manoeuvring.place_id.clear();
+  manoeuvring.state.state.x += 2.5;  // beside its place, in the next one
+  service.onCarStatus(manoeuvring, fromSeconds(2));
+  const Effects summon = service.onOperator({3, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, fromSeconds(3));
+  EXPECT_TRUE(summon.assignments.empty());
+  EXPECT_TRUE(summon.commands.empty());
+  EXPECT_EQ(service.counters().at("summons_held"), 1u);
+  // Long past every hold's limit (90 s, 180 s), still manoeuvring, still stopped: still held.
+  for (const MissionState m : {MissionState::kManoeuvring, MissionState::kStopped}) {
+    const Effects later = service.onCarStatus(withMission(manoeuvring, m), fromSeconds(400));
+    EXPECT_TRUE(later.assignments.empty()) << toString(m);
+    EXPECT_EQ(service.state().place(place)->state, PlaceState::kReserved) << toString(m);
+    EXPECT_EQ(service.state().place(place)->car_id, "car-1");
+  }
+  const Effects parked = service.onCarStatus(parkedAt(map, "car-1", place), fromSeconds(410));
+  ASSERT_EQ(parked.assignments.size(), 1u);
+  EXPECT_EQ(parked.assignments[0].kind, AssignmentKind::kRetrieval);
+  ASSERT_EQ(parked.commands.size(), 1u);
+  EXPECT_EQ(parked.commands[0].kind, CommandKind::kRetrieve);
+  EXPECT_EQ(service.state().place(place)->state, PlaceState::kOccupied);
+}
+
 TEST(ParkingService, WithOneCarMovingAtATimeTheNextDriveWaitsForTheFirstToPark) {
   const Premises& map = loadMap("default.textproto");
   MemoryJournal journal;

@@ -99,6 +99,9 @@ class ParkingService {
   std::size_t nearestNode(const Vec2& p) const;
   // The car manoeuvring near `car_id`'s place, if any (a summon waits for it).
   std::optional<std::string> manoeuvringNear(const std::string& car_id) const;
+  // Its last status says it is still on its way into the place it was
+  // given: a summon waits until it reports PARKED, however long.
+  bool stillParking(const std::string& car_id) const;
   // Why `car_id` may not start a drive now (empty: it may).
   std::optional<std::string> driveHeldBy(const std::string& car_id, bool retrieval) const;
   // A drive that waits for traffic: held, or started at once.
