@@ -25,7 +25,8 @@ cars=3
 world_args=(--seed 3 --pedestrians 10 --pedestrians-yield --occupied-places 12 --first-arrival 6
   --arrival-interval 30 --retrieve-after 10 --progress 10 --until-done --strict
   --summary-json "$work/summary.json" --picture "$work/run.svg")
-launcher_args=(--bin "$build" --logs "$logs" --cars "$cars" --domain "$domain")
+# Debug logs (a trace every 2 s per car): a failed run says why its cars did what they did.
+launcher_args=(--bin "$build" --logs "$logs" --cars "$cars" --domain "$domain" --car-args "--log-level debug")
 duration=900
 
 fail() {
