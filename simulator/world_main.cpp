@@ -318,9 +318,13 @@ class WorldNode {
   void printProgress() const {
     std::string cars;
     for (const SimCar& c : world_.cars()) {
-      const auto place = world_.parkedPlace(c.id());
+      // Parked (at rest in a place long enough), or nearly in one (the whole
+      // body within 0.6 m of its lines).
+      const auto parked = world_.parkedPlace(c.id());
+      const auto in = parked ? parked : world_.placeHolding(c.footprint(), 0.6);
       cars += fmt::format("  {} ({:.1f}, {:.1f}) {:.1f} m/s{}{}", c.id(), c.state().x, c.state().y, c.state().speed,
-                          place ? " parked in " + *place : "", c.watchdogBraking(world_.now()) ? " [no command]" : "");
+                          parked ? " parked in " + *parked : in ? " in " + *in : "",
+                          c.watchdogBraking(world_.now()) ? " [no command]" : "");
     }
     fmt::print("t={:7.1f}s tick {:6} pedestrians {:2} collisions {}{}\n{}", toSeconds(world_.now()), tick_,
                world_.pedestrians().pedestrians().size(), world_.collisionMonitor().collisions().size(), cars,

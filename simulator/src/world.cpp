@@ -147,6 +147,15 @@ std::optional<std::string> World::placeContaining(const Vec2& p) const {
   return std::nullopt;
 }
 
+std::optional<std::string> World::placeHolding(const OrientedBox& body, double slack) const {
+  const auto corners = body.corners();
+  for (const Place& place : premises_.places) {
+    const OrientedBox around = place.footprint().shrunk(-slack);
+    if (std::all_of(corners.begin(), corners.end(), [&](const Vec2& c) { return around.contains(c); })) return place.id;
+  }
+  return std::nullopt;
+}
+
 void World::bookkeeping() {
   for (const SimCar& c : cars_) {
     CarBook& b = books_[c.id()];

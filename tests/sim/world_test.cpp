@@ -319,6 +319,27 @@ TEST(World, ACarArrivesOnlyWhenNoCarStandsJustPastTheZone) {
   EXPECT_TRUE(arrivalWith(kArrivalHeadroom + 0.05));
 }
 
+// A01 is 5 x 2.5 m (y 0.3..5.3, facing -y); a 4.5 x 1.8 m car in it.
+TEST(World, APlaceHoldsACarWhoseWholeBodyIsWithinItsLinesAndTheSlack) {
+  WorldConfig config;
+  config.car_ids = {};
+  config.pedestrians.count = 0;
+  const World world(defaultMap(), config);
+  const Pose2 place = defaultMap().findPlace("A01")->pose;
+  const auto body = [&](double out, double aside) {  // middle `out` m towards the aisle, `aside` m sideways
+    return OrientedBox(place * Pose2(-out, aside, 0.0), 4.5, 1.8);
+  };
+  EXPECT_EQ(world.placeHolding(body(0.0, 0.0), 0.0), "A01");
+  // Its rear bumper 0.25 m past the line (room 0.25 m at the far end): within 0.3, not 0.2.
+  EXPECT_EQ(world.placeHolding(body(0.5, 0.0), 0.3), "A01");
+  EXPECT_EQ(world.placeHolding(body(0.5, 0.0), 0.2), std::nullopt);
+  // 0.4 m aside: a side 0.05 m past the line.
+  EXPECT_EQ(world.placeHolding(body(0.0, 0.4), 0.06), "A01");
+  EXPECT_EQ(world.placeHolding(body(0.0, 0.4), 0.04), std::nullopt);
+  // Across two places: in neither.
+  EXPECT_EQ(world.placeHolding(body(0.0, 1.25), 0.6), std::nullopt);
+}
+
 TEST(World, ScriptedActorsFollowTheirPathsAndCanBeQueriedAhead) {
   const auto scenario = loadScenarioText(R"(
       actor { id: "backing-out" kind: ACTOR_KIND_CAR

@@ -67,6 +67,24 @@ await_progress() {
   fail "'$pattern' not seen in $limit s"
 }
 
+# Waits (up to $2 wall seconds) until car $1 manoeuvres with its middle
+# inside the place it was given (the world's progress: its line says
+# "in PLACE", the referee's table "MANOEUVRING PLACE").
+await_in_own_place() {
+  local car=$1 limit=$2
+  for ((i = 0; i < limit * 2; ++i)); do
+    awk -v car="$car" '
+      /^t=/ { inside = ""
+              if (match($0, car " \\([^)]*\\) -?[0-9.]+ m/s in [A-Z0-9]+")) {
+                n = split(substr($0, RSTART, RLENGTH), w, " "); inside = w[n] } }
+      $1 == car && $2 == "MANOEUVRING" && inside != "" && $3 == inside { found = 1; exit }
+      END { exit !found }' "$work/world.out" 2>/dev/null && return 0
+    grep -qE "^  $car +PARKED" "$work/world.out" 2>/dev/null && fail "$car parked before it was seen inside its place"
+    sleep 0.5
+  done
+  fail "$car was not seen manoeuvring inside its place in $limit s"
+}
+
 pid_of() { awk -v n="$1" '$1 == n { print $2 }' "$logs/pids" | tail -1; }
 
 case "$mode" in
@@ -106,9 +124,15 @@ case "$mode" in
     ;;
 
   kill-car)
+    # Killed as it drives into its place, its middle already inside: it
+    # stands there like a badly parked car. Killed where it first drives
+    # (at the drop-off's exit, or backing out across the aisle from other
+    # places) it walls the others in, and nothing gets past that but a tow
+    # truck: in one run the next car could not even arrive.
+    world_args+=(--progress 1)
     run_system &
     runner=$!
-    await_progress "car-2 +DRIVING" 600
+    await_in_own_place car-2 600
     victim=$(pid_of car-2)
     echo "killing car-2's agent (pid $victim)"
     kill -KILL "$victim"

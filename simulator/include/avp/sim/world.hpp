@@ -120,6 +120,9 @@ class World {
   const Scene& scene() const { return scene_; }
   // The place a car is parked in (at rest inside it long enough), if any.
   std::optional<std::string> parkedPlace(const std::string& car_id) const;
+  // The place whose footprint, grown by `slack` on every side, holds the
+  // whole of `body`, if any: a car nearly parked there.
+  std::optional<std::string> placeHolding(const OrientedBox& body, double slack) const;
 
   // Places holding one of the world's static parked cars.
   const std::vector<std::string>& occupiedPlaceIds() const { return occupied_place_ids_; }
