@@ -72,7 +72,7 @@ await_progress() {
 # "in PLACE", the referee's table "MANOEUVRING PLACE").
 await_in_own_place() {
   local car=$1 limit=$2
-  for ((i = 0; i < limit * 2; ++i)); do
+  for ((i = 0; i < limit * 10; ++i)); do
     awk -v car="$car" '
       /^t=/ { inside = ""
               if (match($0, car " \\([^)]*\\) -?[0-9.]+ m/s in [A-Z0-9]+")) {
@@ -80,7 +80,7 @@ await_in_own_place() {
       $1 == car && $2 == "MANOEUVRING" && inside != "" && $3 == inside { found = 1; exit }
       END { exit !found }' "$work/world.out" 2>/dev/null && return 0
     grep -qE "^  $car +PARKED" "$work/world.out" 2>/dev/null && fail "$car parked before it was seen inside its place"
-    sleep 0.5
+    sleep 0.1
   done
   fail "$car was not seen manoeuvring inside its place in $limit s"
 }
@@ -124,8 +124,8 @@ case "$mode" in
     ;;
 
   kill-car)
-    # Killed as it drives into its place, its middle already inside: it
-    # stands there like a badly parked car. Killed where it first drives
+    # Killed as it drives into its place, its whole body within 0.6 m of
+    # the place's lines: it stands there like a badly parked car. Killed where it first drives
     # (at the drop-off's exit, or backing out across the aisle from other
     # places) it walls the others in, and nothing gets past that but a tow
     # truck: in one run the next car could not even arrive.
@@ -133,12 +133,18 @@ case "$mode" in
     run_system &
     runner=$!
     await_in_own_place car-2 600
+    # The world (the clock, in lockstep) held while the agent is killed: it
+    # dies where it was seen, not seconds later, parked.
+    world=$(pgrep -f -- "simulator/avp_world --domain $domain " | head -1)
+    [[ -n "$world" ]] || fail "no world process found"
     victim=$(pid_of car-2)
-    echo "killing car-2's agent (pid $victim)"
+    echo "killing car-2's agent (pid $victim), the world (pid $world) held meanwhile"
+    kill -STOP "$world"
     kill -KILL "$victim"
+    kill -CONT "$world"
     status=0
     wait "$runner" || status=$?
-    grep -qE "car-2 \([^)]*\) -?0\.0 m/s( parked in [A-Z0-9]+)? \[no command\]" "$work/world.out" ||
+    grep -qE "car-2 \([^)]*\) -?0\.0 m/s( (parked )?in [A-Z0-9]+)? \[no command\]" "$work/world.out" ||
       fail "car-2 was not seen standing on its command timeout"
     grep -qi "car-2.*unresponsive\|unresponsive.*car-2" "$logs/parking_server.log" ||
       fail "the server did not mark car-2 unresponsive"
