@@ -356,6 +356,8 @@ int run(int argc, char** argv) {
   cli.addOption("spacing-penalty", "S",
                 "extra cost of a place within --spacing-radius of one reserved for a car on its way (0: none)", "30");
   cli.addOption("spacing-radius", "M", "see --spacing-penalty", "8");
+  cli.addOption("neighbour-penalty", "S",
+                "extra cost of a place for each taken place side by side with it (route-cost policy; 0: none)", "20");
   cli.addOption("summon-hold-radius", "M",
                 "a summoned car waits (90 s at most) while another manoeuvres this near its place (0: never)", "12");
   cli.addOption("max-moving-cars", "N",
@@ -389,10 +391,12 @@ int run(int argc, char** argv) {
     config.traffic_penalty_s = valueOrThrow(cli.number("traffic-penalty"));
     config.spacing.penalty_s = valueOrThrow(cli.number("spacing-penalty"));
     config.spacing.radius_m = valueOrThrow(cli.number("spacing-radius"));
+    config.spacing.neighbour_penalty_s = valueOrThrow(cli.number("neighbour-penalty"));
     config.summon_hold_radius_m = valueOrThrow(cli.number("summon-hold-radius"));
     for (const auto& [name, v] : {std::pair{"--traffic-penalty", config.traffic_penalty_s},
                                   std::pair{"--spacing-penalty", config.spacing.penalty_s},
                                   std::pair{"--spacing-radius", config.spacing.radius_m},
+                                  std::pair{"--neighbour-penalty", config.spacing.neighbour_penalty_s},
                                   std::pair{"--summon-hold-radius", config.summon_hold_radius_m}}) {
       if (!std::isfinite(v) || v < 0.0) throw std::runtime_error(fmt::format("{} must be a number >= 0, not {}", name, v));
     }

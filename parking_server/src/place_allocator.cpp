@@ -26,9 +26,22 @@ PlaceAllocator::PlaceAllocator(const Premises& premises, const RoutePlanner& pla
     for (const auto& exit : premises_.exits) {
       exit_distance = std::min(exit_distance, (exit.position - place.pose.translation()).norm());
     }
-    by_id_.push_back({&place, premises_.lane_graph.nodeIndex(place.approach_node).value_or(0), exit_distance});
+    by_id_.push_back({&place, premises_.lane_graph.nodeIndex(place.approach_node).value_or(0), exit_distance, {}});
   }
   std::sort(by_id_.begin(), by_id_.end(), [](const Candidate& a, const Candidate& b) { return a.place->id < b.place->id; });
+  for (Candidate& c : by_id_) {
+    for (const Place& other : premises_.places) {
+      if (sideBySide(*c.place, other)) c.neighbours.push_back(other.id);
+    }
+  }
+}
+
+bool sideBySide(const Place& a, const Place& b) {
+  if (std::abs(normalizeAngle(a.pose.heading() - b.pose.heading())) > 0.2) return false;
+  // b's centre in a's frame: one half-width plus the other across (their
+  // sides on one line), not ahead or behind.
+  const Vec2 d = a.pose.inverseTransformPoint(b.pose.translation());
+  return std::abs(d.x()) < 0.25 * a.length && std::abs(std::abs(d.y()) - 0.5 * (a.width + b.width)) < 0.3;
 }
 
 std::optional<Allocation> PlaceAllocator::allocate(const ParkingState& state, const VehicleParams& vehicle,
@@ -65,6 +78,12 @@ std::optional<Allocation> PlaceAllocator::allocate(const ParkingState& state, co
     double score = policy_ == AllocationPolicy::kNearestExit ? c.exit_distance : cost[c.node];
     for (const Vec2& r : reserved) {
       if ((r - approachOf(c)).norm() <= spacing_.radius_m) score += spacing_.penalty_s;
+    }
+    if (policy_ == AllocationPolicy::kLowestRouteCost) {
+      for (const std::string& n : c.neighbours) {
+        const PlaceHold* beside = state.place(n);
+        if (beside != nullptr && beside->state != PlaceState::kFree) score += spacing_.neighbour_penalty_s;
+      }
     }
     if (score < best_score - 1e-6) {
       best = &c;

@@ -113,6 +113,34 @@ TEST(ParkingService, SuccessiveArrivalsParkApartUntilTheFirstHasParked) {
   EXPECT_EQ(places(spaced, true), packed);
 }
 
+TEST(PlaceAllocator, PlacesSideBySideAreTheNextOnesInTheRow) {
+  const Premises& map = loadMap("default.textproto");
+  const auto beside = [&](const char* a, const char* b) { return sideBySide(*map.findPlace(a), *map.findPlace(b)); };
+  EXPECT_TRUE(beside("A05", "A06"));
+  EXPECT_TRUE(beside("A05", "A04"));
+  EXPECT_TRUE(beside("A06", "A05"));
+  EXPECT_FALSE(beside("A05", "A07")) << "two along";
+  EXPECT_FALSE(beside("A05", "B05")) << "across the aisle";
+  EXPECT_FALSE(beside("A01", "B01")) << "face to face, one approach node";
+  EXPECT_FALSE(beside("A05", "A05"));
+}
+
+// A01 and B01 share an approach node, so cost the same from the drop-off
+// (the tie goes to A01); with A02 taken, A01's forward swing sweeps A02's car.
+TEST(ParkingService, APlaceBesideATakenOneCostsMore) {
+  const Premises& map = loadMap("default.textproto");
+  const auto given = [&](double penalty_s) {
+    MemoryJournal journal;
+    ServerConfig config;
+    config.spacing.neighbour_penalty_s = penalty_s;
+    ParkingService service(map, config, journal);
+    service.onOperator({1, "desk", 1, OperatorAction::kPlaceOutOfService, "A02", "", ""}, 1);
+    return service.onRequest(request("car-1", 1), 2).assignments.at(0).place_id;
+  };
+  EXPECT_EQ(given(0.0), "A01");
+  EXPECT_EQ(given(20.0), "B01");
+}
+
 TEST(ParkingService, APlaceJustLeftIsNotGivenWhileItsCarIsStillInFrontOfIt) {
   const Premises& map = loadMap("default.textproto");
   const auto secondPlace = [&](bool gone) {

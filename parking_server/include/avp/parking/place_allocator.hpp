@@ -2,6 +2,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "avp/parking/parking_state.hpp"
 #include "avp/parking/route_planner.hpp"
@@ -20,6 +21,8 @@ inline constexpr double kPlaceWidthMargin = 0.4;   // m
 inline constexpr double kPlaceLengthMargin = 0.2;  // m
 
 bool fits(const Place& place, const VehicleParams& vehicle);
+// Two places of one row, side by side (facing the same way, about one width apart).
+bool sideBySide(const Place& a, const Place& b);
 
 struct Allocation {
   const Place* place;
@@ -35,9 +38,16 @@ struct Allocation {
 // pick-up within `radius_m` of the approach node: a place its car has just
 // left is in front of it (a car given it swung in while the other backed
 // out).
+//
+// A place beside a taken one (same row, side by side: OCCUPIED, RESERVED
+// or out of service) costs `neighbour_penalty_s` more per such neighbour:
+// the forward swing into it sweeps the neighbour's car, so the car backs in
+// from a start in front of that car, where its driver walks to and from
+// the door (in the demo a car stood there among walkers for minutes).
 struct AllocationSpacing {
   double radius_m = 8.0;
   double penalty_s = 30.0;
+  double neighbour_penalty_s = 20.0;
 };
 
 // Chooses a free place that fits the vehicle, by policy; ties go to the
@@ -56,6 +66,7 @@ class PlaceAllocator {
     const Place* place;
     std::size_t node;   // its approach node
     double exit_distance;
+    std::vector<std::string> neighbours;  // the places side by side with it
   };
 
   const Premises& premises_;
