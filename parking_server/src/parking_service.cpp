@@ -322,6 +322,9 @@ std::optional<std::string> ParkingService::manoeuvringNear(const std::string& ca
   const Vec2 at = premises_.lane_graph.nodes()[*node].position;
   for (const auto& [other, info] : cars_) {
     if (other == car_id || info.mission != MissionState::kManoeuvring || !info.position) continue;
+    // One that has fallen silent manoeuvres no more (it stands on its
+    // command timeout): waiting for it held a summon 180 s in a system run.
+    if (unresponsive_.contains(other)) continue;
     if ((*info.position - at).norm() <= config_.summon_hold_radius_m) return other;
   }
   return std::nullopt;

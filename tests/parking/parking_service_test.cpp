@@ -266,6 +266,29 @@ TEST(ParkingService, ASummonWaitsWhileAnotherCarManoeuvresNearTheCarsPlace) {
   EXPECT_EQ(overdue.assignments[0].kind, AssignmentKind::kRetrieval);
 }
 
+// The car that manoeuvred near it has fallen silent (killed, it stands on
+// its command timeout): nothing to wait for.
+TEST(ParkingService, ASummonDoesNotWaitForASilentCarNearItsPlace) {
+  const Premises& map = loadMap("default.textproto");
+  MemoryJournal journal;
+  ParkingService service(map, {}, journal);
+  const std::string place = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
+  service.onCarStatus(parkedAt(map, "car-1", place), 2);
+  service.onRequest(request("car-2", 1), 3);
+  const Vec2 approach = approachOf(map, place);
+  CarStatus manoeuvring;
+  manoeuvring.car_id = "car-2";
+  manoeuvring.mission = MissionState::kManoeuvring;
+  const Pose2 rear(approach.x() + 3.0 - VehicleParams{}.centreAhead(), approach.y(), 0.0);
+  manoeuvring.state.state = {rear.x(), rear.y(), rear.heading(), 0.5, 0.0};
+  service.onCarStatus(manoeuvring, fromSeconds(4));
+  service.onCarSilent("car-2", fromSeconds(7));
+  ASSERT_TRUE(service.unresponsive("car-2"));
+  const Effects summon = service.onOperator({8, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, fromSeconds(8));
+  ASSERT_EQ(summon.assignments.size(), 1u);
+  EXPECT_EQ(summon.assignments[0].kind, AssignmentKind::kRetrieval);
+}
+
 CarStatus withMission(CarStatus s, MissionState m) {
   s.mission = m;
   return s;
