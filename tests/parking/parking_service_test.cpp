@@ -47,6 +47,17 @@ CarStatus parkedAt(const Premises& premises, const std::string& car, const std::
   return s;
 }
 
+// `car` manoeuvring at 0.5 m/s, its middle 3 m east of `place`'s approach node.
+CarStatus manoeuvringNear(const Premises& premises, const std::string& car, const std::string& place) {
+  const Vec2 approach = approachOf(premises, place);
+  CarStatus s;
+  s.car_id = car;
+  s.mission = MissionState::kManoeuvring;
+  const Pose2 rear(approach.x() + 3.0 - VehicleParams{}.centreAhead(), approach.y(), 0.0);
+  s.state.state = {rear.x(), rear.y(), rear.heading(), 0.5, 0.0};
+  return s;
+}
+
 TEST(ParkingService, AssignsTheNearestFittingPlaceWithARouteAndRetriesGetTheSameAnswer) {
   const Premises& map = loadMap("default.textproto");
   MemoryJournal journal;
@@ -240,13 +251,7 @@ TEST(ParkingService, ASummonWaitsWhileAnotherCarManoeuvresNearTheCarsPlace) {
     const std::string place = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
     service.onCarStatus(parkedAt(map, "car-1", place), 2);
     const std::string other = service.onRequest(request("car-2", 1), 3).assignments.at(0).place_id;
-    // car-2 manoeuvres 3 m from car-1's place's approach node.
-    const Vec2 approach = approachOf(map, place);
-    CarStatus manoeuvring;
-    manoeuvring.car_id = "car-2";
-    manoeuvring.mission = MissionState::kManoeuvring;
-    const Pose2 rear(approach.x() + 3.0 - VehicleParams{}.centreAhead(), approach.y(), 0.0);  // middle 3 m east
-    manoeuvring.state.state = {rear.x(), rear.y(), rear.heading(), 0.5, 0.0};
+    const CarStatus manoeuvring = manoeuvringNear(map, "car-2", place);
     service.onCarStatus(manoeuvring, fromSeconds(4));
     const Effects summon = service.onOperator({5, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, fromSeconds(5));
     EXPECT_TRUE(summon.assignments.empty()) << "held while car-2 manoeuvres";
@@ -275,13 +280,7 @@ TEST(ParkingService, ASummonDoesNotWaitForASilentCarNearItsPlace) {
   const std::string place = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
   service.onCarStatus(parkedAt(map, "car-1", place), 2);
   service.onRequest(request("car-2", 1), 3);
-  const Vec2 approach = approachOf(map, place);
-  CarStatus manoeuvring;
-  manoeuvring.car_id = "car-2";
-  manoeuvring.mission = MissionState::kManoeuvring;
-  const Pose2 rear(approach.x() + 3.0 - VehicleParams{}.centreAhead(), approach.y(), 0.0);
-  manoeuvring.state.state = {rear.x(), rear.y(), rear.heading(), 0.5, 0.0};
-  service.onCarStatus(manoeuvring, fromSeconds(4));
+  service.onCarStatus(manoeuvringNear(map, "car-2", place), fromSeconds(4));
   service.onCarSilent("car-2", fromSeconds(7));
   ASSERT_TRUE(service.unresponsive("car-2"));
   const Effects summon = service.onOperator({8, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, fromSeconds(8));
