@@ -320,11 +320,14 @@ class WorldNode {
     for (const SimCar& c : world_.cars()) {
       // Parked (at rest in a place long enough), or nearly in one (the whole
       // body within 0.6 m of its lines).
-      const auto parked = world_.parkedPlace(c.id());
-      const auto in = parked ? parked : world_.placeHolding(c.footprint(), 0.6);
+      std::string where;
+      if (const auto parked = world_.parkedPlace(c.id())) {
+        where = " parked in " + *parked;
+      } else if (const auto in = world_.placeHolding(c.footprint(), 0.6)) {
+        where = " in " + *in;
+      }
       cars += fmt::format("  {} ({:.1f}, {:.1f}) {:.1f} m/s{}{}", c.id(), c.state().x, c.state().y, c.state().speed,
-                          parked ? " parked in " + *parked : in ? " in " + *in : "",
-                          c.watchdogBraking(world_.now()) ? " [no command]" : "");
+                          where, c.watchdogBraking(world_.now()) ? " [no command]" : "");
     }
     fmt::print("t={:7.1f}s tick {:6} pedestrians {:2} collisions {}{}\n{}", toSeconds(world_.now()), tick_,
                world_.pedestrians().pedestrians().size(), world_.collisionMonitor().collisions().size(), cars,

@@ -67,9 +67,9 @@ await_progress() {
   fail "'$pattern' not seen in $limit s"
 }
 
-# Waits (up to $2 wall seconds) until car $1 manoeuvres with its middle
-# inside the place it was given (the world's progress: its line says
-# "in PLACE", the referee's table "MANOEUVRING PLACE").
+# Waits (up to $2 wall seconds) until car $1 manoeuvres with its whole body
+# within 0.6 m of the place it was given (the world's progress: its line
+# says "in PLACE", the referee's table "MANOEUVRING PLACE").
 await_in_own_place() {
   local car=$1 limit=$2
   for ((i = 0; i < limit * 10; ++i)); do
@@ -125,10 +125,11 @@ case "$mode" in
 
   kill-car)
     # Killed as it drives into its place, its whole body within 0.6 m of
-    # the place's lines: it stands there like a badly parked car. Killed where it first drives
-    # (at the drop-off's exit, or backing out across the aisle from other
-    # places) it walls the others in, and nothing gets past that but a tow
-    # truck: in one run the next car could not even arrive.
+    # the place's lines: it stands there like a badly parked car. Killed
+    # where it first drives (at the drop-off's exit, or backing out across
+    # the aisle from other places) it walls the others in, and nothing gets
+    # past that but a tow truck: in one run the next car could not even
+    # arrive.
     world_args+=(--progress 1)
     run_system &
     runner=$!
