@@ -385,10 +385,16 @@ class CarNode {
                       gap, model_ms_max_, cycle_ms_max_);
         if (const auto& entry = navigator_->entry()) {
           // Room below the least a manoeuvre must keep: no entry kept it, this is the quarter circle.
-          spdlog::debug("{}: into the place {}, from ({:.2f}, {:.2f}, {:.2f} rad), room {:.3f} m, radius {:.2f} m", o_.id,
-                        entry->reverse_in ? "tail first" : "forward", entry->manoeuvre.start.x(),
+          // The goal's clearance, and 0.5 m to either side of it: whether the
+          // stop itself is where the planner may not go.
+          const Pose2& g = entry->final_goal.pose;
+          spdlog::debug("{}: into the place {}, from ({:.2f}, {:.2f}, {:.2f} rad), room {:.3f} m, radius {:.2f} m; "
+                        "clearance at the stop ({:.2f}, {:.2f}) {:.3f} m, 0.5 m left of it {:.3f}, right {:.3f}",
+                        o_.id, entry->reverse_in ? "tail first" : "forward", entry->manoeuvre.start.x(),
                         entry->manoeuvre.start.y(), entry->manoeuvre.start.heading(), entry->room,
-                        entry->turning_radius);
+                        entry->turning_radius, g.x(), g.y(), future_->staticClearanceWithSlack(g),
+                        future_->staticClearanceWithSlack(g * Pose2(0.0, 0.5, 0.0)),
+                        future_->staticClearanceWithSlack(g * Pose2(0.0, -0.5, 0.0)));
         }
         if (const Navigator::Remedy& r = navigator_->lastRemedy(); r.t >= 0.0) {
           static constexpr const char* kStops[] = {"-", "the horizon", "something standing", "something moving",

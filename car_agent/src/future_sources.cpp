@@ -96,7 +96,9 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   }
   future.setMovingObstacles(std::move(moving));
   const OrientedBox inside_us = body.shrunk(c.own_body_point_inset_m);
-  auto points = perception.occupiedPoints(self, [&](const Vec2& q) { return told_of(q) || inside_us.contains(q); });
+  auto points = perception.occupiedPoints(self, [&](const Vec2& q) {
+    return told_of(q) || inside_us.contains(q) || future.field().clearance(q) < c.mapped_point_clearance_m;
+  });
   const std::size_t n = points.size();
   future.setOccupiedPoints(std::move(points), perception.pointRadius());
   // Where the car stands cannot be an obstacle to it: among perception's

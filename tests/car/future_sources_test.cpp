@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "avp/car/future_sources.hpp"
+#include "avp/premises/premises_loader.hpp"
 #include "avp/sim/laser_scanner.hpp"
 
 namespace avp::car {
@@ -200,6 +201,47 @@ TEST(FutureSources, NoSlackForTheMapsWallsAndPillars) {
   EXPECT_EQ(future.staticClearanceWithSlack(self), future.staticClearance(self));
 }
 
+// The laser's picture of the wall behind the A row, each scan placed 5 cm
+// and 0.01 rad off (the localisation's error): it spreads in front of the
+// wall. Those points are the map's business; a post 0.5 m in front of the
+// wall stays.
+TEST(FutureSources, PerceptionsPointsOfTheMapsWallsAreLeftToTheMap) {
+  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  const VehicleParams params;
+  sim::Scene scene;
+  scene.setStatic(premises, {}, {});
+  const Vec2 post(22.0, 0.85);  // the wall's face is at y = 0.2
+  scene.circles.push_back({"post", post, 0.15, Vec2::Zero()});
+  FutureModel future(StaticObstacleField(premises.bounds, premises.solids(), 0.025), carCover(params, 0.04));
+  CarPerception perception;
+  sim::LaserConfig lc;
+  lc.range_sigma = 0.0;
+  const sim::LaserScanner laser(lc);
+  double t = 0.0;
+  for (double x = 14.0; x < 26.0; x += 0.25) {
+    const Pose2 truth(x, 8.55, 0.0);
+    const Pose2 believed = Pose2(0.0, 0.05, 0.01) * truth;
+    LaserObservation scan{believed, laser.angleMin(), laser.angleIncrement(), lc.range_max, {}};
+    for (double r : laser.castExact(scene, truth, "self")) scan.ranges.push_back(static_cast<float>(r));
+    perception.onScan(scan, t, {});
+    t += 0.1;
+  }
+  const Pose2 self(20.0, 8.55, 0.0);
+  const auto in_front_of_the_wall = [&](const std::vector<Vec2>& points) {
+    return std::count_if(points.begin(), points.end(), [&](const Vec2& p) {
+      return p.y() < 2.0 && future.field().clearance(p) >= 0.05 && future.field().clearance(p) < 0.25 &&
+             (p - post).norm() > 0.6;
+    });
+  };
+  // Not vacuous: perception has points of the wall well in front of it.
+  ASSERT_GT(in_front_of_the_wall(perception.occupiedPoints(self, {})), 5);
+  updateFutureModel(future, perception, "car-1", params, self, t, {}, {});
+  EXPECT_EQ(in_front_of_the_wall(future.occupiedPoints()), 0);
+  double to_post = std::numeric_limits<double>::infinity();
+  for (const Vec2& p : future.occupiedPoints()) to_post = std::min(to_post, (p - post).norm());
+  EXPECT_LT(to_post, 0.3);
+}
+
 }  // namespace
 }  // namespace avp::car
 
@@ -304,3 +346,4 @@ TEST(BlindSpotMemory, TheModelOfTheFutureKeepsTheRememberedPersonBehindTheCar) {
 
 }  // namespace
 }  // namespace avp::car
+

@@ -43,6 +43,14 @@ struct FutureSourcesConfig {
   // the car came, by someone who stood there. Kept, they put the car in
   // collision with its own model, where no plan starts, for good.
   double own_body_point_inset_m = 0.1;
+  // Perception's points this near the map's walls and pillars are left to
+  // the map, which has them to the centimetre: the laser's picture of them,
+  // each scan placed at the car's estimated pose (a few cm and mrad off),
+  // spreads up to 0.2 m in front of them. In front of the wall behind A01
+  // those points put the place's stop itself in collision (-0.03 to -0.22 m
+  // in a run of seed 3): no path into the place was ever free, and the car
+  // drove in and out of it for 150 s.
+  double mapped_point_clearance_m = 0.25;
   // The BOF's movers count near the car only (its own short-range view;
   // farther, the car park's tracks say more), and away from the map's walls.
   double bof_mover_range_m = 10.0;
