@@ -89,6 +89,7 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
   entry_.reset();
   exit_.reset();
   exit_committed_ = false;
+  exit_cut_since_ = -1.0;
   if (from_place != nullptr && !itinerary.empty()) {
     exit_ = planPlaceExit(
         *from_place, parked, itinerary.front().heading(), model_.params(),
@@ -118,14 +119,25 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     if (!exit_committed_) {
       exit_committed_ = driver_->commitPath(exit_->manoeuvre.path, config_.manoeuvre_speed, ego, now, true);
       if (!exit_committed_) return;  // stands in the place until the way out is free
-    } else if (!driver_->followingPath()) {
-      phase_ = NavPhase::kDriving;
+    } else if (!driver_->followingPath() && !nearlyOut(ego)) {
+      // Cut short (an emergency stop, an off-track restart, a stop order):
+      // the rest of the way out is a path too, from where the car stands.
+      // Left to the planner half way out of A01, facing south-west, a car
+      // drove off into the open floor beyond the row's end and took minutes
+      // to come back. After `crowd_patience_s` without it, the planner.
+      const auto rest = reedsShepp(ego.pose(), exit_->final_goal.pose, exit_->turning_radius, 0.25);
+      if (tryRemedy("the rest of the way out", rest.path, ego, now)) {
+        exit_cut_since_ = -1.0;
+      } else {
+        if (exit_cut_since_ < 0.0) exit_cut_since_ = now;
+        if (now - exit_cut_since_ < config_.crowd_patience_s) return;
+      }
     }
-    if (phase_ == NavPhase::kLeaving) {
+    if (driver_->followingPath()) {
       driver_->cycle(ego, now, exit_->final_goal);
-      if (!driver_->followingPath()) phase_ = NavPhase::kDriving;
-      return;
+      if (driver_->followingPath() || !nearlyOut(ego)) return;
     }
+    phase_ = NavPhase::kDriving;
   }
   if (entry_ && !entry_refreshed_ && !driver_->followingPath() &&
       (ego.pose().translation() - final_.pose.translation()).norm() < config_.refresh_within_m) {
@@ -314,6 +326,14 @@ bool Navigator::tryRemedy(const char* what, const std::vector<Pose2>& path, cons
   const bool committed = driver_->commitPath(path, config_.manoeuvre_speed, ego, now, true);
   last_remedy_ = Remedy{now, what, driver_->lastPathCheck()};
   return committed;
+}
+
+bool Navigator::nearlyOut(const VehicleState& ego) const {
+  // Twice the way out's tolerances: what is left the planner does (a path
+  // of a few centimetres is no path to commit).
+  const PlanGoal& out = exit_->final_goal;
+  return (ego.pose().translation() - out.pose.translation()).norm() <= 2.0 * out.tolerance_m &&
+         std::abs(normalizeAngle(ego.heading - out.pose.heading())) <= 2.0 * out.tolerance_rad;
 }
 
 bool Navigator::withinTheLines(const VehicleState& ego) const {

@@ -303,6 +303,39 @@ TEST(Navigator, LeavesAPlaceForThePickUpZone) {
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
+// Half way out of A01 the drive is stopped (an emergency stop, an order) and
+// goes on: the rest of the way out is driven as a path, and the planner takes
+// the car on only once it faces down the aisle. (Left to the planner there,
+// facing south-west, a car in the demo drove off into the open floor beyond
+// the row's end.)
+TEST(Navigator, DrivesTheRestOfAWayOutThatWasCutShort) {
+  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  const Place& place = *premises.findPlace("A01");
+  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
+  Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0});
+  const Zone& zone = premises.pick_up;
+  loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5),
+                         &place, parked);
+  double cut_heading = NAN, driving_heading = NAN;
+  loop.watch = [&](const sim::SimCar& car) {
+    const VehicleState s = car.state();
+    if (std::isnan(cut_heading) && (s.pose().translation() - parked.translation()).norm() > 1.5) {
+      cut_heading = s.heading;
+      loop.navigator->stop(s, toSeconds(loop.world.now()));
+      loop.navigator->resume();
+    }
+    if (std::isnan(driving_heading) && loop.navigator->phase() == NavPhase::kDriving) driving_heading = s.heading;
+  };
+  const bool arrived = loop.run(150.0);
+  const sim::SimCar& car = *loop.world.car("ego");
+  ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
+  // Not vacuous: cut where the car was still turning out (down the aisle is pi).
+  ASSERT_GT(std::abs(normalizeAngle(cut_heading - M_PI)), 1.0);
+  EXPECT_LT(std::abs(normalizeAngle(driving_heading - M_PI)), 0.6) << "the planner took over at " << driving_heading;
+  EXPECT_TRUE(zone.area.contains(car.footprint().pose().translation()));
+  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+}
+
 // Parked tail first in A01 (as it backs in with A02 and B01 taken): out
 // forward, and on to the pick-up zone.
 TEST(Navigator, LeavesAPlaceItBackedIntoForward) {

@@ -140,6 +140,8 @@ class Navigator {
   // The entry into place_ from `itinerary`, and the follower along them.
   void planEntry(const std::vector<Pose2>& itinerary);
   bool withinTheLines(const VehicleState& ego) const;
+  // Near enough the end of the way out of the place (exit_) to leave the rest to the planner.
+  bool nearlyOut(const VehicleState& ego) const;
   ClearanceAt standingClearance() const;
   void refreshEntry(const VehicleState& ego);
 
@@ -157,6 +159,7 @@ class Navigator {
   NavPhase phase_ = NavPhase::kIdle;
   bool stopped_ = false;
   bool exit_committed_ = false;
+  double exit_cut_since_ = -1.0;  // since when the way out, cut short, has found no free path on (-1: it has)
   ProgressWatch to_place_;  // the distance to the place's goal
   int retries_ = 0;
   ProgressWatch along_;     // what is left of the itinerary
