@@ -44,6 +44,7 @@ ClearanceAt Navigator::standingClearance() const {
 
 void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place) {
   place_ = place;
+  leaving_.reset();
   itinerary_ = itinerary;
   entry_refreshed_ = false;
   planEntry(itinerary_);
@@ -90,18 +91,25 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
   exit_.reset();
   exit_committed_ = false;
   exit_cut_since_ = -1.0;
-  if (from_place != nullptr && !itinerary.empty()) {
-    exit_ = planPlaceExit(
-        *from_place, parked, itinerary.front().heading(), model_.params(),
-        standingClearance(), config_.manoeuvre_min_room);
+  leaving_.reset();
+  itinerary_ = itinerary;
+  if (from_place != nullptr && !itinerary.empty()) leaving_ = Leaving{*from_place, parked, -1.0};
+  planExit();
+  along_.forget();
+  phase_ = leaving_ ? NavPhase::kLeaving : NavPhase::kDriving;
+  stopped_ = false;
+}
+
+bool Navigator::planExit() {
+  if (leaving_) {
+    exit_ = planPlaceExit(leaving_->place, leaving_->parked, itinerary_.front().heading(), model_.params(),
+                          standingClearance(), config_.manoeuvre_min_room);
   }
-  std::vector<Pose2> points = itinerary;
+  std::vector<Pose2> points = itinerary_;
   if (exit_) points.insert(points.begin(), exit_->final_goal.pose);
   follower_.emplace(points, final_, config_.lookahead_m);
   follower_->setCorridor(config_.corridor_half_width_m);
-  along_.forget();
-  phase_ = exit_ ? NavPhase::kLeaving : NavPhase::kDriving;
-  stopped_ = false;
+  return exit_.has_value();
 }
 
 void Navigator::stop(const VehicleState& ego, double now) {
@@ -114,6 +122,20 @@ void Navigator::cycle(const VehicleState& ego, double now) {
   if (phase_ == NavPhase::kArrived) {
     driver_->cycle(ego, now, final_);  // stands, and keeps checking what it stands in
     return;
+  }
+  if (phase_ == NavPhase::kLeaving) {
+    if (!exit_) {
+      // No way out kept the room (a car across the aisle still on its way
+      // into its place, someone at the bumper): planned again every cycle
+      // while the car stands, then the planner after `crowd_patience_s`.
+      // Left to it at once, a car backed out of A01 and on, in reverse, 10 m
+      // up the west aisle.
+      if (leaving_->since < 0.0) leaving_->since = now;
+      if (!planExit()) {
+        if (now - leaving_->since < config_.crowd_patience_s) return;
+        phase_ = NavPhase::kDriving;
+      }
+    }
   }
   if (phase_ == NavPhase::kLeaving) {
     if (!exit_committed_) {

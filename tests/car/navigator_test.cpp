@@ -336,6 +336,41 @@ TEST(Navigator, DrivesTheRestOfAWayOutThatWasCutShort) {
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
+// No way out of A01 keeps its room (what the laser sees across the aisle,
+// 1.7 m from the place's mouth): the car stands in the place, planning its
+// way out again, and leaves by it once the aisle is clear. (Given to the
+// planner at once, a car in the demo backed out and on, in reverse, 10 m up
+// the west aisle.)
+TEST(Navigator, WaitsInThePlaceUntilAWayOutKeepsItsRoom) {
+  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  const Place& place = *premises.findPlace("A01");
+  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
+  Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0});
+  std::vector<Vec2> across;
+  for (double x = 8.0; x <= 24.0; x += 0.1) across.emplace_back(x, 7.0);
+  loop.future->setOccupiedPoints(across, 0.05);
+  const Zone& zone = premises.pick_up;
+  loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5),
+                         &place, parked);
+  ASSERT_FALSE(loop.run(10.0));
+  EXPECT_EQ(loop.navigator->phase(), NavPhase::kLeaving);
+  EXPECT_LT((loop.world.car("ego")->state().pose().translation() - parked.translation()).norm(), 0.05);
+  loop.future->setOccupiedPoints({}, 0.05);
+  double first_speed = 0.0, driving_heading = NAN;
+  loop.watch = [&](const sim::SimCar& c) {
+    if (first_speed == 0.0 && std::abs(c.state().speed) > 0.1) first_speed = c.state().speed;
+    if (std::isnan(driving_heading) && loop.navigator->phase() == NavPhase::kDriving) driving_heading = c.state().heading;
+  };
+  const bool arrived = loop.run(160.0);
+  const sim::SimCar& car = *loop.world.car("ego");
+  ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
+  // Out in reverse by the way out, facing down the aisle (pi) when the planner takes over.
+  EXPECT_LT(first_speed, 0.0);
+  EXPECT_LT(std::abs(normalizeAngle(driving_heading - M_PI)), 0.6) << "the planner took over at " << driving_heading;
+  EXPECT_TRUE(zone.area.contains(car.footprint().pose().translation()));
+  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+}
+
 // Parked tail first in A01 (as it backs in with A02 and B01 taken): out
 // forward, and on to the pick-up zone.
 TEST(Navigator, LeavesAPlaceItBackedIntoForward) {

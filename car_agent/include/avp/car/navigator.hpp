@@ -142,6 +142,8 @@ class Navigator {
   bool withinTheLines(const VehicleState& ego) const;
   // Near enough the end of the way out of the place (exit_) to leave the rest to the planner.
   bool nearlyOut(const VehicleState& ego) const;
+  // The way out of leaving_'s place (exit_, if one keeps the room) and the follower along it and itinerary_.
+  bool planExit();
   ClearanceAt standingClearance() const;
   void refreshEntry(const VehicleState& ego);
 
@@ -155,6 +157,12 @@ class Navigator {
   std::optional<ItineraryFollower> follower_;
   std::optional<PlaceEntry> entry_;  // into the destination place
   std::optional<PlaceEntry> exit_;   // out of the place the car stands in
+  struct Leaving {
+    Place place;        // the car stands in it
+    Pose2 parked;       // where, when the drive was given
+    double since;       // the first cycle without a way out (-1: none yet)
+  };
+  std::optional<Leaving> leaving_;
   PlanGoal final_;
   NavPhase phase_ = NavPhase::kIdle;
   bool stopped_ = false;
