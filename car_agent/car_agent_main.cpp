@@ -39,6 +39,7 @@ struct Options {
   double laser_timeout_s = 1.0;
   double max_position_sigma_m = 0.5;
   double status_period_s = 0.1;
+  double corridor_m = 0.0;  // NavigatorConfig::corridor_half_width_m
   std::optional<std::string> map;
 };
 
@@ -200,7 +201,9 @@ class CarNode {
       pc.max_nodes = 0;
       pc.max_wall_s = 0.8 * o_.cycle_s;
     }
-    navigator_ = std::make_unique<Navigator>(model_, *future_, pc);
+    NavigatorConfig nc;
+    nc.corridor_half_width_m = o_.corridor_m;
+    navigator_ = std::make_unique<Navigator>(model_, *future_, pc, nc);
     spdlog::info("{}: premises '{}' ({} places)", o_.id, premises_->id, premises_->places.size());
   }
 
@@ -626,6 +629,9 @@ int run(int argc, char** argv) {
                 "10");
   cli.addOption("laser-timeout", "S", "with no laser scan this long, stop", "1");
   cli.addOption("max-position-sigma", "M", "stop when the position's standard deviation exceeds this", "0.5");
+  cli.addOption("corridor", "M",
+                "along an aisle, keep the rear axle within this of the itinerary, or come no farther from it (0: off)",
+                "0");
   cli.addOption("map", "FILE", "use this premises map instead of waiting for the server's (avp/premises)");
   cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
   dds::addParticipantOptions(cli);
@@ -654,6 +660,8 @@ int run(int argc, char** argv) {
     if (!(o.server_timeout_s > 0) || !(o.laser_timeout_s > 0) || !(o.max_position_sigma_m > 0)) {
       throw std::invalid_argument("--server-timeout, --laser-timeout and --max-position-sigma must be > 0");
     }
+    o.corridor_m = valueOrThrow(cli.number("corridor"));
+    if (!(o.corridor_m >= 0.0 && o.corridor_m <= 20.0)) throw std::invalid_argument("--corridor must be in 0..20 m");
     o.map = cli.value("map");
     auto participant = valueOrThrow(dds::Participant::create(valueOrThrow(dds::participantOptionsFrom(cli, o.id))));
     CarNode node(o, *participant);

@@ -132,6 +132,10 @@ target_compile_definitions(avp_car_process_tests PRIVATE
   AVP_WORLD="$<TARGET_FILE:avp_world>")
 add_dependencies(avp_car_process_tests car_agent parking_server avp_world)
 gtest_discover_tests(avp_car_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds)
+# A bad option is refused with what is wrong, before any DDS is set up.
+add_test(NAME car_agent.a_corridor_out_of_range_is_refused COMMAND car_agent --id car-1 --corridor -1)
+set_tests_properties(car_agent.a_corridor_out_of_range_is_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "--corridor must be in 0\\.\\.20 m")
 if(TARGET bof_bench)
   add_test(NAME bench.bof_bench_runs COMMAND bof_bench --benchmark_min_time=0.01 --benchmark_filter=/66000)
   set_tests_properties(bench.bof_bench_runs PROPERTIES PASS_REGULAR_EXPRESSION "ns_per_cell")
