@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -88,9 +89,9 @@ void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>
     }
   }
   // Walkers do not yield to moving cars (unless configured), but nobody walks
-  // into a car: they wait, and give up after a while. (Walking into a car's
-  // flank as it crept at 6 cm/s counted as the car's collision.) A car that
-  // drives into a walker still does.
+  // into a car: they wait, then walk round it, and give up after a while.
+  // (Walking into a car's flank as it crept at 6 cm/s counted as the car's
+  // collision.) A car that drives into a walker still does.
   for (const SceneBox& car : cars) {
     const double gap = distanceToBox(car.box, p.position);
     if (gap < config_.radius + 0.1 && gap < distanceToBox(car.box, start)) {
@@ -98,11 +99,50 @@ void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>
       p.next = start_next;
       p.blocked_s += dt;
       p.velocity = Vec2::Zero();
+      if ((p.blocked_s >= config_.walk_round_after_s || p.rounding_s > 0.0) && walkRound(p, dt, car, cars)) {
+        p.rounding_s = 2.0;  // its corner passed, the walker's way may meet the car's end: on round it
+      }
       return;
     }
   }
   p.blocked_s = 0.0;
+  p.rounding_s = std::max(0.0, p.rounding_s - dt);
   p.velocity = (p.position - start) / dt;
+}
+
+bool PedestrianCrowd::walkRound(Pedestrian& p, double dt, const SceneBox& blocker,
+                                const std::vector<SceneBox>& cars) const {
+  // As people do round a car that stands in their way: along its sides
+  // (its axes: along a side the gap to it stays the same), toward the
+  // nearer end of the side they stand at and never back the way they came;
+  // never nearer any car than they may come, and in free space. (Waiting at
+  // its bumper until they gave up, a stream of walkers, each in its cover,
+  // held a car at the drop-off's exit for 100 s.)
+  if (p.next >= p.path.size()) return false;
+  const Vec2 to_next = p.path[p.next] - p.position;
+  if (to_next.norm() < 1e-9) return false;
+  const Vec2 heading = to_next.normalized();
+  const double h = blocker.box.pose().heading();
+  const Vec2 u(std::cos(h), std::sin(h)), v(-std::sin(h), std::cos(h));
+  const Vec2 from_middle = p.position - blocker.box.pose().translation();
+  std::vector<Vec2> ways{u, Vec2(-u), v, Vec2(-v)};
+  const auto preference = [&](const Vec2& d) { return d.dot(heading) + 0.5 * std::tanh(d.dot(from_middle)); };
+  std::sort(ways.begin(), ways.end(), [&](const Vec2& a, const Vec2& b) { return preference(a) > preference(b); });
+  const double step = p.speed * dt;
+  for (const Vec2& way : ways) {
+    if (way.dot(heading) < -0.5) continue;
+    const Vec2 q = p.position + step * way;
+    if (!planner_.isFree(q)) continue;
+    const bool clear = std::none_of(cars.begin(), cars.end(), [&](const SceneBox& car) {
+      const double after = distanceToBox(car.box, q);
+      return after < config_.radius + 0.1 && after < distanceToBox(car.box, p.position) - 1e-9;
+    });
+    if (!clear) continue;
+    p.velocity = (q - p.position) / dt;
+    p.position = q;
+    return true;
+  }
+  return false;
 }
 
 void PedestrianCrowd::step(double dt, const std::vector<SceneBox>& cars) {

@@ -124,6 +124,29 @@ TEST(Pedestrians, NobodyStepsIntoACarEvenACreepingOne) {
   EXPECT_LT(nearest, config.radius + 0.3) << "they did come up to it";
 }
 
+// A car stands across the walk from one goal to the other: the walkers wait
+// a moment at its side, walk round it and get there, never nearer it than
+// they may come. (They waited at its side until they gave up.)
+TEST(Pedestrians, WalkRoundACarStandingInTheirWay) {
+  const Vec2 a(20.0, 4.0), b(20.0, 16.0);
+  WalkPlanner planner(defaultMap(), {}, 0.25);
+  PedestrianConfig config;
+  config.count = 3;
+  config.pause_rate_hz = 0.0;
+  PedestrianCrowd crowd(config, planner, {{"a", a}, {"b", b}}, 11);
+  const OrientedBox box(Pose2(20.0, 10.0, 0.0), 4.5, 1.8);
+  const std::vector<SceneBox> cars{{"car", ShapeKind::kAvpCar, box, Vec2::Zero()}};
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int step = 0; step < 6000; ++step) {  // 60 s
+    crowd.step(0.01, cars);
+    for (const Pedestrian& p : crowd.pedestrians()) nearest = std::min(nearest, distanceToBox(box, p.position));
+  }
+  // 12 m each, 1.0-1.6 m/s, a few metres round the car: most of the 60 s is walking.
+  EXPECT_GE(crowd.arrived().size(), 6u);
+  EXPECT_GE(nearest, config.radius + 0.1 - 1e-9);
+  EXPECT_LT(nearest, config.radius + 0.3) << "they did come up to it";
+}
+
 TEST(Pedestrians, WalkBetweenParkedCarsToTheirDoors) {
   // With every place occupied the doors are only reachable through the gaps
   // between parked cars (0.7 m wide, 0.2 m once inflated by the walker's radius).

@@ -23,6 +23,8 @@ struct PedestrianConfig {
   bool yield_to_cars = false;  // by default they do not (the worst case)
   double yield_distance = 3.0; // m, when yielding: stop for a car this close ahead
   double give_up_s = 10.0;     // a walker blocked by a car this long goes away
+  // A walker blocked this long by a car standing in the way walks round it.
+  double walk_round_after_s = 1.0;
   // Nobody appears (starts at a goal) nearer a car than this: a walker that
   // appeared at the pick-up's waiting spot as a car drove into the zone was
   // walked into by it before anyone could have seen it. Those due wait.
@@ -48,12 +50,14 @@ struct Pedestrian {
   std::string goal;
   double pause_left = 0.0;     // s
   double blocked_s = 0.0;      // waiting for a car standing in the way
+  double rounding_s = 0.0;     // walking round one: blocked again within this, no waiting
 };
 
 // The walkers of the world. Each walks from a goal to another through free
 // space with noise and pauses, and ends there; a new one then starts, so that
 // the count stays the same. Walkers do not yield to moving cars unless
-// configured to (the worst case), but never step into a car: they wait.
+// configured to (the worst case), but never step into a car: they wait, then
+// walk round it along its side.
 class PedestrianCrowd {
  public:
   PedestrianCrowd(const PedestrianConfig& config, const WalkPlanner& planner, std::vector<PedestrianGoal> goals,
@@ -71,6 +75,8 @@ class PedestrianCrowd {
  private:
   bool spawn(const std::vector<SceneBox>& cars);
   void walk(Pedestrian& p, double dt, const std::vector<SceneBox>& cars);
+  // One step round `blocker`, a car in p's way; false when no side is free.
+  bool walkRound(Pedestrian& p, double dt, const SceneBox& blocker, const std::vector<SceneBox>& cars) const;
 
   PedestrianConfig config_;
   const WalkPlanner& planner_;
