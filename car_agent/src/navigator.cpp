@@ -90,7 +90,6 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
   entry_.reset();
   exit_.reset();
   exit_committed_ = false;
-  exit_cut_since_ = -1.0;
   leaving_.reset();
   itinerary_ = itinerary;
   if (from_place != nullptr && !itinerary.empty()) leaving_ = Leaving{*from_place, parked, -1.0};
@@ -124,42 +123,40 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     return;
   }
   if (phase_ == NavPhase::kLeaving) {
-    if (!exit_) {
-      // No way out kept the room (a car across the aisle still on its way
-      // into its place, someone at the bumper): planned again every cycle
-      // while the car stands, then the planner after `crowd_patience_s`.
-      // Left to it at once, a car backed out of A01 and on, in reverse, 10 m
-      // up the west aisle.
-      if (leaving_->since < 0.0) leaving_->since = now;
-      if (!planExit()) {
+    bool again = false;
+    if (exit_committed_ && !driver_->followingPath() && !nearlyOut(ego)) {
+      // Cut short (an emergency stop, an off-track restart, a stop order):
+      // planned again from where the car stands. Left to the planner half
+      // way out of A01, facing south-west, a car drove off into the open
+      // floor beyond the row's end; the one Reeds-Shepp path from there to
+      // the first way out's end met what stood by it for 30 s.
+      leaving_->parked = ego.pose();
+      exit_committed_ = false;
+      again = true;
+    }
+    if (!exit_committed_) {
+      // The way out with the most room from where the car stands, planned
+      // every cycle until one is free to drive; the planner after
+      // `crowd_patience_s` without. (Where none kept the room, a car across
+      // the aisle still on its way into its place, the planner at once
+      // backed a car out of A01 and on, in reverse, 10 m up the west aisle.)
+      if (planExit()) {
+        exit_committed_ = driver_->commitPath(exit_->manoeuvre.path, config_.manoeuvre_speed, ego, now, true);
+        if (again || leaving_->since >= 0.0) last_remedy_ = Remedy{now, "the way out, again", driver_->lastPathCheck()};
+      }
+      if (exit_committed_) {
+        leaving_->since = -1.0;
+      } else {
+        if (leaving_->since < 0.0) leaving_->since = now;
         if (now - leaving_->since < config_.crowd_patience_s) return;
         phase_ = NavPhase::kDriving;
       }
     }
-  }
-  if (phase_ == NavPhase::kLeaving) {
-    if (!exit_committed_) {
-      exit_committed_ = driver_->commitPath(exit_->manoeuvre.path, config_.manoeuvre_speed, ego, now, true);
-      if (!exit_committed_) return;  // stands in the place until the way out is free
-    } else if (!driver_->followingPath() && !nearlyOut(ego)) {
-      // Cut short (an emergency stop, an off-track restart, a stop order):
-      // the rest of the way out is a path too, from where the car stands.
-      // Left to the planner half way out of A01, facing south-west, a car
-      // drove off into the open floor beyond the row's end and took minutes
-      // to come back. After `crowd_patience_s` without it, the planner.
-      const auto rest = reedsShepp(ego.pose(), exit_->final_goal.pose, exit_->turning_radius, 0.25);
-      if (tryRemedy("the rest of the way out", rest.path, ego, now)) {
-        exit_cut_since_ = -1.0;
-      } else {
-        if (exit_cut_since_ < 0.0) exit_cut_since_ = now;
-        if (now - exit_cut_since_ < config_.crowd_patience_s) return;
-      }
-    }
-    if (driver_->followingPath()) {
+    if (phase_ == NavPhase::kLeaving) {
       driver_->cycle(ego, now, exit_->final_goal);
       if (driver_->followingPath() || !nearlyOut(ego)) return;
+      phase_ = NavPhase::kDriving;
     }
-    phase_ = NavPhase::kDriving;
   }
   if (entry_ && !entry_refreshed_ && !driver_->followingPath() &&
       (ego.pose().translation() - final_.pose.translation()).norm() < config_.refresh_within_m) {

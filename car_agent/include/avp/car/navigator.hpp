@@ -160,14 +160,13 @@ class Navigator {
   struct Leaving {
     Place place;        // the car stands in it
     Pose2 parked;       // where, when the drive was given
-    double since;       // the first cycle without a way out (-1: none yet)
+    double since;       // since when it has stood without a way out it could drive (-1: it has one)
   };
   std::optional<Leaving> leaving_;
   PlanGoal final_;
   NavPhase phase_ = NavPhase::kIdle;
   bool stopped_ = false;
   bool exit_committed_ = false;
-  double exit_cut_since_ = -1.0;  // since when the way out, cut short, has found no free path on (-1: it has)
   ProgressWatch to_place_;  // the distance to the place's goal
   int retries_ = 0;
   ProgressWatch along_;     // what is left of the itinerary
