@@ -1,5 +1,6 @@
 #include "avp/car/navigator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -101,8 +102,13 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
 
 bool Navigator::planExit() {
   if (leaving_) {
-    exit_ = planPlaceExit(leaving_->place, leaving_->parked, itinerary_.front().heading(), model_.params(),
-                          standingClearance(), config_.manoeuvre_min_room);
+    // No less room than the manoeuvres keep, nor (by more than a centimetre,
+    // sliding along it) than where the car stands: parked 0.02-0.04 m from
+    // what the laser saw beside it, a car found no way out at all.
+    const ClearanceAt clearance = standingClearance();
+    const double min_room = std::min(config_.manoeuvre_min_room, clearance(leaving_->parked) - 0.01);
+    exit_ = planPlaceExit(leaving_->place, leaving_->parked, itinerary_.front().heading(), model_.params(), clearance,
+                          min_room);
   }
   std::vector<Pose2> points = itinerary_;
   if (exit_) points.insert(points.begin(), exit_->final_goal.pose);
@@ -141,7 +147,14 @@ void Navigator::cycle(const VehicleState& ego, double now) {
       // the aisle still on its way into its place, the planner at once
       // backed a car out of A01 and on, in reverse, 10 m up the west aisle.)
       if (planExit()) {
-        exit_committed_ = driver_->commitPath(exit_->manoeuvre.path, config_.manoeuvre_speed, ego, now, true);
+        // Slower where the way out has less room than the speed's margin
+        // (0.08 m per m/s): at 0.5 m/s a car 0.02 m from its neighbour's
+        // side was refused every path out after a few centimetres.
+        double speed = config_.manoeuvre_speed;
+        if (future_.speedMargin() > 0.0) {
+          speed = std::clamp(0.9 * exit_->room / future_.speedMargin(), 0.1, config_.manoeuvre_speed);
+        }
+        exit_committed_ = driver_->commitPath(exit_->manoeuvre.path, speed, ego, now, true);
         if (again || leaving_->since >= 0.0) last_remedy_ = Remedy{now, "the way out, again", driver_->lastPathCheck()};
       }
       if (exit_committed_) {

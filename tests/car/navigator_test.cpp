@@ -371,6 +371,47 @@ TEST(Navigator, WaitsInThePlaceUntilAWayOutKeepsItsRoom) {
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
+// Parked in A01 with something the laser sees 0.02 m from the car's cover
+// beside it, to the east or to the west (less room than the 0.04 m the
+// manoeuvres keep): the car backs out straight before it turns, keeping no
+// less room than it has where it stands, and leaves at once. (Turning at
+// once and asked for 0.04 m everywhere, it found no way out at all and
+// stood until the planner took it.)
+TEST(Navigator, LeavesAPlaceItStandsTightInStraightFirst) {
+  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  const Place& place = *premises.findPlace("A01");
+  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
+  for (const double side : {1.0, -1.0}) {
+    SCOPED_TRACE(side > 0 ? "points to the east" : "points to the west");
+    Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0});
+    // A column of points beside the car, moved out until its cover is 0.02 m from them.
+    std::vector<Vec2> column;
+    for (double x = place.pose.x() + side * 1.0; std::abs(x - place.pose.x()) < 2.0; x += side * 0.005) {
+      column.clear();
+      for (double y = 0.8; y <= 5.0; y += 0.1) column.emplace_back(x, y);
+      loop.future->setOccupiedPoints(column, 0.05);
+      if (loop.future->staticClearance(parked) >= 0.02) break;
+    }
+    ASSERT_NEAR(loop.future->staticClearance(parked), 0.02, 0.005);
+    const Zone& zone = premises.pick_up;
+    loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone),
+                           zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place, parked);
+    double moved_at = NAN, driving_heading = NAN;
+    loop.watch = [&](const sim::SimCar& c) {
+      if (std::isnan(moved_at) && std::abs(c.state().speed) > 0.1) moved_at = toSeconds(loop.world.now());
+      if (std::isnan(driving_heading) && loop.navigator->phase() == NavPhase::kDriving) {
+        driving_heading = c.state().heading;
+      }
+    };
+    const bool arrived = loop.run(150.0);
+    const sim::SimCar& car = *loop.world.car("ego");
+    ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
+    EXPECT_LT(moved_at, 5.0);
+    EXPECT_LT(std::abs(normalizeAngle(driving_heading - M_PI)), 0.6) << "the planner took over at " << driving_heading;
+    EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+  }
+}
+
 // Parked tail first in A01 (as it backs in with A02 and B01 taken): out
 // forward, and on to the pick-up zone.
 TEST(Navigator, LeavesAPlaceItBackedIntoForward) {

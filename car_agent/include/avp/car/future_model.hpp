@@ -73,6 +73,7 @@ class FutureModel {
   // Tracking errors grow with speed: the cover grows by `per_mps` for every
   // m/s of the car's speed where a check is given one.
   void setSpeedMargin(double per_mps) { speed_margin_ = per_mps; }
+  double speedMargin() const { return speed_margin_; }
 
   // Perception's occupied points may be nearer than the cover's reach by
   // this much (m, 0 by default): where the car stands among them, it may
