@@ -104,7 +104,9 @@ bool Navigator::planExit() {
   if (leaving_) {
     // No less room than the manoeuvres keep, nor (by more than a centimetre,
     // sliding along it) than where the car stands: parked 0.02-0.04 m from
-    // what the laser saw beside it, a car found no way out at all.
+    // what the laser saw beside it, a car found no way out at all. (Below
+    // 0, within its own margins, planPlaceExit still takes only ways with
+    // room > 0: such a car finds none; notes of 2026-12-18.)
     const ClearanceAt clearance = standingClearance();
     const double min_room = std::min(config_.manoeuvre_min_room, clearance(leaving_->parked) - 0.01);
     exit_ = planPlaceExit(leaving_->place, leaving_->parked, itinerary_.front().heading(), model_.params(), clearance,

@@ -110,26 +110,31 @@ std::optional<PlaceEntry> planPlaceExit(const Place& place, const Pose2& parked,
   // straight, as a driver does, before it turns: turning at once swings its
   // end into what it stands beside.
   const double outward = std::cos(parked.heading() - place.pose.heading()) > 0.0 ? -1.0 : 1.0;
+  // Ends in the aisle, facing the way to leave.
+  std::vector<PlanGoal> ends;
+  for (double out : {2.5, 3.0, 3.5, 4.0}) {
+    for (double ahead : {1.0, 2.0, 3.0, 4.0}) {
+      const Vec2 at = (place.pose * Pose2(-(0.5 * place.length + out), 0.0, 0.0)).translation() + ahead * u;
+      PlanGoal goal;
+      goal.pose = Pose2(at.x(), at.y(), heading);
+      goal.heading_matters = true;
+      goal.tolerance_m = 0.5;
+      goal.tolerance_rad = 0.3;
+      ends.push_back(goal);
+    }
+  }
   Best best;
   for (double straight : {0.0, 1.0, 2.0, 3.0, 4.0, 5.0}) {
     std::vector<Pose2> first{parked};
     for (double d = 0.25; d < straight + 1e-9; d += 0.25) first.push_back(parked * Pose2(outward * d, 0.0, 0.0));
-    for (double out : {2.5, 3.0, 3.5, 4.0}) {
-      for (double ahead : {1.0, 2.0, 3.0, 4.0}) {
-        for (double k : {1.02, 1.2}) {
-          const Vec2 at = (place.pose * Pose2(-(0.5 * place.length + out), 0.0, 0.0)).translation() + ahead * u;
-          PlanGoal goal;
-          goal.pose = Pose2(at.x(), at.y(), heading);
-          goal.heading_matters = true;
-          goal.tolerance_m = 0.5;
-          goal.tolerance_rad = 0.3;
-          const double radius = k * params.minTurningRadius();
-          ParkingManoeuvre m = reedsShepp(first.back(), goal.pose, radius, 0.25);
-          m.path.insert(m.path.begin(), first.begin(), first.end() - 1);
-          m.start = parked;
-          m.length += straight;
-          best.consider(m, radius, goal, clearance, min_room);
-        }
+    for (const PlanGoal& goal : ends) {
+      for (double k : {1.02, 1.2}) {
+        const double radius = k * params.minTurningRadius();
+        ParkingManoeuvre m = reedsShepp(first.back(), goal.pose, radius, 0.25);
+        m.path.insert(m.path.begin(), first.begin(), first.end() - 1);
+        m.start = parked;
+        m.length += straight;
+        best.consider(m, radius, goal, clearance, min_room);
       }
     }
   }

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include <fmt/format.h>
 
@@ -93,8 +92,7 @@ void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>
   // (Walking into a car's flank as it crept at 6 cm/s counted as the car's
   // collision.) A car that drives into a walker still does.
   for (const SceneBox& car : cars) {
-    const double gap = distanceToBox(car.box, p.position);
-    if (gap < config_.radius + 0.1 && gap < distanceToBox(car.box, start)) {
+    if (stepsInto(car, start, p.position)) {
       p.position = start;
       p.next = start_next;
       p.blocked_s += dt;
@@ -108,6 +106,11 @@ void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>
   p.blocked_s = 0.0;
   p.rounding_s = std::max(0.0, p.rounding_s - dt);
   p.velocity = (p.position - start) / dt;
+}
+
+bool PedestrianCrowd::stepsInto(const SceneBox& car, const Vec2& from, const Vec2& to, double tolerance) const {
+  const double gap = distanceToBox(car.box, to);
+  return gap < config_.radius + 0.1 && gap < distanceToBox(car.box, from) - tolerance;
 }
 
 bool PedestrianCrowd::walkRound(Pedestrian& p, double dt, const SceneBox& blocker,
@@ -133,10 +136,9 @@ bool PedestrianCrowd::walkRound(Pedestrian& p, double dt, const SceneBox& blocke
     if (way.dot(heading) < -0.5) continue;
     const Vec2 q = p.position + step * way;
     if (!planner_.isFree(q)) continue;
-    const bool clear = std::none_of(cars.begin(), cars.end(), [&](const SceneBox& car) {
-      const double after = distanceToBox(car.box, q);
-      return after < config_.radius + 0.1 && after < distanceToBox(car.box, p.position) - 1e-9;
-    });
+    // (1e-9: along a side the gap stays the same but for rounding.)
+    const bool clear =
+        std::none_of(cars.begin(), cars.end(), [&](const SceneBox& car) { return stepsInto(car, p.position, q, 1e-9); });
     if (!clear) continue;
     p.velocity = (q - p.position) / dt;
     p.position = q;

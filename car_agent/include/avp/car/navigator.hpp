@@ -159,7 +159,9 @@ class Navigator {
   std::optional<PlaceEntry> exit_;   // out of the place the car stands in
   struct Leaving {
     Place place;        // the car stands in it
-    Pose2 parked;       // where, when the drive was given
+    // Where the way out starts: where the car stood when the drive was
+    // given, or when the way out was cut short.
+    Pose2 parked;
     double since;       // since when it has stood without a way out it could drive (-1: it has one)
   };
   std::optional<Leaving> leaving_;

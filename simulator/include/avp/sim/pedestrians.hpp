@@ -75,6 +75,9 @@ class PedestrianCrowd {
  private:
   bool spawn(const std::vector<SceneBox>& cars);
   void walk(Pedestrian& p, double dt, const std::vector<SceneBox>& cars);
+  // Whether a walker's step from `from` to `to` takes it nearer `car` than
+  // 0.1 m (nearer by more than `tolerance`): nobody steps into a car.
+  bool stepsInto(const SceneBox& car, const Vec2& from, const Vec2& to, double tolerance = 0.0) const;
   // One step round `blocker`, a car in p's way; false when no side is free.
   bool walkRound(Pedestrian& p, double dt, const SceneBox& blocker, const std::vector<SceneBox>& cars) const;
 
