@@ -286,21 +286,63 @@ std::vector<Pose2> fromA01ToThePickUp() {
   return itinerary;
 }
 
+// Out of A01 for the pick-up zone, as the car agent is sent there (the
+// server's itinerary, the zone's stop), from `parked`: nose in at the
+// place's stop, or backed in; with cars parked in `taken`. Records the car's
+// heading when the planner takes the drive over from the way out.
+struct OutOfA01 {
+  Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
+  const Place& place = *premises.findPlace("A01");
+  const Zone& zone = premises.pick_up;
+  Pose2 parked;
+  Loop loop;
+  double handover_heading = NAN;
+
+  explicit OutOfA01(bool tail_first = false, std::vector<std::string> taken = {})
+      : parked(tail_first ? VehicleParams{}.rearAxleFor(place.pose * Pose2(0.0, 0.0, M_PI)) * Pose2(0.5, 0.0, 0.0)
+                          : VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0)),
+        loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0}, {}, std::move(taken)) {}
+
+  void leave() {
+    loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone),
+                           zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place, parked);
+  }
+  // Loop::run, `also` called after every physics step too.
+  bool run(double limit_s, const std::function<void(const sim::SimCar&)>& also = {}) {
+    loop.watch = [&](const sim::SimCar& c) {
+      if (std::isnan(handover_heading) && loop.navigator->phase() == NavPhase::kDriving) {
+        handover_heading = c.state().heading;
+      }
+      if (also) also(c);
+    };
+    const bool arrived = loop.run(limit_s);
+    loop.watch = nullptr;
+    return arrived;
+  }
+  const VehicleState& car() const { return loop.world.car("ego")->state(); }
+  std::string where() const {
+    std::ostringstream out;
+    out << "at " << car().x << ", " << car().y << ", " << car().heading;
+    return out.str();
+  }
+  // The true middle in the zone, and no collision on the way.
+  void expectInTheZoneUnhurt() const {
+    EXPECT_TRUE(zone.area.contains(loop.world.car("ego")->footprint().pose().translation()));
+    EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+  }
+  // Facing down the aisle (pi) when the planner took over: the way out was driven.
+  void expectTheWayOutDriven() const {
+    EXPECT_LT(std::abs(normalizeAngle(handover_heading - M_PI)), 0.6) << "the planner took over at " << handover_heading;
+  }
+};
+
 // Out of A01 (nose in, next to the drop-off's corner) and round two corners
 // to the pick-up: the car stops with its true middle in the zone.
 TEST(Navigator, LeavesAPlaceForThePickUpZone) {
-  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
-  const Place& place = *premises.findPlace("A01");
-  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
-  Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0});
-  const Zone& zone = premises.pick_up;
-  loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5),
-                         &place, parked);
-  const bool arrived = loop.run(150.0);
-  const sim::SimCar& car = *loop.world.car("ego");
-  ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
-  EXPECT_TRUE(zone.area.contains(car.footprint().pose().translation()));
-  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+  OutOfA01 out;
+  out.leave();
+  ASSERT_TRUE(out.run(150.0)) << out.where();
+  out.expectInTheZoneUnhurt();
 }
 
 // Half way out of A01 the drive is stopped (an emergency stop, an order) and
@@ -309,31 +351,22 @@ TEST(Navigator, LeavesAPlaceForThePickUpZone) {
 // facing south-west, a car in the demo drove off into the open floor beyond
 // the row's end.)
 TEST(Navigator, DrivesTheRestOfAWayOutThatWasCutShort) {
-  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
-  const Place& place = *premises.findPlace("A01");
-  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
-  Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0});
-  const Zone& zone = premises.pick_up;
-  loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5),
-                         &place, parked);
-  double cut_heading = NAN, driving_heading = NAN;
-  loop.watch = [&](const sim::SimCar& car) {
+  OutOfA01 out;
+  out.leave();
+  double cut_heading = NAN;
+  const bool arrived = out.run(150.0, [&](const sim::SimCar& car) {
     const VehicleState s = car.state();
-    if (std::isnan(cut_heading) && (s.pose().translation() - parked.translation()).norm() > 1.5) {
+    if (std::isnan(cut_heading) && (s.pose().translation() - out.parked.translation()).norm() > 1.5) {
       cut_heading = s.heading;
-      loop.navigator->stop(s, toSeconds(loop.world.now()));
-      loop.navigator->resume();
+      out.loop.navigator->stop(s, toSeconds(out.loop.world.now()));
+      out.loop.navigator->resume();
     }
-    if (std::isnan(driving_heading) && loop.navigator->phase() == NavPhase::kDriving) driving_heading = s.heading;
-  };
-  const bool arrived = loop.run(150.0);
-  const sim::SimCar& car = *loop.world.car("ego");
-  ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
+  });
+  ASSERT_TRUE(arrived) << out.where();
   // Not vacuous: cut where the car was still turning out (down the aisle is pi).
   ASSERT_GT(std::abs(normalizeAngle(cut_heading - M_PI)), 1.0);
-  EXPECT_LT(std::abs(normalizeAngle(driving_heading - M_PI)), 0.6) << "the planner took over at " << driving_heading;
-  EXPECT_TRUE(zone.area.contains(car.footprint().pose().translation()));
-  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+  out.expectTheWayOutDriven();
+  out.expectInTheZoneUnhurt();
 }
 
 // No way out of A01 keeps its room (what the laser sees across the aisle,
@@ -342,33 +375,24 @@ TEST(Navigator, DrivesTheRestOfAWayOutThatWasCutShort) {
 // planner at once, a car in the demo backed out and on, in reverse, 10 m up
 // the west aisle.)
 TEST(Navigator, WaitsInThePlaceUntilAWayOutKeepsItsRoom) {
-  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
-  const Place& place = *premises.findPlace("A01");
-  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
-  Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0});
+  OutOfA01 out;
   std::vector<Vec2> across;
   for (double x = 8.0; x <= 24.0; x += 0.1) across.emplace_back(x, 7.0);
-  loop.future->setOccupiedPoints(across, 0.05);
-  const Zone& zone = premises.pick_up;
-  loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5),
-                         &place, parked);
-  ASSERT_FALSE(loop.run(10.0));
-  EXPECT_EQ(loop.navigator->phase(), NavPhase::kLeaving);
-  EXPECT_LT((loop.world.car("ego")->state().pose().translation() - parked.translation()).norm(), 0.05);
-  loop.future->setOccupiedPoints({}, 0.05);
-  double first_speed = 0.0, driving_heading = NAN;
-  loop.watch = [&](const sim::SimCar& c) {
+  out.loop.future->setOccupiedPoints(across, 0.05);
+  out.leave();
+  ASSERT_FALSE(out.loop.run(10.0));
+  EXPECT_EQ(out.loop.navigator->phase(), NavPhase::kLeaving);
+  EXPECT_LT((out.car().pose().translation() - out.parked.translation()).norm(), 0.05);
+  out.loop.future->setOccupiedPoints({}, 0.05);
+  double first_speed = 0.0;
+  const bool arrived = out.run(160.0, [&](const sim::SimCar& c) {
     if (first_speed == 0.0 && std::abs(c.state().speed) > 0.1) first_speed = c.state().speed;
-    if (std::isnan(driving_heading) && loop.navigator->phase() == NavPhase::kDriving) driving_heading = c.state().heading;
-  };
-  const bool arrived = loop.run(160.0);
-  const sim::SimCar& car = *loop.world.car("ego");
-  ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
+  });
+  ASSERT_TRUE(arrived) << out.where();
   // Out in reverse by the way out, facing down the aisle (pi) when the planner takes over.
   EXPECT_LT(first_speed, 0.0);
-  EXPECT_LT(std::abs(normalizeAngle(driving_heading - M_PI)), 0.6) << "the planner took over at " << driving_heading;
-  EXPECT_TRUE(zone.area.contains(car.footprint().pose().translation()));
-  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+  out.expectTheWayOutDriven();
+  out.expectInTheZoneUnhurt();
 }
 
 // Parked in A01 with something the laser sees 0.02 m from the car's cover
@@ -378,61 +402,44 @@ TEST(Navigator, WaitsInThePlaceUntilAWayOutKeepsItsRoom) {
 // once and asked for 0.04 m everywhere, it found no way out at all and
 // stood until the planner took it.)
 TEST(Navigator, LeavesAPlaceItStandsTightInStraightFirst) {
-  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
-  const Place& place = *premises.findPlace("A01");
-  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0);
   for (const double side : {1.0, -1.0}) {
     SCOPED_TRACE(side > 0 ? "points to the east" : "points to the west");
-    Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0});
+    OutOfA01 out;
     // A column of points beside the car, moved out until its cover is 0.02 m from them.
+    const double x0 = out.place.pose.x();
     std::vector<Vec2> column;
-    for (double x = place.pose.x() + side * 1.0; std::abs(x - place.pose.x()) < 2.0; x += side * 0.005) {
+    for (double x = x0 + side * 1.0; std::abs(x - x0) < 2.0; x += side * 0.005) {
       column.clear();
       for (double y = 0.8; y <= 5.0; y += 0.1) column.emplace_back(x, y);
-      loop.future->setOccupiedPoints(column, 0.05);
-      if (loop.future->staticClearance(parked) >= 0.02) break;
+      out.loop.future->setOccupiedPoints(column, 0.05);
+      if (out.loop.future->staticClearance(out.parked) >= 0.02) break;
     }
-    ASSERT_NEAR(loop.future->staticClearance(parked), 0.02, 0.005);
-    const Zone& zone = premises.pick_up;
-    loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone),
-                           zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place, parked);
-    double moved_at = NAN, driving_heading = NAN;
-    loop.watch = [&](const sim::SimCar& c) {
-      if (std::isnan(moved_at) && std::abs(c.state().speed) > 0.1) moved_at = toSeconds(loop.world.now());
-      if (std::isnan(driving_heading) && loop.navigator->phase() == NavPhase::kDriving) {
-        driving_heading = c.state().heading;
-      }
-    };
-    const bool arrived = loop.run(150.0);
-    const sim::SimCar& car = *loop.world.car("ego");
-    ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
+    ASSERT_NEAR(out.loop.future->staticClearance(out.parked), 0.02, 0.005);
+    out.leave();
+    double moved_at = NAN;
+    const bool arrived = out.run(150.0, [&](const sim::SimCar& c) {
+      if (std::isnan(moved_at) && std::abs(c.state().speed) > 0.1) moved_at = toSeconds(out.loop.world.now());
+    });
+    ASSERT_TRUE(arrived) << out.where();
     EXPECT_LT(moved_at, 5.0);
-    EXPECT_LT(std::abs(normalizeAngle(driving_heading - M_PI)), 0.6) << "the planner took over at " << driving_heading;
-    EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+    out.expectTheWayOutDriven();
+    EXPECT_TRUE(out.loop.world.collisionMonitor().collisions().empty());
   }
 }
 
 // Parked tail first in A01 (as it backs in with A02 and B01 taken): out
 // forward, and on to the pick-up zone.
 TEST(Navigator, LeavesAPlaceItBackedIntoForward) {
-  const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
-  const Place& place = *premises.findPlace("A01");
-  const Pose2 parked = VehicleParams{}.rearAxleFor(place.pose * Pose2(0.0, 0.0, M_PI)) * Pose2(0.5, 0.0, 0.0);
-  Loop loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0}, {}, {"A02", "B01"});
-  const Zone& zone = premises.pick_up;
-  loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone), zoneStop(zone, M_PI, loop.config.vehicle, 0.5),
-                         &place, parked);
-  ASSERT_EQ(loop.navigator->phase(), NavPhase::kLeaving);
+  OutOfA01 out(true, {"A02", "B01"});
+  out.leave();
+  ASSERT_EQ(out.loop.navigator->phase(), NavPhase::kLeaving);
   double first_speed = 0.0;
-  loop.watch = [&](const sim::SimCar& c) {
+  const bool arrived = out.run(150.0, [&](const sim::SimCar& c) {
     if (first_speed == 0.0 && std::abs(c.state().speed) > 0.1) first_speed = c.state().speed;
-  };
-  const bool arrived = loop.run(150.0);
-  const sim::SimCar& car = *loop.world.car("ego");
-  ASSERT_TRUE(arrived) << "at " << car.state().x << ", " << car.state().y << ", " << car.state().heading;
+  });
+  ASSERT_TRUE(arrived) << out.where();
   EXPECT_GT(first_speed, 0.0);  // out forward
-  EXPECT_TRUE(zone.area.contains(car.footprint().pose().translation()));
-  EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+  out.expectInTheZoneUnhurt();
 }
 
 // Facing the wrong way down aisle 1 with someone standing in an empty place

@@ -105,8 +105,15 @@ TEST(Pedestrians, NobodyAppearsNearACar) {
   EXPECT_GT(starts({}).near, 0);
 }
 
-TEST(Pedestrians, NobodyStepsIntoACarEvenACreepingOne) {
-  // The walk from one goal to the other crosses a car creeping at 6 cm/s.
+// Three walkers without pauses between (20, 4) and (20, 16) for `seconds`,
+// a car across their way at (20, 10) moving at `velocity`: the nearest any
+// came to it, and how many got where they were going.
+struct PastACar {
+  double nearest = std::numeric_limits<double>::infinity();
+  std::size_t arrived = 0;
+  double radius = 0.0;  // the walkers'
+};
+PastACar walkPastACar(const Vec2& velocity, double seconds) {
   const Vec2 a(20.0, 4.0), b(20.0, 16.0);
   WalkPlanner planner(defaultMap(), {}, 0.25);
   PedestrianConfig config;
@@ -114,37 +121,33 @@ TEST(Pedestrians, NobodyStepsIntoACarEvenACreepingOne) {
   config.pause_rate_hz = 0.0;
   PedestrianCrowd crowd(config, planner, {{"a", a}, {"b", b}}, 11);
   const OrientedBox box(Pose2(20.0, 10.0, 0.0), 4.5, 1.8);
-  const std::vector<SceneBox> cars{{"car", ShapeKind::kAvpCar, box, Vec2(0.06, 0.0)}};
-  double nearest = std::numeric_limits<double>::infinity();
-  for (int step = 0; step < 3000; ++step) {  // 30 s
+  const std::vector<SceneBox> cars{{"car", ShapeKind::kAvpCar, box, velocity}};
+  PastACar out;
+  out.radius = config.radius;
+  for (int step = 0; step < static_cast<int>(std::lround(seconds / 0.01)); ++step) {
     crowd.step(0.01, cars);
-    for (const Pedestrian& p : crowd.pedestrians()) nearest = std::min(nearest, distanceToBox(box, p.position));
+    for (const Pedestrian& p : crowd.pedestrians()) out.nearest = std::min(out.nearest, distanceToBox(box, p.position));
   }
-  EXPECT_GE(nearest, config.radius + 0.1 - 1e-9) << "they wait beside it";
-  EXPECT_LT(nearest, config.radius + 0.3) << "they did come up to it";
+  out.arrived = crowd.arrived().size();
+  return out;
+}
+
+TEST(Pedestrians, NobodyStepsIntoACarEvenACreepingOne) {
+  // The walk from one goal to the other crosses a car creeping at 6 cm/s.
+  const PastACar run = walkPastACar(Vec2(0.06, 0.0), 30.0);
+  EXPECT_GE(run.nearest, run.radius + 0.1 - 1e-9) << "they wait beside it";
+  EXPECT_LT(run.nearest, run.radius + 0.3) << "they did come up to it";
 }
 
 // A car stands across the walk from one goal to the other: the walkers wait
 // a moment at its side, walk round it and get there, never nearer it than
 // they may come. (They waited at its side until they gave up.)
 TEST(Pedestrians, WalkRoundACarStandingInTheirWay) {
-  const Vec2 a(20.0, 4.0), b(20.0, 16.0);
-  WalkPlanner planner(defaultMap(), {}, 0.25);
-  PedestrianConfig config;
-  config.count = 3;
-  config.pause_rate_hz = 0.0;
-  PedestrianCrowd crowd(config, planner, {{"a", a}, {"b", b}}, 11);
-  const OrientedBox box(Pose2(20.0, 10.0, 0.0), 4.5, 1.8);
-  const std::vector<SceneBox> cars{{"car", ShapeKind::kAvpCar, box, Vec2::Zero()}};
-  double nearest = std::numeric_limits<double>::infinity();
-  for (int step = 0; step < 6000; ++step) {  // 60 s
-    crowd.step(0.01, cars);
-    for (const Pedestrian& p : crowd.pedestrians()) nearest = std::min(nearest, distanceToBox(box, p.position));
-  }
+  const PastACar run = walkPastACar(Vec2::Zero(), 60.0);
   // 12 m each, 1.0-1.6 m/s, a few metres round the car: most of the 60 s is walking.
-  EXPECT_GE(crowd.arrived().size(), 6u);
-  EXPECT_GE(nearest, config.radius + 0.1 - 1e-9);
-  EXPECT_LT(nearest, config.radius + 0.3) << "they did come up to it";
+  EXPECT_GE(run.arrived, 6u);
+  EXPECT_GE(run.nearest, run.radius + 0.1 - 1e-9);
+  EXPECT_LT(run.nearest, run.radius + 0.3) << "they did come up to it";
 }
 
 TEST(Pedestrians, WalkBetweenParkedCarsToTheirDoors) {
