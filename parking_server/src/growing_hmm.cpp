@@ -220,6 +220,7 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
   m->prob.assign(m->goals() * E, config_.pseudo_count);
   m->next_hop.assign(m->goals() * S, MotionModel::kNone);
   m->flow.assign(m->goals() * S, Vec2::Zero());
+  m->onward.assign(m->goals() * E, 0.0);
   std::vector<double> best(S);
   for (std::uint32_t g = 0; g < m->goals(); ++g) {
     double* p = m->prob.data() + g * E;
@@ -240,6 +241,14 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
       }
     }
     for (std::uint32_t i = 0; i < S; ++i) {
+      // p holds count + alpha here: the counts alone, self-loop left out.
+      double moved = 0.0;
+      for (std::uint32_t k = m->first[i] + 1; k < m->first[i + 1]; ++k) moved += p[k] - config_.pseudo_count;
+      if (moved > 0.0) {
+        for (std::uint32_t k = m->first[i] + 1; k < m->first[i + 1]; ++k) {
+          m->onward[g * E + k] = (p[k] - config_.pseudo_count) / moved;
+        }
+      }
       const std::uint32_t j = m->next_hop[g * S + i];
       if (j != MotionModel::kNone && (m->centroid[j] - m->centroid[i]).norm() > 1e-9) {
         m->flow[g * S + i] = (m->centroid[j] - m->centroid[i]).normalized();

@@ -3,27 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sparse_accumulator.hpp"
+
 namespace avp::parking {
 
 namespace {
-
-// A dense (goal, state) accumulator reused across calls: touching a few
-// hundred of its G x S slots and clearing only those is far cheaper than a
-// map per step.
-struct Accumulator {
-  std::vector<double> mass;
-  std::vector<std::uint32_t> touched;
-  void reset(std::size_t size) {
-    if (mass.size() < size) mass.assign(size, 0.0);
-    touched.clear();
-  }
-  void add(std::uint32_t key, double p) {
-    if (mass[key] == 0.0) touched.push_back(key);
-    mass[key] += p;
-  }
-};
-thread_local Accumulator accumulator;
-
+thread_local SparseAccumulator accumulator;
 }  // namespace
 
 MotionFilter::MotionFilter(std::shared_ptr<const MotionModel> model, MotionFilterConfig config)
@@ -124,7 +109,7 @@ void MotionFilter::restart(const Vec2& z) {
 void MotionFilter::stepExact(const Vec2& z) {
   const MotionModel& m = *model_;
   const std::size_t S = m.states();
-  Accumulator& acc = accumulator;
+  SparseAccumulator& acc = accumulator;
   acc.reset(m.goals() * S);
   for (const Hypothesis& h : hypotheses_) {
     const auto next = m.successors(h.state);
@@ -197,7 +182,7 @@ void MotionFilter::stepParticles(const Vec2& z) {
 void MotionFilter::summariseParticles() {
   const MotionModel& m = *model_;
   const std::size_t S = m.states();
-  Accumulator& acc = accumulator;
+  SparseAccumulator& acc = accumulator;
   acc.reset(m.goals() * S);
   const double share = 1.0 / static_cast<double>(particles_.size());
   for (const Particle& q : particles_) acc.add(static_cast<std::uint32_t>(q.goal * S + q.state), share);

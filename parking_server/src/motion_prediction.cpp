@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "avp/geometry/polyline.hpp"
+#include "sparse_accumulator.hpp"
 
 namespace avp::parking {
 
@@ -25,15 +26,16 @@ double recentSpeed(std::span<const Vec2> z, const MotionPredictionConfig& config
 
 namespace {
 
-// A route from the object, and whether it goes on straight past its end.
+thread_local SparseAccumulator accumulator;
+
+// A route from the object; past its end it goes on straight.
 struct Route {
   Polyline line;
-  bool open_end = false;
   Vec2 heading = Vec2::Zero();
   Vec2 first_metre = Vec2::Zero();  // where the route is 1 m on, before smoothing, from its start
 
   Vec2 at(double distance) const {
-    if (!open_end || distance <= line.length()) return line.pointAt(distance);
+    if (distance <= line.length()) return line.pointAt(distance);
     return line.points().back() + (distance - line.length()) * heading;
   }
 };
@@ -60,39 +62,58 @@ std::vector<Vec2> smooth(const Polyline& raw, const MotionPredictionConfig& conf
   return even;
 }
 
+// Where walkers bound for the hypothesis' goal went on from its state: the
+// mean position of where they were after 1, 2, 3 ... moves, the learnt
+// onward shares propagated from the state (self-loops left out: the model
+// says where, not when), moved onto the object (its offset from the state's
+// centroid is carried along). Where the walkers split (round both sides of
+// a pillar, across a wide aisle) the mean keeps to the middle instead of
+// taking one branch and zigzagging from one side to the other with it, as
+// the chain of strongest successors did. The route ends where fewer than
+// kMinOnward of the walkers went on.
 Route routeOf(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec2& z, const Vec2& direction,
               double needed, const MotionPredictionConfig& config) {
+  constexpr double kMinOnward = 0.05;
+  constexpr double kNegligible = 1e-4;  // of the mass: a state this light is dropped
+  constexpr int kMaxMoves = 128;
+  SparseAccumulator& acc = accumulator;
   std::vector<Vec2> points{z};
   const Vec2 offset = z - m.centroid[h.state];
-  const std::size_t S = m.states();
-  std::uint32_t state = h.state;
-  std::vector<std::uint32_t> visited{state};
+  std::vector<std::pair<std::uint32_t, double>> mass{{h.state, 1.0}};
   double length = 0.0;
-  bool ended = false;
-  while (length < needed && visited.size() < 128) {
-    const std::uint32_t j = m.next_hop[h.goal * S + state];
-    if (j == MotionModel::kNone) {
-      ended = true;
-      break;
+  for (int move = 0; move < kMaxMoves && length < needed; ++move) {
+    acc.reset(m.states());
+    for (const auto& [i, p] : mass) {
+      const auto next = m.successors(i);
+      const auto share = m.onwardRow(h.goal, i);
+      for (std::size_t k = 1; k < next.size(); ++k) {
+        if (share[k] > 0.0) acc.add(next[k], p * share[k]);
+      }
     }
-    if (std::find(visited.begin(), visited.end(), j) != visited.end()) break;
-    visited.push_back(j);
-    points.push_back(m.centroid[j] + offset);
+    double onward = 0.0;
+    for (std::uint32_t j : acc.touched) onward += acc.mass[j];
+    if (onward < kMinOnward) break;
+    mass.clear();
+    Vec2 mean = Vec2::Zero();
+    double kept = 0.0;
+    for (std::uint32_t j : acc.touched) {
+      const double p = acc.mass[j];
+      acc.mass[j] = 0.0;
+      if (p < kNegligible * onward) continue;
+      mass.emplace_back(j, p);
+      mean += p * m.centroid[j];
+      kept += p;
+    }
+    for (auto& e : mass) e.second /= kept;
+    points.push_back(mean / kept + offset);
     length += (points.back() - points[points.size() - 2]).norm();
-    state = j;
   }
+  for (std::uint32_t j : acc.touched) acc.mass[j] = 0.0;
   const Polyline raw(std::move(points));
   Route r{Polyline(smooth(raw, config))};
   r.first_metre = raw.pointAt(1.0) - z;
   const auto& smoothed = r.line.points();
-  if (ended && (smoothed.back() - m.goal_centre[h.goal]).norm() <= config.goal_reach_m) return r;
-  // Not at its goal and nothing learnt beyond: straight on.
-  r.open_end = true;
-  if (smoothed.size() >= 2) {
-    r.heading = (smoothed.back() - smoothed[smoothed.size() - 2]).normalized();
-  } else {
-    r.heading = direction;
-  }
+  r.heading = smoothed.size() >= 2 ? Vec2((smoothed.back() - smoothed[smoothed.size() - 2]).normalized()) : direction;
   return r;
 }
 
@@ -149,7 +170,7 @@ std::vector<PredictedPoint> predictMotion(const MotionFilter& filter, const Moti
     model_weight += routes.back().first;
   }
   if (const double rest = std::max(0.0, taken - model_weight); rest > 0.0 || routes.empty()) {
-    routes.emplace_back(routes.empty() ? 1.0 : rest, Route{Polyline({here}), true, direction});
+    routes.emplace_back(routes.empty() ? 1.0 : rest, Route{Polyline({here}), direction});
   }
   taken = 0.0;
   for (const auto& r : routes) taken += r.first;

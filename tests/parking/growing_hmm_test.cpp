@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -298,6 +299,62 @@ TEST(MotionPrediction, FollowsTheLearntTurnWhereConstantVelocityGoesStraight) {
   EXPECT_GT(ahead[9].mean.y(), 1.5);
   EXPECT_LT((ahead[9].mean - truth).norm(), 0.3 * (straight - truth).norm());
   EXPECT_GT(ahead[9].spread, ahead[0].spread);
+}
+
+TEST(MotionPrediction, WhereWalkersSplitRoundAPillarTheRouteIsTheirMeanPath) {
+  // From (0, 0) east to (24, 0), round a pillar at (12, 0): two walkers in
+  // three north of it (y = +1.5 from x = 9 to 15), one south (y = -1.5),
+  // 0.5 s apart at 1.2 m/s, all bound for the same end.
+  const auto walk = [](double side) {
+    std::vector<Vec2> out;
+    for (double x = 0; x <= 24.0 + 1e-9; x += 0.6) {
+      const double bulge = std::clamp(1.0 - (std::abs(x - 12.0) - 3.0) / 2.0, 0.0, 1.0);  // 1 within 3 m, 0 beyond 5 m
+      out.emplace_back(x, side * 1.5 * bulge);
+    }
+    return out;
+  };
+  GrowingHmm hmm;
+  for (int k = 0; k < 45; ++k) hmm.learn(walk(k % 3 == 2 ? -1.0 : 1.0));
+  ASSERT_EQ(hmm.goals().nodes().size(), 1u);
+  MotionFilter filter(hmm.model());
+  std::size_t k = 0;
+  const auto straight = walk(0.0);
+  for (; straight[k].x() < 6.0 - 1e-9; ++k) filter.observe(straight[k]);
+  // Observed up to x = 5.4; 5 s on is x = 11.4, beside the pillar, where the
+  // walkers were at y = +1.5 (2/3) and -1.5 (1/3): their mean is +0.5. The
+  // strongest successor at each state takes the north side (y = +1.5).
+  const auto ahead = predictMotion(filter);
+  ASSERT_EQ(ahead.size(), 10u);
+  EXPECT_NEAR(ahead[9].mean.x(), 11.4, 0.6) << ahead[9].mean.transpose();
+  EXPECT_NEAR(ahead[9].mean.y(), 0.5, 0.35) << ahead[9].mean.transpose();
+}
+
+TEST(MotionPrediction, AWalkerGoesOnPastItsGoalUntilItIsSeenToStop) {
+  // Walks east from (0, 0) that end at (12, 0): the goal.
+  const auto walk = [](double lateral) {
+    std::vector<Vec2> out;
+    for (double x = 0; x <= 12.0 + 1e-9; x += 0.6) out.emplace_back(x, lateral);
+    return out;
+  };
+  GrowingHmm hmm;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> lateral(-0.2, 0.2);
+  for (int k = 0; k < 30; ++k) hmm.learn(walk(lateral(rng)));
+  MotionFilter walking(hmm.model());
+  const auto w = walk(0.0);
+  for (std::size_t k = 0; k < 15; ++k) walking.observe(w[k]);  // up to x = 8.4
+  // Still walking at 1.2 m/s, 3.6 m before the goal: in 5 s it is 6 m on,
+  // past where the learnt walks end (a route stopped at the goal would put
+  // it at x <= 12, 2.4 m behind).
+  const auto ahead = predictMotion(walking);
+  ASSERT_EQ(ahead.size(), 10u);
+  EXPECT_NEAR(ahead[9].mean.x(), 14.4, 0.5) << ahead[9].mean.transpose();
+  EXPECT_NEAR(ahead[9].mean.y(), 0.0, 0.3);
+  // One that has stood at the goal for 4 s is predicted to stay there.
+  MotionFilter stopped(hmm.model());
+  for (const Vec2& z : w) stopped.observe(z);
+  for (int k = 0; k < 8; ++k) stopped.observe(w.back());
+  for (const auto& p : predictMotion(stopped)) EXPECT_LT((p.mean - w.back()).norm(), 0.05) << p.mean.transpose();
 }
 
 TEST(MotionPrediction, WhereTheModelKnowsNothingItIsConstantVelocity) {

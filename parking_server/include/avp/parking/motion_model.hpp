@@ -23,13 +23,19 @@ struct MotionModel {
   std::vector<std::uint32_t> first, succ;
   // prob[g * succ.size() + k]: P(succ[k] | goal g, its row's state).
   std::vector<double> prob;
-  // Where walkers bound for g went next from state i, never i itself:
+  // Where most walkers bound for g went next from state i, never i itself
+  // (what the filter's direction of flow below is taken from):
   // next_hop[g * states + i], or kNone where no learnt walker went on.
   static constexpr std::uint32_t kNone = 0xffffffffu;
   std::vector<std::uint32_t> next_hop;
   // The unit direction from state i to next_hop (zero where there is none):
   // which way the walkers bound for g went there.
   std::vector<Vec2> flow;
+  // How the walkers bound for g who moved on from a state shared out among
+  // its successors (the state itself, first in its row, never):
+  // onward[g * succ.size() + k], summing to 1 over a row, or all 0 where no
+  // learnt walker went on. Predicted routes follow these.
+  std::vector<double> onward;
   // A coarse grid of states for the states near a point.
   Vec2 grid_origin = Vec2::Zero();
   double grid_cell = 2.0;
@@ -44,6 +50,9 @@ struct MotionModel {
   }
   std::span<const double> row(std::uint32_t goal, std::uint32_t i) const {
     return {prob.data() + goal * succ.size() + first[i], first[i + 1] - first[i]};
+  }
+  std::span<const double> onwardRow(std::uint32_t goal, std::uint32_t i) const {
+    return {onward.data() + goal * succ.size() + first[i], first[i + 1] - first[i]};
   }
   double emission(std::uint32_t i, const Vec2& z) const;
   // States whose emission at z is not negligible (within `radius`); the

@@ -16,7 +16,6 @@ struct MotionPredictionConfig {
   std::size_t max_hypotheses = 64;
   double smoothing_m = 1.0;     // m along a route: its smoothing kernel's standard deviation (0: none)
   double smoothing_spacing_m = 0.5;
-  double goal_reach_m = 3.0;    // a route that ends this near its goal ends there (the object stops)
   double direction_kappa = 4.0; // a route heading off the object's motion by angle counts exp(kappa (cos - 1))
   double spread_growth = 0.1;   // m per s of doubt on top of the mixture's scatter
 };
@@ -27,16 +26,18 @@ struct PredictedPoint {
 };
 
 // Where the object will be every step_s up to steps * step_s. Each (goal,
-// state) hypothesis of the filter is a route: the chain of states that the
-// walkers bound for that goal went through next (the transition matrix's
-// strongest non-self successor: the model says where, not when), moved onto
-// the object (its offset from its state's centroid is carried along) and
+// state) hypothesis of the filter is a route: the mean path of the walkers
+// bound for that goal who went on from that state (the learnt transitions
+// without their self-loops: the model says where, not when), moved onto the
+// object (its offset from its state's centroid is carried along) and
 // smoothed, travelled at the object's own recent speed — the self-loops'
 // dwell times would spread the mass of a walker who keeps going and make it
-// lag. A route that heads away from the object's motion counts less, and so
-// does the whole model where the object is far from every state it knows;
-// what they lose goes to constant velocity, the mixture's last component. A
-// route the model cannot continue short of its goal goes on straight. The
+// lag. Past its end a route goes on straight, at its goal too: a walker who
+// stops there is seen to slow down, and its own speed brings the prediction
+// to rest (predicting a stop it does not make would put it behind). A route
+// that heads away from the object's motion counts less, and so does the
+// whole model where the object is far from every state it knows; what they
+// lose goes to constant velocity, the mixture's last component. The
 // prediction is the mixture's mean with its spread.
 std::vector<PredictedPoint> predictMotion(const MotionFilter& filter, const MotionPredictionConfig& config = {});
 
