@@ -318,12 +318,15 @@ class WorldNode {
   void printProgress() const {
     std::string cars;
     for (const SimCar& c : world_.cars()) {
-      // Parked (at rest in a place long enough), or nearly in one (the whole
-      // body within 0.6 m of its lines).
+      // Parked (at rest long enough with its centre in a place), and/or
+      // nearly in one (the whole body within 0.6 m of its lines); parked
+      // with the body out of those lines is said, for it is half in the
+      // aisle.
       std::string where;
+      const auto in = world_.placeHolding(c.footprint(), 0.6);
       if (const auto parked = world_.parkedPlace(c.id())) {
-        where = " parked in " + *parked;
-      } else if (const auto in = world_.placeHolding(c.footprint(), 0.6)) {
+        where = " parked in " + *parked + (in == parked ? "" : " (body out of its lines)");
+      } else if (in) {
         where = " in " + *in;
       }
       cars += fmt::format("  {} ({:.1f}, {:.1f}) {:.1f} m/s{}{}", c.id(), c.state().x, c.state().y, c.state().speed,

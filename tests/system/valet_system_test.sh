@@ -67,22 +67,27 @@ await_progress() {
   fail "'$pattern' not seen in $limit s"
 }
 
-# Waits (up to $2 wall seconds) until car $1 manoeuvres with its whole body
+# Waits (up to $2 wall seconds) until car $1 moves with its whole body
 # within 0.6 m of the place it was given (the world's progress: its line
-# says "in PLACE", the referee's table "MANOEUVRING PLACE").
+# says "in PLACE" or, at rest, "parked in PLACE" without "(body out of its
+# lines)"; the referee's table "MANOEUVRING PLACE"), or, when it said PARKED
+# before it was seen so (it can square up and say PARKED within the second
+# between two progress lines), as it drives out of it when summoned
+# ("DRIVING PLACE" after "PARKED").
 await_in_own_place() {
   local car=$1 limit=$2
   for ((i = 0; i < limit * 10; ++i)); do
     awk -v car="$car" '
       /^t=/ { inside = ""
-              if (match($0, car " \\([^)]*\\) -?[0-9.]+ m/s in [A-Z0-9]+")) {
+              if (match($0, car " \\([^)]*\\) -?[0-9.]+ m/s (parked )?in [A-Z0-9]+") &&
+                  substr($0, RSTART + RLENGTH, 6) != " (body") {
                 n = split(substr($0, RSTART, RLENGTH), w, " "); inside = w[n] } }
-      $1 == car && $2 == "MANOEUVRING" && inside != "" && $3 == inside { found = 1; exit }
+      $1 == car && $2 == "PARKED" { parked = 1 }
+      $1 == car && ($2 == "MANOEUVRING" || ($2 == "DRIVING" && parked)) && inside != "" && $3 == inside { found = 1; exit }
       END { exit !found }' "$work/world.out" 2>/dev/null && return 0
-    grep -qE "^  $car +PARKED" "$work/world.out" 2>/dev/null && fail "$car parked before it was seen inside its place"
     sleep 0.1
   done
-  fail "$car was not seen manoeuvring inside its place in $limit s"
+  fail "$car was not seen inside its place, driving into it or out of it, in $limit s"
 }
 
 pid_of() { awk -v n="$1" '$1 == n { print $2 }' "$logs/pids" | tail -1; }
@@ -124,12 +129,12 @@ case "$mode" in
     ;;
 
   kill-car)
-    # Killed as it drives into its place, its whole body within 0.6 m of
-    # the place's lines: it stands there like a badly parked car. Killed
-    # where it first drives (at the drop-off's exit, or backing out across
-    # the aisle from other places) it walls the others in, and nothing gets
-    # past that but a tow truck: in one run the next car could not even
-    # arrive.
+    # Killed as it drives into its place (or out of it), its whole body
+    # within 0.6 m of the place's lines: it stands there like a badly
+    # parked car. Killed where it first drives (at the drop-off's exit, or
+    # backing out across the aisle from other places) it walls the others
+    # in, and nothing gets past that but a tow truck: in one run the next
+    # car could not even arrive.
     world_args+=(--progress 1)
     run_system &
     runner=$!
@@ -145,7 +150,7 @@ case "$mode" in
     kill -CONT "$world"
     status=0
     wait "$runner" || status=$?
-    grep -qE "car-2 \([^)]*\) -?0\.0 m/s( (parked )?in [A-Z0-9]+)? \[no command\]" "$work/world.out" ||
+    grep -qE "car-2 \([^)]*\) -?0\.0 m/s( (parked )?in [A-Z0-9]+( \(body out of its lines\))?)? \[no command\]" "$work/world.out" ||
       fail "car-2 was not seen standing on its command timeout"
     grep -qi "car-2.*unresponsive\|unresponsive.*car-2" "$logs/parking_server.log" ||
       fail "the server did not mark car-2 unresponsive"
