@@ -28,14 +28,15 @@ namespace {
 
 thread_local SparseAccumulator accumulator;
 
-// A route from the object; past its end it goes on straight.
+// A route from the object, and whether it goes on straight past its end.
 struct Route {
   Polyline line;
+  bool open_end = false;
   Vec2 heading = Vec2::Zero();
   Vec2 first_metre = Vec2::Zero();  // where the route is 1 m on, before smoothing, from its start
 
   Vec2 at(double distance) const {
-    if (distance <= line.length()) return line.pointAt(distance);
+    if (!open_end || distance <= line.length()) return line.pointAt(distance);
     return line.points().back() + (distance - line.length()) * heading;
   }
 };
@@ -81,6 +82,7 @@ Route routeOf(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec
   const Vec2 offset = z - m.centroid[h.state];
   std::vector<std::pair<std::uint32_t, double>> mass{{h.state, 1.0}};
   double length = 0.0;
+  bool ended = false;
   for (int move = 0; move < kMaxMoves && length < needed; ++move) {
     acc.reset(m.states());
     for (const auto& [i, p] : mass) {
@@ -92,7 +94,10 @@ Route routeOf(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec
     }
     double onward = 0.0;
     for (std::uint32_t j : acc.touched) onward += acc.mass[j];
-    if (onward < kMinOnward) break;
+    if (onward < kMinOnward) {
+      ended = true;
+      break;
+    }
     mass.clear();
     Vec2 mean = Vec2::Zero();
     double kept = 0.0;
@@ -113,6 +118,17 @@ Route routeOf(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec
   Route r{Polyline(smooth(raw, config))};
   r.first_metre = raw.pointAt(1.0) - z;
   const auto& smoothed = r.line.points();
+  // Where the walkers stopped, at the goal: the object stops there too.
+  // (Going on straight instead scores better in motion_eval, whose walks
+  // pass through other walkers' goals and are scored only while they walk
+  // on: plaza ADE 3 / 5 s 0.445 / 0.747 m against 0.462 / 0.770. But a
+  // walker who stops at its goal, a car door or the pick-up zone, would be
+  // predicted walking on for seconds after, until its speed over the last
+  // 4 s fell, and the cars take the car park's predictions over what their
+  // own laser makes of a tracked walker.)
+  if (ended && (smoothed.back() - m.goal_centre[h.goal]).norm() <= config.goal_reach_m) return r;
+  // Not at its goal and nothing learnt beyond: straight on.
+  r.open_end = true;
   r.heading = smoothed.size() >= 2 ? Vec2((smoothed.back() - smoothed[smoothed.size() - 2]).normalized()) : direction;
   return r;
 }
@@ -170,7 +186,7 @@ std::vector<PredictedPoint> predictMotion(const MotionFilter& filter, const Moti
     model_weight += routes.back().first;
   }
   if (const double rest = std::max(0.0, taken - model_weight); rest > 0.0 || routes.empty()) {
-    routes.emplace_back(routes.empty() ? 1.0 : rest, Route{Polyline({here}), direction});
+    routes.emplace_back(routes.empty() ? 1.0 : rest, Route{Polyline({here}), true, direction});
   }
   taken = 0.0;
   for (const auto& r : routes) taken += r.first;

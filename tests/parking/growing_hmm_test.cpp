@@ -329,7 +329,7 @@ TEST(MotionPrediction, WhereWalkersSplitRoundAPillarTheRouteIsTheirMeanPath) {
   EXPECT_NEAR(ahead[9].mean.y(), 0.5, 0.35) << ahead[9].mean.transpose();
 }
 
-TEST(MotionPrediction, AWalkerGoesOnPastItsGoalUntilItIsSeenToStop) {
+TEST(MotionPrediction, AWalkerIsPredictedToStopWhereTheWalkersBoundForItsGoalStopped) {
   // Walks east from (0, 0) that end at (12, 0): the goal.
   const auto walk = [](double lateral) {
     std::vector<Vec2> out;
@@ -343,13 +343,14 @@ TEST(MotionPrediction, AWalkerGoesOnPastItsGoalUntilItIsSeenToStop) {
   MotionFilter walking(hmm.model());
   const auto w = walk(0.0);
   for (std::size_t k = 0; k < 15; ++k) walking.observe(w[k]);  // up to x = 8.4
-  // Still walking at 1.2 m/s, 3.6 m before the goal: in 5 s it is 6 m on,
-  // past where the learnt walks end (a route stopped at the goal would put
-  // it at x <= 12, 2.4 m behind).
+  // Still walking at 1.2 m/s, 3.6 m before the goal: it stops there (at the
+  // last state the walks went through, the smoothing a little short of it),
+  // not 6 m on at x = 14.4 as constant velocity has it.
   const auto ahead = predictMotion(walking);
   ASSERT_EQ(ahead.size(), 10u);
-  EXPECT_NEAR(ahead[9].mean.x(), 14.4, 0.5) << ahead[9].mean.transpose();
+  EXPECT_NEAR(ahead[9].mean.x(), 12.0, 0.8) << ahead[9].mean.transpose();
   EXPECT_NEAR(ahead[9].mean.y(), 0.0, 0.3);
+  EXPECT_LT((ahead[9].mean - ahead[8].mean).norm(), 0.05) << "at rest by 5 s";
   // One that has stood at the goal for 4 s is predicted to stay there.
   MotionFilter stopped(hmm.model());
   for (const Vec2& z : w) stopped.observe(z);

@@ -17,6 +17,7 @@ struct MotionPredictionConfig {
   double smoothing_m = 1.0;     // m along a route: its smoothing kernel's standard deviation (0: none)
   double smoothing_spacing_m = 0.5;
   double direction_kappa = 4.0; // a route heading off the object's motion by angle counts exp(kappa (cos - 1))
+  double goal_reach_m = 3.0;    // a route that ends this near its goal ends there (the object stops)
   double spread_growth = 0.1;   // m per s of doubt on top of the mixture's scatter
 };
 
@@ -32,9 +33,8 @@ struct PredictedPoint {
 // object (its offset from its state's centroid is carried along) and
 // smoothed, travelled at the object's own recent speed — the self-loops'
 // dwell times would spread the mass of a walker who keeps going and make it
-// lag. Past its end a route goes on straight, at its goal too: a walker who
-// stops there is seen to slow down, and its own speed brings the prediction
-// to rest (predicting a stop it does not make would put it behind). A route
+// lag. A route that ends at its goal (where the walkers stopped) ends there;
+// one the model cannot continue short of its goal goes on straight. A route
 // that heads away from the object's motion counts less, and so does the
 // whole model where the object is far from every state it knows; what they
 // lose goes to constant velocity, the mixture's last component. The
