@@ -323,6 +323,9 @@ class CarNode {
   void updateModelOfTheFuture(double t) {
     static_points_ = updateFutureModel(*future_, perception_, o_.id, params_, localisation_.pose(), t, others_status_,
                                        moving_objects_, {}, &blind_spot_, scan_seen_ ? &*scan_seen_ : nullptr);
+    const NavPhase phase = navigator_->phase();
+    updateFieldSlack(*future_, localisation_.pose(),
+                     phase == NavPhase::kArrived || (phase == NavPhase::kLeaving && std::abs(speed_) < 0.05));
   }
 
   void drive(std::uint64_t tick) {

@@ -86,7 +86,7 @@ double FutureModel::staticClearance(const Pose2& rear_axle) const {
 
 double FutureModel::staticClearanceWithSlack(const Pose2& rear_axle) const {
   // min(gap, points' gap + slack), the points searched only as far as they matter.
-  return lowerByPoints(rear_axle, fieldClearance(rear_axle) - static_slack_) + static_slack_;
+  return lowerByPoints(rear_axle, fieldClearance(rear_axle) + field_slack_ - static_slack_) + static_slack_;
 }
 
 double FutureModel::pointClearance(const Pose2& rear_axle) const {
@@ -107,7 +107,7 @@ double FutureModel::lowerByPoints(const Pose2& rear_axle, double gap) const {
 bool FutureModel::collidesStatic(const Pose2& rear_axle, double speed) const {
   const double extra = speed_margin_ * std::abs(speed);
   for (std::size_t i = 0; i < car_.centres.size(); ++i) {
-    if (field_.clearance(rear_axle.transformPoint(car_.centres[i])) <= car_.radii[i] + extra) return true;
+    if (field_.clearance(rear_axle.transformPoint(car_.centres[i])) <= car_.radii[i] + extra - field_slack_) return true;
   }
   for (std::size_t i = 0; i < car_.centres.size() && !buckets_.empty(); ++i) {
     const double reach = car_.radii[i] + point_radius_ + extra - static_slack_;

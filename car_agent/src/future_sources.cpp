@@ -119,4 +119,14 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   return n;
 }
 
+double updateFieldSlack(FutureModel& future, const Pose2& self, bool in_place) {
+  // 1 cm more than the overlap: the way out is checked with the speed's
+  // margin (0.08 m per m/s), 0.008 m at its least speed, which the first
+  // centimetres out would not make up.
+  const double overlap = -future.fieldClearance(self);
+  const double wanted = overlap > 0.0 ? overlap + 0.01 : 0.0;
+  if (in_place || wanted < future.fieldSlack()) future.setFieldSlack(wanted);
+  return future.fieldSlack();
+}
+
 }  // namespace avp::car

@@ -201,6 +201,32 @@ TEST(FutureSources, NoSlackForTheMapsWallsAndPillars) {
   EXPECT_EQ(future.staticClearanceWithSlack(self), future.staticClearance(self));
 }
 
+// The same pillar: a car in its place (parked, or standing to leave it) is
+// given the overlap, and 1 cm, as slack; a car that drives never gains any,
+// and keeps only what it still overlaps as it moves out.
+TEST(FutureSources, TheMapsSlackIsGivenOnlyInThePlaceAndOnlyShrinksElsewhere) {
+  const VehicleParams params;
+  const Polygon pillar({Vec2(21.0, 10.95), Vec2(21.4, 10.95), Vec2(21.4, 11.35), Vec2(21.0, 11.35)});
+  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {pillar}, 0.025),
+                     carCover(params, 0.04));
+  const Pose2 self(20.0, 10.0, 0.0);
+  const double overlap = -future.fieldClearance(self);
+  ASSERT_GT(overlap, 0.0);
+  EXPECT_EQ(updateFieldSlack(future, self, false), 0.0) << "driving: none";
+  EXPECT_NEAR(updateFieldSlack(future, self, true), overlap + 0.01, 1e-12);
+  EXPECT_FALSE(future.collidesStatic(self));
+  EXPECT_NEAR(future.staticClearanceWithSlack(self), 0.01, 1e-9);
+  EXPECT_TRUE(future.collidesStatic(Pose2(20.0, 10.05, 0.0))) << "0.05 m deeper";
+  // Moving out (away from the pillar), not in the place any more: it shrinks.
+  const Pose2 out(20.0, 9.9, 0.0);
+  const double left = std::max(0.0, -future.fieldClearance(out));
+  EXPECT_LT(left, overlap);
+  EXPECT_NEAR(updateFieldSlack(future, out, false), left > 0.0 ? left + 0.01 : 0.0, 1e-12);
+  // Back where it was, still driving: no more than it had.
+  EXPECT_NEAR(updateFieldSlack(future, self, false), left > 0.0 ? left + 0.01 : 0.0, 1e-12);
+  EXPECT_TRUE(future.collidesStatic(self));
+}
+
 // The laser's picture of the wall behind the A row, each scan placed 5 cm
 // and 0.01 rad off (the localisation's error): it spreads in front of the
 // wall. Those points are the map's business; a post 0.5 m in front of the

@@ -8,6 +8,7 @@
 #include <random>
 #include <sstream>
 
+#include "avp/car/future_sources.hpp"
 #include "avp/car/navigator.hpp"
 #include "avp/car/zone_stop.hpp"
 #include "avp/premises/premises_loader.hpp"
@@ -424,6 +425,31 @@ TEST(Navigator, LeavesAPlaceItStandsTightInStraightFirst) {
     EXPECT_LT(moved_at, 5.0);
     out.expectTheWayOutDriven();
     EXPECT_TRUE(out.loop.world.collisionMonitor().collisions().empty());
+  }
+}
+
+// Parked 0.1 and 0.25 m deeper in A01 than its stop (the estimate of a car
+// at rest wanders so; the stop's cover is 0.07 m from the wall's margin):
+// in its model the car stands in the wall, and without the slack the car
+// agent gives it there (updateFieldSlack) no way out was ever free.
+TEST(Navigator, LeavesAPlaceItStandsTooDeepIn) {
+  for (const double deeper : {0.1, 0.25}) {
+    SCOPED_TRACE(deeper);
+    OutOfA01 out;
+    out.parked = out.parked * Pose2(deeper, 0.0, 0.0);
+    out.loop.world.~World();
+    new (&out.loop.world) sim::World(out.loop.premises, out.loop.config, withParked({}));
+    out.loop.world.spawnCar("ego", VehicleState{out.parked.x(), out.parked.y(), out.parked.heading(), 0.0, 0.0});
+    ASSERT_LT(out.loop.future->staticClearance(out.parked), -0.02);
+    out.leave();
+    const bool arrived = out.run(150.0, [&](const sim::SimCar& c) {
+      const NavPhase phase = out.loop.navigator->phase();
+      updateFieldSlack(*out.loop.future, c.state().pose(), phase == NavPhase::kLeaving && std::abs(c.state().speed) < 0.05);
+    });
+    ASSERT_TRUE(arrived) << out.where();
+    out.expectTheWayOutDriven();
+    out.expectInTheZoneUnhurt();
+    EXPECT_EQ(out.loop.future->fieldSlack(), 0.0) << "gone once the car is out";
   }
 }
 

@@ -87,6 +87,16 @@ class FutureModel {
   }
   double staticSlack() const { return static_slack_; }
   const Pose2& staticSlackPose() const { return slack_pose_; }  // where the car was when it was set
+  // The same for the map's walls and pillars, for a car that stands in its
+  // place (parked, or leaving it): there the cover reaches 0.07 m from the
+  // A row's wall, and the estimate of a car at rest wanders by 0.1 m; in
+  // its model it then stood in the wall's margin and every way out was
+  // refused (for 700 s in one system run). Set only there (updateFieldSlack,
+  // future_sources.hpp).
+  void setFieldSlack(double m) { field_slack_ = std::max(0.0, m); }
+  double fieldSlack() const { return field_slack_; }
+  // The gap between the cover and the map's walls and pillars only (no slack).
+  double fieldClearance(const Pose2& rear_axle) const;
   // The gap between the cover and perception's points only (no slack; at most 5 m).
   double pointClearance(const Pose2& rear_axle) const;
 
@@ -106,13 +116,12 @@ class FutureModel {
   std::pair<const PredictedObstacle*, double> closestMovingObstacle(const Pose2& rear_axle, double t) const;
   // The same, to the map's and perception's static obstacles only.
   double staticClearance(const Pose2& rear_axle) const;
-  // staticClearance with the static slack (perception's points only), as
-  // collidesStatic judges at rest: where the car stands it is >= 0.
+  // staticClearance with the static slacks (perception's points', and the
+  // map's where the car stands in its place), as collidesStatic judges at
+  // rest: where the car stands it is >= 0.
   double staticClearanceWithSlack(const Pose2& rear_axle) const;
 
  private:
-  // The gap between the cover and the map's static obstacles only.
-  double fieldClearance(const Pose2& rear_axle) const;
   // `gap` lowered to the gap between the cover and perception's points, where they are nearer.
   double lowerByPoints(const Pose2& rear_axle, double gap) const;
 
@@ -124,6 +133,7 @@ class FutureModel {
   double point_radius_ = 0.0;
   double speed_margin_ = 0.0;
   double static_slack_ = 0.0;
+  double field_slack_ = 0.0;
   Pose2 slack_pose_;
 };
 

@@ -74,4 +74,14 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
                               const FutureSourcesConfig& config = {}, BlindSpotMemory* memory = nullptr,
                               const LaserObservation* scan = nullptr);
 
+// The model's slack for the map's walls and pillars where the car stands
+// (FutureModel::setFieldSlack): grown to the cover's overlap with them only
+// while the car is in its place (`in_place`: parked, or standing to leave
+// it), where its estimate wanders by 0.1 m at rest and the A row's stop is
+// 0.07 m from the wall's margin; elsewhere, and as the car moves, it only
+// shrinks to what the car still overlaps, so that a car that drives never
+// gains room into a wall (with such slack a car crept along a pillar and
+// touched it). Returns the slack.
+double updateFieldSlack(FutureModel& future, const Pose2& self, bool in_place);
+
 }  // namespace avp::car
