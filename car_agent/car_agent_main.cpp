@@ -383,11 +383,11 @@ class CarNode {
                       closest ? closest->poseAt(t).y() : NAN, closest ? closest->path.size() : std::size_t{0}, gap);
         spdlog::debug("{}: t {:.1f} at ({:.2f}, {:.2f}, {:.2f} rad, {:.2f} m/s) sigma {:.2f} m, phase {}, path {}, "
                       "{:.1f} m to go, cycles {} replaced {} kept {} emergencies {} off track {} retries {}, {} static points, {} movers ({} remembered), "
-                      "clearance static {:.2f} m (slack {:.2f}) moving {:.2f} m, max ms: model {:.1f} cycle {:.1f}",
+                      "clearance static {:.2f} m (slack {:.2f}, map {:.2f}) moving {:.2f} m, max ms: model {:.1f} cycle {:.1f}",
                       o_.id, t, ego.x, ego.y, ego.heading, ego.speed, localisation_.positionSigma(),
                       static_cast<int>(navigator_->phase()), navigator_->driver().followingPath(), navigator_->remaining(),
                       st.cycles, st.replaced, st.kept, st.emergencies, st.off_track, navigator_->retries(), static_points_,
-                      future_->movingObstacles().size(), blind_spot_.remembered(), future_->staticClearance(ego.pose()), future_->staticSlack(),
+                      future_->movingObstacles().size(), blind_spot_.remembered(), future_->staticClearance(ego.pose()), future_->staticSlack(), future_->fieldSlack(),
                       gap, model_ms_max_, cycle_ms_max_);
         if (const auto& entry = navigator_->entry()) {
           // Room below the least a manoeuvre must keep: no entry kept it, this is the quarter circle.
