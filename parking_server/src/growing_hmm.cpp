@@ -233,6 +233,7 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
         for (std::uint32_t k = m->first[i]; k < m->first[i + 1]; ++k) {
           if (m->succ[k] != j) continue;
           p[k] += count;
+          if (j != i) m->onward[g * E + k] += count;
           if (j != i && count > best[i]) {
             best[i] = count;
             m->next_hop[g * S + i] = j;
@@ -240,14 +241,13 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
         }
       }
     }
+    double* onward = m->onward.data() + g * E;
     for (std::uint32_t i = 0; i < S; ++i) {
-      // p holds count + alpha here: the counts alone, self-loop left out.
+      // The counts of moves on (no self-loop) shared out over the row.
       double moved = 0.0;
-      for (std::uint32_t k = m->first[i] + 1; k < m->first[i + 1]; ++k) moved += p[k] - config_.pseudo_count;
+      for (std::uint32_t k = m->first[i] + 1; k < m->first[i + 1]; ++k) moved += onward[k];
       if (moved > 0.0) {
-        for (std::uint32_t k = m->first[i] + 1; k < m->first[i + 1]; ++k) {
-          m->onward[g * E + k] = (p[k] - config_.pseudo_count) / moved;
-        }
+        for (std::uint32_t k = m->first[i] + 1; k < m->first[i + 1]; ++k) onward[k] /= moved;
       }
       const std::uint32_t j = m->next_hop[g * S + i];
       if (j != MotionModel::kNone && (m->centroid[j] - m->centroid[i]).norm() > 1e-9) {

@@ -16,8 +16,8 @@ struct MotionPredictionConfig {
   std::size_t max_hypotheses = 64;
   double smoothing_m = 1.0;     // m along a route: its smoothing kernel's standard deviation (0: none)
   double smoothing_spacing_m = 0.5;
-  double direction_kappa = 4.0; // a route heading off the object's motion by angle counts exp(kappa (cos - 1))
   double goal_reach_m = 3.0;    // a route that ends this near its goal ends there (the object stops)
+  double direction_kappa = 4.0; // a route heading off the object's motion by angle counts exp(kappa (cos - 1))
   double spread_growth = 0.1;   // m per s of doubt on top of the mixture's scatter
 };
 
