@@ -205,6 +205,10 @@ std::optional<std::string> ParkingService::driveHeldBy(const std::string& car_id
     if (stillParking(car_id)) return std::string("it has not parked yet");
     if (const auto other = manoeuvringNear(car_id)) return *other + " manoeuvres near its place";
   }
+  return trafficHeldBy(car_id);
+}
+
+std::optional<std::string> ParkingService::trafficHeldBy(const std::string& car_id) const {
   if (config_.max_moving_cars <= 0) return std::nullopt;
   int moving = 0;
   for (const std::string& other : moving_) {
@@ -224,7 +228,9 @@ void ParkingService::startOrHold(const std::string& car_id, std::optional<std::u
   if (const auto why = driveHeldBy(car_id, !park_request)) {
     spdlog::info("{} of {} waits: {}", park_request ? "the drive to a place" : "the summon", car_id, *why);
     count(park_request ? "park_requests_held" : "summons_held");
-    held_.emplace(car_id, HeldDrive{now, park_request});
+    HeldDrive hold{now, park_request, std::nullopt};
+    if (!park_request && manoeuvringNear(car_id)) hold.manoeuvre_near_since = now;
+    held_.emplace(car_id, hold);
     return;
   }
   startDrive(car_id, park_request, now, fx);
@@ -344,11 +350,22 @@ void ParkingService::releaseHeldDrives(TimeNs now, Effects& fx) {
     }
     if (unresponsive_.contains(car) || operation_stopped_) continue;
     if (!h.park_request && stillParking(car)) continue;  // not overdue however long it takes
-    // (A summon held only for a manoeuvre near its place waits the shorter time.)
-    const bool traffic_control = config_.max_moving_cars > 0;
-    const double max_s = h.park_request || traffic_control ? config_.drive_hold_max_s : config_.summon_hold_max_s;
-    const bool overdue = toSeconds(now - since) >= max_s;
-    if (!overdue && driveHeldBy(car, !h.park_request)) continue;
+    // A summon does not go while another car manoeuvres near its place, for
+    // up to summon_hold_max_s from when that was first seen, even once the
+    // traffic control's wait is over: sent after 180 s of traffic control
+    // into the aisle where a car was swinging into the place across from
+    // it, the two stood in each other's way for 90 s (a system run).
+    bool overdue = false;
+    if (!h.park_request && manoeuvringNear(car)) {
+      HeldDrive& held = held_.at(car);
+      if (!held.manoeuvre_near_since) held.manoeuvre_near_since = now;
+      if (toSeconds(now - *held.manoeuvre_near_since) < config_.summon_hold_max_s) continue;
+      overdue = true;
+    }
+    if (trafficHeldBy(car)) {
+      if (config_.drive_hold_max_s <= 0.0 || toSeconds(now - since) < config_.drive_hold_max_s) continue;
+      overdue = true;
+    }
     if (overdue) count("drives_held_too_long");
     held_.erase(car);
     startDrive(car, h.park_request, now, fx);

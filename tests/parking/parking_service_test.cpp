@@ -396,6 +396,39 @@ TEST(ParkingService, AHeldDriveGoesWhenTheDriverFallsSilentOrWhenItHasWaitedTooL
   }
 }
 
+// With one car moving at a time, a summon held 180 s for the traffic goes
+// then, but not into the aisle where another car manoeuvres near its place:
+// that wait has its own 90 s, from when the manoeuvre was first seen.
+TEST(ParkingService, ASummonHeldTooLongStillWaitsForAManoeuvreNearItsPlace) {
+  const Premises& map = loadMap("default.textproto");
+  for (const bool second_parks : {true, false}) {
+    MemoryJournal journal;
+    ServerConfig config;
+    config.max_moving_cars = 1;
+    ParkingService service(map, config, journal);
+    const std::string place_1 = service.onRequest(request("car-1", 1), fromSeconds(1)).assignments.at(0).place_id;
+    service.onCarStatus(parkedAt(map, "car-1", place_1), fromSeconds(2));
+    const std::string place_2 = service.onRequest(request("car-2", 1), fromSeconds(3)).assignments.at(0).place_id;
+    CarStatus driving = withMission(parkedAt(map, "car-2", place_2), MissionState::kDriving);
+    driving.place_id.clear();
+    driving.state.state.y += 6.0;
+    service.onCarStatus(driving, fromSeconds(4));
+    EXPECT_TRUE(service.onOperator({5, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, fromSeconds(5))
+                    .assignments.empty());
+    // From 170 s on car-2 manoeuvres near car-1's place: past the 180 s, held still.
+    const CarStatus manoeuvring = manoeuvringNear(map, "car-2", place_1);
+    EXPECT_TRUE(service.onCarStatus(manoeuvring, fromSeconds(170)).assignments.empty());
+    EXPECT_TRUE(service.onCarStatus(manoeuvring, fromSeconds(186)).assignments.empty()) << "180 s of traffic control";
+    EXPECT_TRUE(service.onCarStatus(manoeuvring, fromSeconds(255)).assignments.empty()) << "85 s of the manoeuvre";
+    const Effects next = second_parks ? service.onCarStatus(parkedAt(map, "car-2", place_2), fromSeconds(256))
+                                      : service.onCarStatus(manoeuvring, fromSeconds(261));
+    ASSERT_EQ(next.assignments.size(), 1u) << (second_parks ? "car-2 parked" : "91 s of the manoeuvre");
+    EXPECT_EQ(next.assignments[0].car_id, "car-1");
+    EXPECT_EQ(next.assignments[0].kind, AssignmentKind::kRetrieval);
+    EXPECT_EQ(service.counters().contains("drives_held_too_long"), !second_parks);
+  }
+}
+
 TEST(ParkingService, WithoutALimitOnMovingCarsEveryRequestIsAnsweredAtOnce) {
   const Premises& map = loadMap("default.textproto");
   MemoryJournal journal;

@@ -19,7 +19,8 @@ struct ServerConfig {
   AllocationSpacing spacing;           // successive arrivals park apart (place_allocator.hpp)
   // A summoned car is not sent out while another car manoeuvres within this
   // of its place's approach node (the two would wall each other in), for at
-  // most summon_hold_max_s. 0: sent at once.
+  // most summon_hold_max_s from when that was first seen (also after the
+  // traffic control's wait below is over). 0: sent at once.
   double summon_hold_radius_m = 12.0;
   double summon_hold_max_s = 90.0;
   // Traffic control: a drive (a park request's answer, a summon) starts only
@@ -104,6 +105,8 @@ class ParkingService {
   bool stillParking(const std::string& car_id) const;
   // Why `car_id` may not start a drive now (empty: it may).
   std::optional<std::string> driveHeldBy(const std::string& car_id, bool retrieval) const;
+  // The traffic control's part of that: too many other cars driving.
+  std::optional<std::string> trafficHeldBy(const std::string& car_id) const;
   // A drive that waits for traffic: held, or started at once.
   void startOrHold(const std::string& car_id, std::optional<std::uint64_t> park_request, TimeNs now, Effects& fx);
   void startDrive(const std::string& car_id, std::optional<std::uint64_t> park_request, TimeNs now, Effects& fx);
@@ -130,6 +133,9 @@ class ParkingService {
   struct HeldDrive {
     TimeNs since = 0;
     std::optional<std::uint64_t> park_request;
+    // A summon: since when another car has been seen manoeuvring near its
+    // place (that wait has its own limit, summon_hold_max_s, from then on).
+    std::optional<TimeNs> manoeuvre_near_since;
   };
   std::map<std::string, HeldDrive> held_;
   // The cars driving (or sent to drive), for the traffic control; from
