@@ -3,8 +3,10 @@
 # and builds incrementally, then runs.
 #
 #   deploy/avp.sh demo [ARGS...]   the valet parking demo (see README.md)
-#   deploy/avp.sh test             the whole test suite (ctest)
-#   deploy/avp.sh system-test [MODE...]  end-to-end runs of the whole system:
+#   deploy/avp.sh test [CTEST ARGS...]  the whole test suite (ctest), the
+#                                  system tests (label `system`) last
+#   deploy/avp.sh system-test [MODE...]  only the end-to-end runs of the whole
+#                                  system, one by one, with their output:
 #                                  loopback netns kill-car kill-server (README: Tests)
 #   deploy/avp.sh build            install and build only
 #   deploy/avp.sh mapcheck FILE    check a premises map
@@ -18,7 +20,7 @@ BUILD_DIR=${AVP_BUILD_DIR:-$ROOT/build}
 JOBS=${AVP_JOBS:-$(nproc)}
 
 usage() {
-  sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
 }
 
 deps() {
@@ -42,7 +44,13 @@ run_tests() {
   build
   clean_shm
   local status=0
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 300 "$@" || status=$?
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 300 -LE system "$@" || status=$?
+  # Then the whole system end to end (the `system` label, 4-11 min each),
+  # by themselves: the car agents' plans are cut by their cycles' wall
+  # guard when the machine is loaded, and a loaded run behaves differently.
+  # Two at once on two cores is fine: each run keeps about one core busy
+  # (the one car that drives at a time).
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L system "$@" || status=$?
   clean_shm
   return "$status"
 }

@@ -13,6 +13,7 @@ PACKAGES=(
   libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3
+  iproute2 procps  # the system tests: ip netns, pgrep
   docker-compose  # only to validate deploy/docker-compose.yml (no engine needed)
 )
 

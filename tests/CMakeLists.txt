@@ -184,3 +184,19 @@ if(AVP_DOCKER_COMPOSE)
 else()
   message(WARNING "docker-compose not found: deploy/install-deps.sh installs it; the compose file is not checked")
 endif()
+
+# ---------------------------------------------------------------- the whole system
+# tests/system/valet_system_test.sh: every process started by
+# deploy/run_valet.sh, 3 cars among 10 pedestrians, up to 1500 simulated
+# seconds each (130-650 wall s on the 2-core machine). `deploy/avp.sh test`
+# runs them after the rest, by themselves, two at once (the label
+# `system`). netns exits 77 (skipped) without root or namespaces. Domains
+# 181-184, as `deploy/avp.sh system-test`.
+set(AVP_SYSTEM_DOMAIN 181)
+foreach(mode loopback netns kill-car kill-server)
+  add_test(NAME system.${mode}
+    COMMAND bash ${AVP_SOURCE_ROOT}/tests/system/valet_system_test.sh ${mode} ${CMAKE_BINARY_DIR} ${AVP_SOURCE_ROOT}
+            ${AVP_SYSTEM_DOMAIN})
+  set_tests_properties(system.${mode} PROPERTIES TIMEOUT 2400 SKIP_RETURN_CODE 77 LABELS "system;dds")
+  math(EXPR AVP_SYSTEM_DOMAIN "${AVP_SYSTEM_DOMAIN} + 1")
+endforeach()

@@ -27,7 +27,7 @@ world_args=(--seed 3 --pedestrians 10 --pedestrians-yield --occupied-places 12 -
   --summary-json "$work/summary.json" --picture "$work/run.svg")
 # Debug logs (a trace every 2 s per car): a failed run says why its cars did what they did.
 launcher_args=(--bin "$build" --logs "$logs" --cars "$cars" --domain "$domain" --car-args "--log-level debug")
-duration=900
+duration=1500  # simulated s: a passing run takes 550-800
 
 fail() {
   echo "FAIL: $*"
@@ -52,7 +52,7 @@ check_summary() {
 run_system() {
   # The world's stdout to a file; the launcher's exit status returned.
   local status=0
-  timeout --signal=TERM 1500 "$src/deploy/run_valet.sh" "${launcher_args[@]}" -- "${world_args[@]}" \
+  timeout --signal=TERM 2100 "$src/deploy/run_valet.sh" "${launcher_args[@]}" -- "${world_args[@]}" \
     --duration "$duration" >"$work/world.out" 2>&1 || status=$?
   return $status
 }
