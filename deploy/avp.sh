@@ -108,8 +108,9 @@ run_demo() {
   [[ "$clock" == lockstep || "$clock" == real ]] || { echo "demo: --clock must be lockstep or real" >&2; return 64; }
   [[ "$seed" =~ ^[0-9]+$ ]] || { echo "demo: --seed must be a non-negative integer" >&2; return 64; }
   # Enough simulated time for every car to arrive 30 s apart, park and come back.
-  # One car drives at a time (the server's traffic control): about 3 minutes each.
-  duration=${duration:-$((240 + 180 * cars))}
+  # One car drives at a time (the server's traffic control): 2-5 minutes each
+  # (3-car system runs took 346-853 s); the run ends when the last is back.
+  duration=${duration:-$((300 + 300 * cars))}
   local domain=${AVP_DEMO_DOMAIN:-90} logs
   logs=$(mktemp -d "${TMPDIR:-/tmp}/avp-demo.XXXXXX")
   "$BUILD_DIR/tools/mapcheck/avp_mapcheck" "$map"
