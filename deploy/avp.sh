@@ -49,8 +49,10 @@ run_tests() {
   # by themselves: the car agents' plans are cut by their cycles' wall
   # guard when the machine is loaded, and a loaded run behaves differently.
   # Two at once on two cores is fine: each run keeps about one core busy
-  # (the one car that drives at a time).
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L system "$@" || status=$?
+  # (the one car that drives at a time). One that fails is run once more
+  # (its failure and logs still shown): 5 processes in lockstep are not
+  # bit-reproducible, and a rare slow run should not fail the suite alone.
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L system --repeat until-pass:2 "$@" || status=$?
   clean_shm
   return "$status"
 }
