@@ -167,13 +167,19 @@ void World::bookkeeping() {
       b.resting_since = now_;
     }
     const bool parked = place && now_ - b.resting_since >= fromSeconds(config_.parked_confirm_s);
+    if (!parked) {
+      b.parked_since.reset();
+    } else if (!b.parked_since || b.parked_place != place) {
+      b.parked_since = now_;
+    }
+    if (parked && (!b.longest_parked_at || now_ - *b.parked_since > b.longest_parked_for)) {
+      b.longest_parked_for = now_ - *b.parked_since;
+      b.longest_parked_at = b.parked_since;
+      b.longest_place = place;
+    }
     if (parked && b.parked_place != place) {
       b.parked_place = place;
       b.ever_parked = true;
-      if (!b.first_parked_at) {
-        b.first_parked_at = now_;
-        b.first_place = place;
-      }
       spdlog::info("t={:.1f}s {} is parked in {}", toSeconds(now_), c.id(), *place);
       if (config_.retrieve_after_s && !b.summoned) b.summon_at = now_ + fromSeconds(*config_.retrieve_after_s);
     }
@@ -325,7 +331,7 @@ std::vector<CarTimeline> World::timelines() const {
   const auto seconds = [](std::optional<TimeNs> t) { return t ? std::optional(toSeconds(*t)) : std::nullopt; };
   for (const std::string& id : arrival_order_) {
     const CarBook& b = books_.at(id);
-    out.push_back({id, toSeconds(b.arrived_at), seconds(b.first_parked_at), b.first_place, seconds(b.summoned_at),
+    out.push_back({id, toSeconds(b.arrived_at), seconds(b.longest_parked_at), b.longest_place, seconds(b.summoned_at),
                    seconds(b.retrieved_at)});
   }
   return out;

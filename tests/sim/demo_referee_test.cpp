@@ -79,6 +79,45 @@ TEST(World, ARetrievedCarAtRestInThePickupZoneIsDrivenAwayAndCounted) {
   EXPECT_NEAR(*timelines[0].retrieved_s, toSeconds(stopped_at) + 1.0, 0.02);
 }
 
+// A car that stands 2.5 s in one place and then parks in the next one (as a
+// car mid-manoeuvre stops in a neighbour's place for a walker) is reported
+// parked in the second, from when it counted as parked there.
+TEST(World, ACarIsReportedParkedWhereItStoodParkedLongest) {
+  Premises premises = placeBeforePickup();
+  premises.pick_up = {"pick-up", OrientedBox(Pose2(30, 15, 0), 6, 3), ""};
+  premises.drop_off = {"drop-off", OrientedBox(Pose2(30, 5, 0), 6, 3), ""};
+  premises.places.push_back({"P2", Pose2(16, 5, 0), 5.0, 2.5, PlaceKind::kStandard, "", false});
+  WorldConfig config;
+  config.occupied_places = 0;
+  config.pedestrians.count = 0;
+  config.infrastructure_sensors = false;
+  World world(premises, config);
+  const Pose2 axle = config.vehicle.rearAxleFor(premises.places[0].pose);
+  ASSERT_TRUE(world.spawnCar("car-1", VehicleState{axle.x(), axle.y(), axle.heading(), 0.0, 0.0}));
+  while (world.now() < fromSeconds(4.5)) world.step();  // parked in P1 from 2 s on
+  ASSERT_EQ(world.parkedPlace("car-1"), std::optional<std::string>("P1"));
+  // 8 m forward into P2, then 10 s at rest there.
+  TimeNs stopped_at = 0;
+  while (world.now() < fromSeconds(30.0)) {
+    const SimCar& car = *world.car("car-1");
+    const double middle_x = car.footprint().pose().x();
+    const double a = middle_x < 12.0 ? 1.0 : car.state().speed > 0.01 ? -1.0 : 0.0;
+    world.command("car-1", {a, 0.0});
+    world.step();
+    if (std::abs(world.car("car-1")->state().speed) < CollisionMonitor::kRestSpeed && middle_x > 12.0 &&
+        stopped_at == 0) {
+      stopped_at = world.now();
+    }
+    (void)world.takeOutputs();
+  }
+  ASSERT_EQ(world.parkedPlace("car-1"), std::optional<std::string>("P2"));
+  const auto timelines = world.timelines();
+  ASSERT_EQ(timelines.size(), 1u);
+  EXPECT_EQ(timelines[0].place, std::optional<std::string>("P2"));
+  ASSERT_TRUE(timelines[0].parked_s);
+  EXPECT_NEAR(*timelines[0].parked_s, toSeconds(stopped_at) + config.parked_confirm_s, 0.05);
+}
+
 Assignment placeFor(const std::string& car, const std::string& place, std::uint32_t revision = 1) {
   Assignment a;
   a.car_id = car;

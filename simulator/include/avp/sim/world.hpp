@@ -76,8 +76,11 @@ struct WorldSummary {
 struct CarTimeline {
   std::string car_id;
   double arrived_s = 0.0;
-  std::optional<double> parked_s;  // first time it counted as parked
-  std::optional<std::string> place;  // where it parked first
+  // Where it stood parked longest, and when it began to count as parked
+  // there: a car that stands 2 s in a neighbour's place mid-manoeuvre has
+  // not parked in it (the first such stand was reported as its place).
+  std::optional<double> parked_s;
+  std::optional<std::string> place;
   std::optional<double> summoned_s;
   std::optional<double> retrieved_s;  // collected at the pick-up zone
 };
@@ -151,8 +154,11 @@ class World {
     bool summoned = false;
     bool ever_parked = false;
     TimeNs arrived_at = 0;
-    std::optional<TimeNs> first_parked_at;
-    std::optional<std::string> first_place;
+    // The current parked stand (since when it counts as parked), and the longest one.
+    std::optional<TimeNs> parked_since;
+    std::optional<TimeNs> longest_parked_at;
+    TimeNs longest_parked_for = 0;
+    std::optional<std::string> longest_place;
     std::optional<TimeNs> summoned_at;
     TimeNs last_summon = 0;
     std::optional<TimeNs> at_pickup_since;  // summoned and at rest in the pick-up zone
