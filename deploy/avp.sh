@@ -45,7 +45,7 @@ run_tests() {
   clean_shm
   local status=0
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 300 -LE system "$@" || status=$?
-  # Then the whole system end to end (the `system` label, 4-11 min each),
+  # Then the whole system end to end (the `system` label, 2-15 min each),
   # by themselves: the car agents' plans are cut by their cycles' wall
   # guard when the machine is loaded, and a loaded run behaves differently.
   # Two at once on two cores is fine: each run keeps about one core busy

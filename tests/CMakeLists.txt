@@ -188,7 +188,7 @@ endif()
 # ---------------------------------------------------------------- the whole system
 # tests/system/valet_system_test.sh: every process started by
 # deploy/run_valet.sh, 3 cars among 10 pedestrians, up to 1500 simulated
-# seconds each (130-650 wall s on the 2-core machine). `deploy/avp.sh test`
+# seconds each (130-870 wall s on the 2-core machine). `deploy/avp.sh test`
 # runs them after the rest, by themselves, two at once (the label
 # `system`). netns exits 77 (skipped) without root or namespaces. Domains
 # 181-184, as `deploy/avp.sh system-test`.

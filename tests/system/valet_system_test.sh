@@ -27,7 +27,7 @@ world_args=(--seed 3 --pedestrians 10 --pedestrians-yield --occupied-places 12 -
   --summary-json "$work/summary.json" --picture "$work/run.svg")
 # Debug logs (a trace every 2 s per car): a failed run says why its cars did what they did.
 launcher_args=(--bin "$build" --logs "$logs" --cars "$cars" --domain "$domain" --car-args "--log-level debug")
-duration=1500  # simulated s: a passing run takes 550-800
+duration=1500  # simulated s: passing runs took 346-853 (2026-12-19)
 
 fail() {
   echo "FAIL: $*"
