@@ -2,6 +2,7 @@
 // scans and odometry, the infrastructure sensors' detections, collisions and
 // ground truth (on its own partition), takes the cars' vehicle commands, and
 // owns time in lockstep mode. See README.md "Simulator".
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <fstream>
@@ -142,6 +143,11 @@ class WorldNode {
       }
       if (o_.until_done && world_.allMissionsDone()) {
         fmt::print("t={:7.1f}s every car has completed its mission\n", toSeconds(world_.now()));
+        break;
+      }
+      if (o_.until_done && world_.allMissionsEnded()) {
+        fmt::print("t={:7.1f}s every car has completed its mission but those whose agent fell silent\n",
+                   toSeconds(world_.now()));
         break;
       }
       if (o_.clock == ClockMode::kLockstep) {
@@ -408,6 +414,9 @@ Options parseOptions(const CommandLine& cli) {
   w.pedestrians.count = static_cast<int>(need(cli.integer("pedestrians")));
   w.pedestrians.yield_to_cars = cli.flag("pedestrians-yield");
   w.watchdog_timeout = fromSeconds(need(cli.number("command-timeout")));
+  const double lost = need(cli.number("agent-lost-after"));
+  if (!(lost > 0 && std::isfinite(lost))) throw std::invalid_argument("--agent-lost-after must be a number > 0");
+  w.agent_lost_after = fromSeconds(lost);
   w.laser.range_sigma = need(cli.number("laser-sigma"));
   w.laser.dropout_probability = need(cli.number("laser-dropout"));
   w.odometry.speed_scale_bias = need(cli.number("odometry-bias"));
@@ -449,7 +458,10 @@ int run(int argc, char** argv) {
                                    "false-alarm figures are in the map)");
   cli.addOption("duration", "S", "stop after S simulated seconds (0: run until SIGINT/SIGTERM)", "0");
   cli.addOption("progress", "S", "print progress every S simulated seconds", "5");
-  cli.addFlag("until-done", "stop once every car has been retrieved (parked, with --retrieve-after -1)");
+  cli.addFlag("until-done", "stop once every car has been retrieved (parked, with --retrieve-after -1) or its "
+                            "agent lost (--agent-lost-after)");
+  cli.addOption("agent-lost-after", "S",
+                "a car whose agent sent no command for S simulated seconds after its first has lost it", "60");
   cli.addOption("summary-json", "FILE", "at the end, write the run's summary as one JSON object (README: Demo)");
   cli.addOption("picture", "FILE", "at the end, draw the car park with everyone's paths (SVG)");
   cli.addFlag("strict", "exit 3 when a collision happened, a place was given twice or a car did not complete");

@@ -349,4 +349,14 @@ bool World::allMissionsDone() const {
                      [&](const std::string& id) { return missionDone(id); });
 }
 
+bool World::agentLost(const std::string& car_id) const {
+  const SimCar* c = car(car_id);
+  return c != nullptr && c->lastCommandTime() >= 0 && now_ - c->lastCommandTime() > config_.agent_lost_after;
+}
+
+bool World::allMissionsEnded() const {
+  return std::all_of(config_.car_ids.begin(), config_.car_ids.end(),
+                     [&](const std::string& id) { return missionDone(id) || agentLost(id); });
+}
+
 }  // namespace avp::sim

@@ -324,6 +324,43 @@ TEST(World, CarsArriveOnScheduleAndProduceSensorData) {
   EXPECT_EQ(world.cars().size(), 1u);
 }
 
+TEST(World, ACarWhoseAgentFellSilentHasEndedItsMissionUnfinished) {
+  const auto world_with = [](std::vector<std::string> ids) {
+    WorldConfig config;
+    config.car_ids = std::move(ids);
+    config.first_arrival_s = 0.5;
+    config.arrival_interval_s = 1.0;
+    config.pedestrians.count = 0;
+    config.agent_lost_after = fromSeconds(5.0);
+    return World(defaultMap(), config);
+  };
+  World world = world_with({"car-1"});
+  world.advanceTo(fromSeconds(1.0));
+  ASSERT_NE(world.car("car-1"), nullptr);
+  world.advanceTo(fromSeconds(10.0));
+  EXPECT_FALSE(world.agentLost("car-1")) << "never commanded: its agent may still be starting";
+  EXPECT_FALSE(world.allMissionsEnded());
+  world.command("car-1", {0.0, 0.0});
+  world.advanceTo(fromSeconds(14.9));
+  EXPECT_FALSE(world.agentLost("car-1"));
+  world.advanceTo(fromSeconds(15.1));
+  EXPECT_TRUE(world.agentLost("car-1"));
+  EXPECT_TRUE(world.allMissionsEnded());
+  EXPECT_FALSE(world.allMissionsDone());
+  world.command("car-1", {0.0, 0.0});
+  EXPECT_FALSE(world.agentLost("car-1")) << "it spoke again";
+
+  // A car still to arrive (car-1 stands in the zone) keeps the run going.
+  World two = world_with({"car-1", "car-2"});
+  two.advanceTo(fromSeconds(1.0));
+  two.command("car-1", {0.0, 0.0});
+  two.advanceTo(fromSeconds(7.0));
+  ASSERT_EQ(two.cars().size(), 1u);
+  EXPECT_TRUE(two.agentLost("car-1"));
+  EXPECT_FALSE(two.agentLost("car-2"));
+  EXPECT_FALSE(two.allMissionsEnded());
+}
+
 TEST(World, ACarArrivesOnlyWhenNoCarStandsJustPastTheZone) {
   // A car standing `gap` m past the zone's far end, facing on.
   const auto arrivalWith = [](double gap) {

@@ -23,6 +23,10 @@ struct WorldConfig {
   std::uint64_t seed = 1;
   TimeNs physics_step = 10'000'000;      // 10 ms
   TimeNs watchdog_timeout = 300'000'000; // a command older than this brakes the car
+  // A car whose agent commanded it and then fell silent this long has lost
+  // its agent: its mission has ended unfinished (`missionEnded`), so that a
+  // run ended `--until-done` need not wait out its whole duration for it.
+  TimeNs agent_lost_after = 60'000'000'000;
   // AVP cars, in order of arrival at the drop-off zone; the car agent with
   // the same id drives each.
   std::vector<std::string> car_ids;
@@ -141,6 +145,11 @@ class World {
   bool missionDone(const std::string& car_id) const;
   // missionDone for every scheduled car.
   bool allMissionsDone() const;
+  // The car's agent sent commands, then none for `agent_lost_after`.
+  bool agentLost(const std::string& car_id) const;
+  // Every scheduled car's mission is done or its agent lost: nothing more
+  // can happen to the run's outcome.
+  bool allMissionsEnded() const;
 
  private:
   struct CarBook {
