@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 namespace avp::parking {
@@ -61,10 +62,12 @@ void GrowingHmm::dropRemoved() {
     }
     counts_.links.erase(removed);
     for (auto& [from, to] : counts_.links) to.erase(removed);
+    for (auto& [goal, paths] : counts_.onward) paths.erase(removed);
   }
   for (std::uint32_t removed : goals_.takeRemoved()) {
     counts_.transitions.erase(removed);
     counts_.ended.erase(removed);
+    counts_.onward.erase(removed);
   }
 }
 
@@ -179,9 +182,58 @@ void GrowingHmm::learn(const std::vector<Vec2>& trajectory) {
       counts_.links[sequence[t - 1]].insert(sequence[t]);
     }
   }
+  learnOnward(goal, trajectory, sequence);
+  onward_changed_.insert(goal);
   counts_.ended[goal] += 1.0;
   ++learnt_;
   model_.reset();
+}
+
+void GrowingHmm::learnOnward(std::uint32_t goal, const std::vector<Vec2>& trajectory,
+                             const std::vector<std::uint32_t>& sequence) {
+  const auto K = static_cast<std::size_t>(std::max(0, config_.onward_points));
+  const std::size_t T = trajectory.size();
+  if (K == 0 || T < 2) return;
+  std::vector<double> along(T, 0.0);
+  for (std::size_t t = 1; t < T; ++t) along[t] = along[t - 1] + (trajectory[t] - trajectory[t - 1]).norm();
+  // The point `s` along the trajectory (clamped to its ends).
+  const auto pointAt = [&](double s) -> std::optional<Vec2> {
+    if (s > along.back()) return std::nullopt;
+    if (s <= 0.0) return trajectory.front();
+    const std::size_t j = static_cast<std::size_t>(std::upper_bound(along.begin(), along.end(), s) - along.begin()) - 1;
+    if (j + 1 >= T) return trajectory.back();
+    const double span = along[j + 1] - along[j];
+    const double f = span > 0.0 ? (s - along[j]) / span : 0.0;
+    return trajectory[j] + f * (trajectory[j + 1] - trajectory[j]);
+  };
+  auto& paths = counts_.onward[goal];
+  std::size_t t = 0;  // the observation of sequence[q]; 0 in the sequence separates its pieces
+  for (std::size_t q = 0; q < sequence.size(); ++q, ++t) {
+    if (sequence[q] == 0) {
+      --t;
+      continue;
+    }
+    // The walker's way is measured from where it crossed the state's
+    // centroid (its along-track offset in the state taken off): a walker
+    // 0.5 m past the centroid is 0.5 m further on, not 0.5 m aside.
+    const Vec2 ahead = trajectory[std::min(t + 1, T - 1)] - trajectory[t > 0 ? t - 1 : 0];
+    if (ahead.norm() < config_.onward_min_motion_m) continue;  // standing: no way to measure
+    const Vec2 u = ahead.normalized();
+    const double a = std::clamp((trajectory[t] - states_.nodes().at(sequence[q]).weight).dot(u), -2.0, 2.0);
+    const Vec2 base = trajectory[t] - a * u;
+    OnwardPath& path = paths[sequence[q]];
+    if (path.sum.size() != K) {
+      path.sum.assign(K, Vec2::Zero());
+      path.reached.assign(K, 0.0);
+    }
+    path.visits += 1.0;
+    for (std::size_t k = 0; k < K; ++k) {
+      const auto p = pointAt(along[t] - a + config_.onward_step_m * static_cast<double>(k + 1));
+      if (!p) break;
+      path.sum[k] += *p - base;
+      path.reached[k] += 1.0;
+    }
+  }
 }
 
 void GrowingHmm::restore(GrowWhenRequired states, GrowWhenRequired goals, Counts counts, std::size_t learnt) {
@@ -189,7 +241,35 @@ void GrowingHmm::restore(GrowWhenRequired states, GrowWhenRequired goals, Counts
   goals_ = std::move(goals);
   counts_ = std::move(counts);
   learnt_ = learnt;
+  onward_paths_.clear();
   model_.reset();
+}
+
+std::shared_ptr<const OnwardPathTable> GrowingHmm::onwardPaths(std::uint32_t goal) const {
+  auto& cached = onward_paths_[goal];
+  if (cached && !onward_changed_.contains(goal)) return cached;
+  auto table = std::make_shared<OnwardPathTable>();
+  table->step = config_.onward_step_m;
+  if (const auto paths = counts_.onward.find(goal); paths != counts_.onward.end() && !paths->second.empty()) {
+    const std::uint32_t last = paths->second.rbegin()->first;
+    table->first.assign(last + 2, 0);
+    table->open.assign(last + 1, 0);
+    std::uint32_t filled = 0;  // first[] is set up to here
+    for (const auto& [id, path] : paths->second) {
+      for (; filled <= id; ++filled) table->first[filled] = static_cast<std::uint32_t>(table->points.size());
+      if (path.visits < config_.onward_min_visits) continue;
+      // The path goes as far as half the walkers seen there went on.
+      std::size_t k = 0;
+      for (; k < path.sum.size() && path.reached[k] >= 0.5 * path.visits; ++k) {
+        table->points.push_back(path.sum[k] / path.reached[k]);
+      }
+      table->open[id] = k == path.sum.size() ? 1 : 0;
+    }
+    table->first[last + 1] = static_cast<std::uint32_t>(table->points.size());
+  }
+  onward_changed_.erase(goal);
+  cached = std::move(table);
+  return cached;
 }
 
 std::shared_ptr<const MotionModel> GrowingHmm::model() const {
@@ -258,6 +338,8 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
       for (std::uint32_t k = m->first[i]; k < m->first[i + 1]; ++k) p[k] /= total;
     }
   }
+  for (std::uint32_t id : m->goal_ids) m->paths.push_back(onwardPaths(id));
+  std::erase_if(onward_paths_, [&](const auto& kv) { return !goals_.nodes().contains(kv.first); });
   m->buildGrid();
   model_ = std::move(m);
   return model_;

@@ -1,5 +1,6 @@
 #include "avp/parking/growing_hmm_record.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -80,6 +81,19 @@ proto::GrowingHmmRecord toRecord(const GrowingHmm& hmm) {
       l->set_to(to);
     }
   }
+  for (const auto& [goal, paths] : hmm.counts().onward) {
+    for (const auto& [state, path] : paths) {
+      auto* o = r.add_onward();
+      o->set_goal(goal);
+      o->set_state(state);
+      o->set_visits(path.visits);
+      for (std::size_t k = 0; k < path.sum.size(); ++k) {
+        o->add_sum_x(path.sum[k].x());
+        o->add_sum_y(path.sum[k].y());
+        o->add_reached(path.reached[k]);
+      }
+    }
+  }
   r.set_learnt(hmm.learnt());
   return r;
 }
@@ -110,6 +124,39 @@ std::expected<void, std::string> restoreFromRecord(const proto::GrowingHmmRecord
       return std::unexpected(fmt::format("link {} -> {} joins no two existing states", l.from(), l.to()));
     }
     counts.links[l.from()].insert(l.to());
+  }
+  const auto points = static_cast<std::size_t>(std::max(0, hmm.config().onward_points));
+  for (const auto& o : r.onward()) {
+    if (!goals->nodes().contains(o.goal()) || !states->nodes().contains(o.state())) {
+      return std::unexpected(fmt::format("onward path ({}, {}) names a goal or state that does not exist", o.goal(), o.state()));
+    }
+    const auto n = static_cast<std::size_t>(o.sum_x_size());
+    if (o.sum_y_size() != o.sum_x_size() || o.reached_size() != o.sum_x_size()) {
+      return std::unexpected(fmt::format("onward path ({}, {}) has {} x, {} y and {} reached: they must be as many",
+                                         o.goal(), o.state(), o.sum_x_size(), o.sum_y_size(), o.reached_size()));
+    }
+    bool finite = std::isfinite(o.visits()) && o.visits() >= 0.0;
+    for (std::size_t k = 0; k < n && finite; ++k) {
+      const auto i = static_cast<int>(k);
+      finite = std::isfinite(o.sum_x(i)) && std::isfinite(o.sum_y(i)) && std::isfinite(o.reached(i)) && o.reached(i) >= 0.0 &&
+               o.reached(i) <= o.visits();
+    }
+    if (!finite) {
+      return std::unexpected(fmt::format("onward path ({}, {}): a sum is not finite, or a count negative or above its visits",
+                                         o.goal(), o.state()));
+    }
+    GrowingHmm::OnwardPath& path = counts.onward[o.goal()][o.state()];
+    if (path.sum.size() != points) {
+      path.sum.assign(points, Vec2::Zero());
+      path.reached.assign(points, 0.0);
+    }
+    path.visits += o.visits();
+    // Saved with another number of steps: as far as both go.
+    for (std::size_t k = 0; k < std::min(n, points); ++k) {
+      const auto i = static_cast<int>(k);
+      path.sum[k] += Vec2(o.sum_x(i), o.sum_y(i));
+      path.reached[k] += o.reached(i);
+    }
   }
   hmm.restore(std::move(*states), std::move(*goals), std::move(counts), r.learnt());
   return {};

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "avp/geometry/polyline.hpp"
 #include "sparse_accumulator.hpp"
@@ -63,7 +64,36 @@ std::vector<Vec2> smooth(const Polyline& raw, const MotionPredictionConfig& conf
   return even;
 }
 
-// Where walkers bound for the hypothesis' goal went on from its state: the
+// The learnt onward path of the hypothesis (goal, state), from the object:
+// the walkers bound for that goal who were in that state went on so, each
+// measured from where it crossed the state's centroid, so the object's own
+// crossing, `a` behind or ahead of it along its motion, is where the path
+// starts; the walkers' lanes and curves come with it, where a chain of
+// states forgets them. None where too few were seen there, or the object
+// stands (no way to tell where it crosses).
+std::optional<Route> onwardRoute(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec2& z,
+                                 const Vec2& direction) {
+  const auto path = m.onwardPath(h.goal, h.state);
+  if (path.empty() || direction.squaredNorm() == 0.0) return std::nullopt;
+  const double a = std::clamp((z - m.centroid[h.state]).dot(direction), -2.0, 2.0);
+  const Vec2 base = z - a * direction;
+  std::vector<Vec2> points{z};
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    if (m.paths[h.goal]->step * static_cast<double>(k + 1) > a) points.push_back(base + path[k]);
+  }
+  Route r{Polyline(std::move(points))};
+  r.first_metre = r.line.pointAt(1.0) - z;
+  if (m.onwardPathGoesOn(h.goal, h.state)) {  // else it ends where they stopped
+    const auto& p = r.line.points();
+    r.open_end = true;
+    r.heading = p.size() >= 2 ? Vec2((p.back() - p[p.size() - 2]).normalized()) : direction;
+  }
+  return r;
+}
+
+// Where there is no onward path (a model saved before they were learnt, a
+// state too young): where walkers bound for the hypothesis' goal went on
+// from its state as the chain of transitions has it: the
 // mean position of where they were after 1, 2, 3 ... moves, the learnt
 // onward shares propagated from the state (self-loops left out: the model
 // says where, not when), moved onto the object (its offset from the state's
@@ -72,8 +102,8 @@ std::vector<Vec2> smooth(const Polyline& raw, const MotionPredictionConfig& conf
 // taking one branch and zigzagging from one side to the other with it, as
 // the chain of strongest successors did. The route ends where fewer than
 // kMinOnward of the walkers went on.
-Route routeOf(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec2& z, const Vec2& direction,
-              double needed, const MotionPredictionConfig& config) {
+Route chainRoute(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec2& z, const Vec2& direction,
+                 double needed, const MotionPredictionConfig& config) {
   constexpr double kMinOnward = 0.05;
   constexpr double kNegligible = 1e-4;  // of the mass: a state this light is dropped
   constexpr int kMaxMoves = 128;
@@ -175,7 +205,9 @@ std::vector<PredictedPoint> predictMotion(const MotionFilter& filter, const Moti
   double taken = 0.0, model_weight = 0.0;
   for (const MotionFilter::Hypothesis& h : filter.hypotheses()) {
     if (taken >= config.mass || routes.size() >= config.max_hypotheses) break;
-    Route r = routeOf(*m, h, here, direction, speed * horizon + 1.0 + 3.0 * config.smoothing_m, config);
+    auto learnt = onwardRoute(*m, h, here, direction);
+    Route r = learnt ? std::move(*learnt)
+                     : chainRoute(*m, h, here, direction, speed * horizon + 1.0 + 3.0 * config.smoothing_m, config);
     double agree = 1.0;
     if (speed > 0.2 && direction.squaredNorm() > 0.0) {
       const Vec2 ahead = r.first_metre;

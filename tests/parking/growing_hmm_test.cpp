@@ -128,6 +128,44 @@ TEST(GrowingHmm, CountsTheTransitionsOfHandMadeTrajectories) {
   EXPECT_TRUE(m->flow[1].isApprox(Vec2(1, 0)));
 }
 
+TEST(GrowingHmm, LearnsWhereWalkersWentOnFromEachStateMeasuredFromWhereTheyCrossedItsCentroid) {
+  GrowingHmm hmm = fixedLine();
+  // East 0.2 m either side of the line, then north to (2, 1): one goal.
+  const std::vector<Vec2> left{{0, 0.2}, {0.4, 0.2}, {0.8, 0.2}, {1.2, 0.2}, {1.6, 0.2}, {2, 0.2}, {2, 0.6}, {2, 1}};
+  const std::vector<Vec2> right{{0, -0.2}, {0.4, -0.2}, {0.8, -0.2}, {1.2, -0.2}, {1.6, -0.2}, {2, -0.2},
+                                {2, 0.2}, {2, 0.6}, {2, 1}};
+  EXPECT_EQ(hmm.stateSequence(0, left), (std::vector<std::uint32_t>{1, 1, 2, 2, 3, 3, 3, 3}));
+  hmm.learn(left);
+  hmm.learn(right);
+  ASSERT_EQ(hmm.goals().nodes().size(), 1u);
+  const std::uint32_t g = hmm.goals().nodes().begin()->first;
+  // In state 2 (centroid (1, 0)) at x = 0.8 and 1.2, heading east: each
+  // measured from (1, +-0.2), 0.2 m behind or ahead, so both give the same
+  // way on every 0.5 m from there: 1.5 m along, 2 m (the corner), then
+  // north. The left walk ends 2.8 m along (1.8 m from x = 1), the right one
+  // 3.2 m (2.2 m): the 4th step only on the right, twice.
+  const GrowingHmm::OnwardPath& path = hmm.counts().onward.at(g).at(2);
+  EXPECT_EQ(path.visits, 4.0);
+  ASSERT_EQ(path.sum.size(), 24u);
+  const std::vector<Vec2> way{{0.5, 0}, {1, 0}, {1, 0.5}, {1, 1}};
+  const std::vector<double> reached{4, 4, 4, 2, 0};
+  for (std::size_t k = 0; k < reached.size(); ++k) {
+    EXPECT_EQ(path.reached[k], reached[k]) << k;
+    if (k < way.size()) {
+      EXPECT_NEAR((path.sum[k] - reached[k] * way[k]).norm(), 0.0, 1e-9) << k;
+    }
+  }
+  // The model's path: the mean while at least half of them went on; it
+  // ends there, where they stopped.
+  const auto m = hmm.model();
+  const auto on = m->onwardPath(0, 1);  // state 2 is the second
+  ASSERT_EQ(on.size(), 4u);
+  for (std::size_t k = 0; k < on.size(); ++k) EXPECT_NEAR((on[k] - way[k]).norm(), 0.0, 1e-9) << k;
+  EXPECT_FALSE(m->onwardPathGoesOn(0, 1));
+  // State 4 (3, 0) was never visited: no path.
+  EXPECT_TRUE(m->onwardPath(0, 3).empty());
+}
+
 TEST(GrowingHmm, KeepsEachGoalsTransitionsApartAndLearnsHowOftenEachIsTheEnd) {
   GrowingHmm hmm = fixedLine();
   const std::vector<Vec2> east{{0, 0}, {1, 0}, {2, 0}, {3, 0}};
@@ -327,6 +365,45 @@ TEST(MotionPrediction, WhereWalkersSplitRoundAPillarTheRouteIsTheirMeanPath) {
   ASSERT_EQ(ahead.size(), 10u);
   EXPECT_NEAR(ahead[9].mean.x(), 11.4, 0.6) << ahead[9].mean.transpose();
   EXPECT_NEAR(ahead[9].mean.y(), 0.5, 0.35) << ahead[9].mean.transpose();
+}
+
+TEST(MotionPrediction, WalkersKeepTheirLaneRoundACorner) {
+  // East along y = o from x = 0, then north along x = 10 - o up to y = 10:
+  // each walker keeps its lane, up to 0.9 m either side of the middle, and
+  // turns inside or outside the corner with it (1.2 m/s, 0.5 s apart).
+  const auto walk = [](double o) {
+    std::vector<Vec2> out;
+    const double corner = 10.0 - o;  // along the east leg
+    for (double s = 0.0; s <= corner + 10.0 - o + 1e-9; s += 0.6) {
+      out.push_back(s <= corner ? Vec2(s, o) : Vec2(corner, o + (s - corner)));
+    }
+    return out;
+  };
+  const auto predictedAt5s = [&](double o) {
+    GrowingHmm hmm;
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> lane(-0.9, 0.9);
+    for (int k = 0; k < 60; ++k) hmm.learn(walk(lane(rng)));
+    EXPECT_EQ(hmm.goals().nodes().size(), 1u);
+    MotionFilter filter(hmm.model());
+    const auto w = walk(o);
+    for (std::size_t k = 0; k < 9; ++k) filter.observe(w[k]);  // up to x = 4.8
+    return predictMotion(filter)[9].mean;
+  };
+  std::map<double, Vec2> at;
+  for (double o : {0.8, -0.8}) {
+    // 6 m on from x = 4.8: 5.2 - o to its own corner, then north.
+    const double to_corner = 10.0 - o - 4.8;
+    const Vec2 expected = to_corner < 6.0 ? Vec2(10.0 - o, o + 6.0 - to_corner) : Vec2(10.8, o);
+    // (The model's states each hold walkers of several lanes: 0.3 and 0.7 m
+    // off by hand; the transitions' chain, which forgets the lane, 0.9 and
+    // 2.0 m.)
+    at[o] = predictedAt5s(o);
+    EXPECT_LT((at[o] - expected).norm(), 0.8) << "lane " << o << ": " << at[o].transpose();
+  }
+  // The inside lane round its corner first, 1.6 m before the outside one
+  // (the chain: 0.35 m after it).
+  EXPECT_GT(at[-0.8].x() - at[0.8].x(), 0.8) << at[-0.8].transpose() << " / " << at[0.8].transpose();
 }
 
 TEST(MotionPrediction, AWalkerIsPredictedToStopWhereTheWalkersBoundForItsGoalStopped) {

@@ -108,6 +108,19 @@ TEST(MotionPatterns, ASavedModelLoadsBackTheSame) {
   const auto ma = a.model(), mb = b.model();
   EXPECT_EQ(ma->prob, mb->prob);
   EXPECT_EQ(ma->next_hop, mb->next_hop);
+  ASSERT_FALSE(a.counts().onward.empty());
+  ASSERT_EQ(ma->paths.size(), mb->paths.size());
+  std::size_t points = 0;
+  for (std::uint32_t g = 0; g < ma->goals(); ++g) {
+    for (std::uint32_t i = 0; i < ma->states(); ++i) {
+      const auto pa = ma->onwardPath(g, i), pb = mb->onwardPath(g, i);
+      ASSERT_EQ(pa.size(), pb.size());
+      for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_EQ(pa[k], pb[k]);
+      EXPECT_EQ(ma->onwardPathGoesOn(g, i), mb->onwardPathGoesOn(g, i));
+      points += pa.size();
+    }
+  }
+  EXPECT_GT(points, 0u) << "the onward paths were saved and loaded";
   EXPECT_EQ(loaded.model(ObjectClass::kCar)->learnt(), 0u);
 }
 
@@ -145,6 +158,18 @@ TEST(MotionPatterns, ABadFileIsRefusedWithItsReasonAndChangesNothing) {
   r = motion.load(write(dangling, "dangling.pb"));
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().find("does not exist"), std::string::npos) << r.error();
+  auto ragged = record;
+  ASSERT_GT(ragged.pedestrians().onward_size(), 0);
+  ragged.mutable_pedestrians()->mutable_onward(0)->add_sum_x(1.0);
+  r = motion.load(write(ragged, "ragged.pb"));
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("must be as many"), std::string::npos) << r.error();
+  auto overcounted = record;
+  auto* o = overcounted.mutable_pedestrians()->mutable_onward(0);
+  o->set_reached(0, o->visits() + 1.0);
+  r = motion.load(write(overcounted, "overcounted.pb"));
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("above its visits"), std::string::npos) << r.error();
   auto negative = record;
   negative.mutable_pedestrians()->mutable_ended(0)->set_ended(-1.0);
   EXPECT_FALSE(motion.load(write(negative, "negative.pb")));

@@ -28,6 +28,12 @@ struct GrowingHmmConfig {
   // is learnt as a link of its own when they are at most this far apart
   // (the network has holes where it is young); farther, the sequence splits.
   double max_link_m = 2.0;
+  // Onward paths: where the walkers bound for a goal went on from a state,
+  // every `onward_step_m` of the way up to `onward_points` of them.
+  double onward_step_m = 0.5;
+  int onward_points = 24;
+  double onward_min_visits = 2.0;  // observations in a state before its onward path is used
+  double onward_min_motion_m = 0.2;  // over two steps: a walker standing still says nothing of its way
 };
 
 // The learning half of the growing HMM of DESIGN.md section 5.3: a state
@@ -37,7 +43,10 @@ struct GrowingHmmConfig {
 // where the network has no edge), P(j | goal, i) = (A + alpha) / sum over
 // i's successors; the emission N(mu_i, sigma_i^2 I). A finished trajectory
 // (resampled to a fixed step by the caller) is learnt along its Viterbi state
-// sequence. Counts, not probabilities, are kept so that rows and columns come
+// sequence, and so are its onward paths: from each state it passed, the way
+// it went on, every onward_step_m, measured from where it crossed the
+// state's centroid (summed per goal and state: the model's mean onward
+// paths, which predictions follow). Counts, not probabilities, are kept so that rows and columns come
 // and go with the GWRs' nodes. `model()` is the frozen copy that filtering
 // and prediction (motion_filter.hpp, motion_prediction.hpp) run on.
 class GrowingHmm {
@@ -64,12 +73,23 @@ class GrowingHmm {
   // sequence starts again).
   std::vector<std::uint32_t> stateSequence(std::uint32_t goal, const std::vector<Vec2>& trajectory) const;
 
+  // The sums of one (goal, state)'s onward path: `visits` observations of
+  // walkers in the state; sum[k] of their displacements once they had gone
+  // (k + 1) * onward_step_m on, over the reached[k] of them that went so far.
+  struct OnwardPath {
+    double visits = 0.0;
+    std::vector<Vec2> sum;
+    std::vector<double> reached;
+  };
   // Everything learnt, for saving and loading.
   struct Counts {
     std::map<std::uint32_t, std::map<std::pair<std::uint32_t, std::uint32_t>, double>> transitions;  // [goal][(from, to)]
     std::map<std::uint32_t, double> ended;  // trajectories per goal
     // Steps walkers took between states the GWR had not joined (from -> to).
     std::map<std::uint32_t, std::set<std::uint32_t>> links;
+    // [goal][state]: the walkers' displacements from where they were in
+    // the state, summed at each onward_step_m of the way they went on.
+    std::map<std::uint32_t, std::map<std::uint32_t, OnwardPath>> onward;
   };
   const Counts& counts() const { return counts_; }
   void restore(GrowWhenRequired states, GrowWhenRequired goals, Counts counts, std::size_t learnt);
@@ -81,6 +101,8 @@ class GrowingHmm {
   // weights (count + alpha, each looked up once); returns the weights' sum.
   double row(std::uint32_t goal, std::uint32_t from, std::vector<std::uint32_t>& next, std::vector<double>& weight) const;
   void dropRemoved();
+  void learnOnward(std::uint32_t goal, const std::vector<Vec2>& trajectory, const std::vector<std::uint32_t>& sequence);
+  std::shared_ptr<const OnwardPathTable> onwardPaths(std::uint32_t goal) const;
 
   GrowingHmmConfig config_;
   GrowWhenRequired states_;
@@ -88,6 +110,10 @@ class GrowingHmm {
   Counts counts_;
   std::size_t learnt_ = 0;
   mutable std::shared_ptr<const MotionModel> model_;
+  // Each goal's onward paths as the last model saw them, and the goals
+  // learnt since (only theirs are built again).
+  mutable std::map<std::uint32_t, std::shared_ptr<const OnwardPathTable>> onward_paths_;
+  mutable std::set<std::uint32_t> onward_changed_;
 };
 
 }  // namespace avp::parking

@@ -1,12 +1,32 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "avp/geometry/pose2.hpp"
 
 namespace avp::parking {
+
+// Where the walkers bound for one goal went on from each state: for the
+// state with GWR id `id`, points[first[id] .. first[id + 1]) are their mean
+// displacements, every `step` m of their way, from where they crossed the
+// state's centroid (empty where too few were seen there); open[id]: they
+// went on past the last point (else they stopped there). Kept by id, not by
+// the model's dense index, so that a goal's table is rebuilt only when a
+// walker bound for it is learnt.
+struct OnwardPathTable {
+  double step = 0.5;
+  std::vector<std::uint32_t> first{0};
+  std::vector<Vec2> points;
+  std::vector<std::uint8_t> open;
+  std::span<const Vec2> of(std::uint32_t id) const {
+    if (id + 1 >= first.size()) return {};
+    return {points.data() + first[id], first[id + 1] - first[id]};
+  }
+  bool goesOn(std::uint32_t id) const { return id < open.size() && open[id] != 0; }
+};
 
 // A frozen, densely indexed copy of what the growing HMM has learnt, built
 // after each learnt trajectory: filtering and prediction run on it many
@@ -36,6 +56,9 @@ struct MotionModel {
   // onward[g * succ.size() + k], summing to 1 over a row, or all 0 where no
   // learnt walker went on. Predicted routes follow these.
   std::vector<double> onward;
+  // Per goal (null where none was learnt): where its walkers went on from
+  // each state.
+  std::vector<std::shared_ptr<const OnwardPathTable>> paths;
   // A coarse grid of states for the states near a point.
   Vec2 grid_origin = Vec2::Zero();
   double grid_cell = 2.0;
@@ -53,6 +76,13 @@ struct MotionModel {
   }
   std::span<const double> onwardRow(std::uint32_t goal, std::uint32_t i) const {
     return {onward.data() + goal * succ.size() + first[i], first[i + 1] - first[i]};
+  }
+  std::span<const Vec2> onwardPath(std::uint32_t goal, std::uint32_t i) const {
+    return goal < paths.size() && paths[goal] ? paths[goal]->of(state_ids[i]) : std::span<const Vec2>{};
+  }
+  // The walkers went on past the end of the onward path (else they stopped there).
+  bool onwardPathGoesOn(std::uint32_t goal, std::uint32_t i) const {
+    return goal < paths.size() && paths[goal] && paths[goal]->goesOn(state_ids[i]);
   }
   double emission(std::uint32_t i, const Vec2& z) const;
   // States whose emission at z is not negligible (within `radius`); the

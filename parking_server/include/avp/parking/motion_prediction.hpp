@@ -27,12 +27,14 @@ struct PredictedPoint {
 };
 
 // Where the object will be every step_s up to steps * step_s. Each (goal,
-// state) hypothesis of the filter is a route: the mean path of the walkers
-// bound for that goal who went on from that state (the learnt transitions
-// without their self-loops: the model says where, not when), moved onto the
-// object (its offset from its state's centroid is carried along) and
-// smoothed, travelled at the object's own recent speed — the self-loops'
-// dwell times would spread the mass of a walker who keeps going and make it
+// state) hypothesis of the filter is a route: where the walkers bound for
+// that goal who were in that state went on, as the model learnt it (their
+// mean onward path, measured from where each crossed the state's centroid,
+// started where the object crosses it), or, where the model has no such
+// path, the mean path the transitions without their self-loops lead along
+// (the model says where, not when), moved onto the object and smoothed. It
+// is travelled at the object's own recent speed — the self-loops' dwell
+// times would spread the mass of a walker who keeps going and make it
 // lag. A route that ends at its goal (where the walkers stopped) ends there;
 // one the model cannot continue short of its goal goes on straight. A route
 // that heads away from the object's motion counts less, and so does the
