@@ -32,11 +32,12 @@ struct MotionFilterConfig {
   // Each observation's likelihood is raised to this power (tempering):
   // successive observations are far from independent given the state, so
   // the full product makes the belief over goals overconfident. motion_eval
-  // with 0.5: ADE at 5 s 0.36 instead of 0.37 m on the car park's walks and
-  // 0.77 instead of 0.80 m on the plaza's, goal at half way 0.53 instead of
-  // 0.49 there; but a young, coarse model's belief spreads over states
-  // behind and ahead and its routes round a corner late (the turn tests).
-  double likelihood_power = 1.0;
+  // (2026-12-19, with onward paths) with 0.5 rather than 1: plaza ADE 3 / 5 s
+  // 0.415 / 0.704 m instead of 0.426 / 0.725, goal at half way 0.53 instead
+  // of 0.49; the car park's walks the same to 0.01. (Before onward paths, a
+  // young model's belief spread over states behind and ahead and its chained
+  // routes rounded a corner 2 m late: the turn tests failed with 0.5.)
+  double likelihood_power = 0.5;
 };
 
 // Where one tracked object is in the growing HMM and where it is going: the
