@@ -21,6 +21,11 @@ bool seenFree(const LaserObservation& scan, const Vec2& q, double beyond_m) {
   return true;
 }
 
+bool BlindSpotMemory::wasPerson(const std::string& id, double t) const {
+  const auto it = persons_.find(id);
+  return it != persons_.end() && t - it->second <= config_.person_memory_s;
+}
+
 std::vector<PredictedObstacle> BlindSpotMemory::update(double t, const std::vector<Sighting>& people,
                                                        const std::vector<Vec2>& others, const OrientedBox& body,
                                                        const LaserObservation* scan) {
@@ -41,6 +46,10 @@ std::vector<PredictedObstacle> BlindSpotMemory::update(double t, const std::vect
     }
   }
   near_.clear();
+  std::erase_if(persons_, [&](const auto& kv) { return t - kv.second > config_.person_memory_s; });
+  for (const Sighting& s : people) {
+    if (s.by_vote) persons_[s.id] = t;
+  }
   const OrientedBox near_body = body.shrunk(-config_.near_m);
   for (const Sighting& s : people) {
     if (near_body.contains(s.position)) near_.push_back(s);

@@ -41,18 +41,26 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   std::vector<BlindSpotMemory::Sighting> people;
   std::vector<Vec2> others;  // where anything else that moves is
   for (const MovingObject& o : tracked.objects) {
-    const bool car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
-    const bool vehicle = car || o.object_class == ObjectClass::kUnknown;
+    const std::string id = fmt::format("track-{}", o.track_id);
+    // A track that was a person a moment ago still is, whatever its vote or
+    // name says now: a person beside a car takes in the car's detections,
+    // and a person's track dropped as a car (ours, another's, or a standing
+    // one left to the WOG) went out of the model of the future at arm's
+    // length (kill-car run, 2026-12-19: a walker's track gone from the
+    // model for a cycle, an unstick reversed into the walker at 0.34 m/s).
+    const bool was_person = memory != nullptr && memory->wasPerson(id, t);
+    const bool car = !was_person && (o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar);
+    const bool vehicle = car || (!was_person && o.object_class == ObjectClass::kUnknown);
     // Ours: named so, a vehicle at our middle, or anything inside our body
     // (own_body_margin_m).
-    if (o.car_id == self_id || (vehicle && (o.pose.translation() - middle).norm() < c.own_track_radius_m) ||
+    if ((o.car_id == self_id && !was_person) || (vehicle && (o.pose.translation() - middle).norm() < c.own_track_radius_m) ||
         own_body.contains(o.pose.translation())) {
       continue;
     }
-    if (!o.car_id.empty() && other_cars.contains(o.car_id)) continue;  // its trajectory says more
+    if (!was_person && !o.car_id.empty() && other_cars.contains(o.car_id)) continue;  // its trajectory says more
     if (car && o.velocity.norm() < c.standing_car_speed) continue;
     PredictedObstacle p;
-    p.id = fmt::format("track-{}", o.track_id);
+    p.id = id;
     p.body = car ? DiscCover::ofBox(params.length, params.width, 0.0, 0.9, 0.0) : DiscCover::ofDisc(0.35);
     p.since = toSeconds(tracked.stamp);
     p.spread = std::sqrt(std::max(0.0, o.covariance.topLeftCorner<2, 2>().trace()));
@@ -64,7 +72,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     }
     if (o.velocity.norm() > 0.3) movers.emplace_back(o.pose.translation(), car ? 2.8 : 0.8);
     if (!car) {  // a person, or what the car park cannot tell (near a car, a person's track may be voted so)
-      people.push_back({p.id, o.pose.translation()});
+      const bool voted = o.object_class != ObjectClass::kCar && o.object_class != ObjectClass::kAvpCar;
+      people.push_back({p.id, o.pose.translation(), voted});
     } else {
       others.push_back(o.pose.translation());
     }

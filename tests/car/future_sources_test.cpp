@@ -92,6 +92,37 @@ TEST(FutureSources, TheCarParksTracksAndOtherCarsBecomeTheRightMovingObstacles) 
   EXPECT_LT(future.movingClearance(self, 10.0), 1.0);
 }
 
+// A person 1.6 m beside the car whose track the car park then votes a car
+// (standing: left to the WOG), names this car, or names another: still a
+// person for 10 s after the last vote that said so, then what the car park
+// says.
+TEST(FutureSources, ATrackSeenAsAPersonStaysOneWhenTheCarParkCallsItACar) {
+  const VehicleParams params;
+  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {}, 0.05),
+                     carCover(params, 0.04));
+  CarPerception perception;
+  BlindSpotMemory memory;
+  const Pose2 self(10.0, 5.0, 0.0);
+  const Vec2 beside = params.footprint(self).pose().translation() + Vec2(0.0, 2.5);
+  std::map<std::string, CarStatus> others{{"car-2", status("car-2", 9.9, Pose2(50, 20, 0))}};
+  const auto kept = [&](double t, ObjectClass cls, const std::string& named, bool remember) {
+    MovingObjects tracked;
+    tracked.stamp = fromSeconds(t);
+    tracked.objects = {track(9, cls, beside, Vec2(0.2, 0.0), named)};
+    updateFutureModel(future, perception, "car-1", params, self, t, others, tracked, {}, remember ? &memory : nullptr);
+    const auto& m = future.movingObstacles();
+    const auto it = std::find_if(m.begin(), m.end(), [](const PredictedObstacle& p) { return p.id == "track-9"; });
+    return it != m.end() && it->body.centres.size() == 1;  // as a person: one disc
+  };
+  EXPECT_TRUE(kept(10.0, ObjectClass::kPedestrian, "", true));
+  EXPECT_TRUE(kept(10.1, ObjectClass::kCar, "", true)) << "voted a standing car";
+  EXPECT_TRUE(kept(10.2, ObjectClass::kAvpCar, "car-1", true)) << "named this car";
+  EXPECT_TRUE(kept(10.3, ObjectClass::kAvpCar, "car-2", true)) << "named another car";
+  EXPECT_TRUE(kept(19.9, ObjectClass::kCar, "", true)) << "9.9 s after the last person's vote";
+  EXPECT_FALSE(kept(20.2, ObjectClass::kCar, "", true)) << "10.2 s after it: a standing car, the WOG's";
+  EXPECT_FALSE(kept(20.3, ObjectClass::kCar, "", false)) << "without a memory, as the vote says";
+}
+
 // Two posts the laser saw from afar; then the car stands where one of them
 // was (someone who stood there and left, the WOG not yet told): inside its
 // body it cannot be, and is dropped; the other, 0.3 m beside the car, stays.

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct BlindSpotMemoryConfig {
   double seen_free_beyond_m = 0.3;
   double radius_m = 0.35;  // of a remembered person's body, as the tracks' pedestrians
   double spread_m = 0.2;   // the doubt about where they stand (it does not grow: they stand)
+  // A track seen as a person within this long (s) is still a person when
+  // the car park's vote calls it a car, or names it a car (a person beside
+  // a car gets the car's detections and votes).
+  double person_memory_s = 10.0;
 };
 
 // A person seen next to the car and then by nobody — in the laser's blind
@@ -40,6 +45,9 @@ class BlindSpotMemory {
   struct Sighting {
     std::string id;
     Vec2 position;
+    // The car park's vote says a person (else it is one only because it
+    // was one a moment ago: that does not make it one for longer).
+    bool by_vote = true;
   };
   // One cycle at time t: `people`, the persons seen now (by id, stable
   // across cycles); `others`, where anything else moving is seen now (the
@@ -49,6 +57,9 @@ class BlindSpotMemory {
   std::vector<PredictedObstacle> update(double t, const std::vector<Sighting>& people, const std::vector<Vec2>& others,
                                         const OrientedBox& body, const LaserObservation* scan);
   std::size_t remembered() const { return held_.size(); }
+  // Whether the track `id` was among the persons of an update, by the car
+  // park's vote, in the last person_memory_s before t.
+  bool wasPerson(const std::string& id, double t) const;
 
  private:
   struct Held {
@@ -59,6 +70,7 @@ class BlindSpotMemory {
   BlindSpotMemoryConfig config_;
   std::vector<Sighting> near_;  // persons near the car at the last cycle
   std::vector<Held> held_;
+  std::map<std::string, double> persons_;  // track id -> when last seen as a person
 };
 
 // Whether a beam of `scan` passes `beyond_m` or more beyond `q` (the beams
