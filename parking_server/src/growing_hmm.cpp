@@ -208,19 +208,17 @@ void GrowingHmm::learnOnward(std::uint32_t goal, const std::vector<Vec2>& trajec
   };
   auto& paths = counts_.onward[goal];
   std::size_t t = 0;  // the observation of sequence[q]; 0 in the sequence separates its pieces
-  for (std::size_t q = 0; q < sequence.size(); ++q, ++t) {
-    if (sequence[q] == 0) {
-      --t;
-      continue;
-    }
+  for (std::size_t q = 0; q < sequence.size(); ++q) {
+    if (sequence[q] == 0) continue;
+    const std::size_t at = t++;
     // The walker's way is measured from where it crossed the state's
     // centroid (its along-track offset in the state taken off): a walker
     // 0.5 m past the centroid is 0.5 m further on, not 0.5 m aside.
-    const Vec2 ahead = trajectory[std::min(t + 1, T - 1)] - trajectory[t > 0 ? t - 1 : 0];
+    const Vec2 ahead = trajectory[std::min(at + 1, T - 1)] - trajectory[at > 0 ? at - 1 : 0];
     if (ahead.norm() < config_.onward_min_motion_m) continue;  // standing: no way to measure
     const Vec2 u = ahead.normalized();
-    const double a = std::clamp((trajectory[t] - states_.nodes().at(sequence[q]).weight).dot(u), -2.0, 2.0);
-    const Vec2 base = trajectory[t] - a * u;
+    const double a = std::clamp((trajectory[at] - states_.nodes().at(sequence[q]).weight).dot(u), -2.0, 2.0);
+    const Vec2 base = trajectory[at] - a * u;
     OnwardPath& path = paths[sequence[q]];
     if (path.sum.size() != K) {
       path.sum.assign(K, Vec2::Zero());
@@ -228,7 +226,7 @@ void GrowingHmm::learnOnward(std::uint32_t goal, const std::vector<Vec2>& trajec
     }
     path.visits += 1.0;
     for (std::size_t k = 0; k < K; ++k) {
-      const auto p = pointAt(along[t] - a + config_.onward_step_m * static_cast<double>(k + 1));
+      const auto p = pointAt(along[at] - a + config_.onward_step_m * static_cast<double>(k + 1));
       if (!p) break;
       path.sum[k] += *p - base;
       path.reached[k] += 1.0;
@@ -254,15 +252,21 @@ std::shared_ptr<const OnwardPathTable> GrowingHmm::onwardPaths(std::uint32_t goa
     const std::uint32_t last = paths->second.rbegin()->first;
     table->first.assign(last + 2, 0);
     table->open.assign(last + 1, 0);
+    // A path goes as far as half the walkers seen there went on.
+    const auto length = [&](const OnwardPath& path) {
+      std::size_t k = 0;
+      if (path.visits < config_.onward_min_visits) return k;
+      while (k < path.sum.size() && path.reached[k] >= 0.5 * path.visits) ++k;
+      return k;
+    };
+    std::size_t total = 0;
+    for (const auto& [id, path] : paths->second) total += length(path);
+    table->points.reserve(total);  // one allocation: rebuilt after every learnt walk, it grew in steps
     std::uint32_t filled = 0;  // first[] is set up to here
     for (const auto& [id, path] : paths->second) {
       for (; filled <= id; ++filled) table->first[filled] = static_cast<std::uint32_t>(table->points.size());
-      if (path.visits < config_.onward_min_visits) continue;
-      // The path goes as far as half the walkers seen there went on.
-      std::size_t k = 0;
-      for (; k < path.sum.size() && path.reached[k] >= 0.5 * path.visits; ++k) {
-        table->points.push_back(path.sum[k] / path.reached[k]);
-      }
+      const std::size_t k = length(path);
+      for (std::size_t n = 0; n < k; ++n) table->points.push_back(path.sum[n] / path.reached[n]);
       table->open[id] = k == path.sum.size() ? 1 : 0;
     }
     table->first[last + 1] = static_cast<std::uint32_t>(table->points.size());

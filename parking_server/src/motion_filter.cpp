@@ -96,7 +96,9 @@ double MotionFilter::agreement(std::uint32_t goal, std::uint32_t state, const Ve
 
 double MotionFilter::likelihood(std::uint32_t goal, std::uint32_t state, const Vec2& z, const Vec2& direction) const {
   const double l = model_->emission(state, z) * agreement(goal, state, direction);
-  return config_.likelihood_power == 1.0 ? l : std::pow(l, config_.likelihood_power);
+  if (config_.likelihood_power == 1.0) return l;
+  if (config_.likelihood_power == 0.5) return std::sqrt(l);  // the default: pow was a fifth of a filter's time
+  return std::pow(l, config_.likelihood_power);
 }
 
 void MotionFilter::restart(const Vec2& z) {
