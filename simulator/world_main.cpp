@@ -141,13 +141,9 @@ class WorldNode {
         next_progress += fromSeconds(o_.progress_s);
         printProgress();
       }
-      if (o_.until_done && world_.allMissionsDone()) {
-        fmt::print("t={:7.1f}s every car has completed its mission\n", toSeconds(world_.now()));
-        break;
-      }
       if (o_.until_done && world_.allMissionsEnded()) {
-        fmt::print("t={:7.1f}s every car has completed its mission but those whose agent fell silent\n",
-                   toSeconds(world_.now()));
+        fmt::print("t={:7.1f}s every car has completed its mission{}\n", toSeconds(world_.now()),
+                   world_.allMissionsDone() ? "" : " but those whose agent fell silent");
         break;
       }
       if (o_.clock == ClockMode::kLockstep) {

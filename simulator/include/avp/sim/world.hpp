@@ -24,7 +24,7 @@ struct WorldConfig {
   TimeNs physics_step = 10'000'000;      // 10 ms
   TimeNs watchdog_timeout = 300'000'000; // a command older than this brakes the car
   // A car whose agent commanded it and then fell silent this long has lost
-  // its agent: its mission has ended unfinished (`missionEnded`), so that a
+  // its agent: its mission has ended unfinished (`agentLost`), so that a
   // run ended `--until-done` need not wait out its whole duration for it.
   TimeNs agent_lost_after = 60'000'000'000;
   // AVP cars, in order of arrival at the drop-off zone; the car agent with
