@@ -49,7 +49,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     // length (kill-car run, 2026-12-19: a walker's track gone from the
     // model for a cycle, an unstick reversed into the walker at 0.34 m/s).
     const bool was_person = memory != nullptr && memory->wasPerson(id, t);
-    const bool car = !was_person && (o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar);
+    const bool voted_car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
+    const bool car = !was_person && voted_car;
     const bool vehicle = car || (!was_person && o.object_class == ObjectClass::kUnknown);
     // Ours: named so, a vehicle at our middle, or anything inside our body
     // (own_body_margin_m).
@@ -72,8 +73,7 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     }
     if (o.velocity.norm() > 0.3) movers.emplace_back(o.pose.translation(), car ? 2.8 : 0.8);
     if (!car) {  // a person, or what the car park cannot tell (near a car, a person's track may be voted so)
-      const bool voted = o.object_class != ObjectClass::kCar && o.object_class != ObjectClass::kAvpCar;
-      people.push_back({p.id, o.pose.translation(), voted});
+      people.push_back({p.id, o.pose.translation(), !voted_car});
     } else {
       others.push_back(o.pose.translation());
     }
