@@ -220,10 +220,7 @@ void GrowingHmm::learnOnward(std::uint32_t goal, const std::vector<Vec2>& trajec
     const double a = std::clamp((trajectory[at] - states_.nodes().at(sequence[q]).weight).dot(u), -2.0, 2.0);
     const Vec2 base = trajectory[at] - a * u;
     OnwardPath& path = paths[sequence[q]];
-    if (path.sum.size() != K) {
-      path.sum.assign(K, Vec2::Zero());
-      path.reached.assign(K, 0.0);
-    }
+    path.holdPoints(K);
     path.visits += 1.0;
     for (std::size_t k = 0; k < K; ++k) {
       const auto p = pointAt(along[at] - a + config_.onward_step_m * static_cast<double>(k + 1));

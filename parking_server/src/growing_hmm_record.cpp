@@ -146,10 +146,7 @@ std::expected<void, std::string> restoreFromRecord(const proto::GrowingHmmRecord
                                          o.goal(), o.state()));
     }
     GrowingHmm::OnwardPath& path = counts.onward[o.goal()][o.state()];
-    if (path.sum.size() != points) {
-      path.sum.assign(points, Vec2::Zero());
-      path.reached.assign(points, 0.0);
-    }
+    path.holdPoints(points);
     path.visits += o.visits();
     // Saved with another number of steps: as far as both go.
     for (std::size_t k = 0; k < std::min(n, points); ++k) {

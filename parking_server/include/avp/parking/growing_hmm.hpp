@@ -80,6 +80,12 @@ class GrowingHmm {
     double visits = 0.0;
     std::vector<Vec2> sum;
     std::vector<double> reached;
+    // `points` steps, all zero, unless it has them already.
+    void holdPoints(std::size_t points) {
+      if (sum.size() == points) return;
+      sum.assign(points, Vec2::Zero());
+      reached.assign(points, 0.0);
+    }
   };
   // Everything learnt, for saving and loading.
   struct Counts {
