@@ -253,7 +253,13 @@ class WorldNode {
 
   void drainInbox(std::chrono::milliseconds wait) {
     std::unique_lock lock(inbox_.mutex);
-    inbox_.changed.wait_for(lock, wait, [&] { return !inbox_.acks.empty(); });
+    // Woken by a command as much as by an acknowledgement: either may be the
+    // last the tick waits for, and waiting on acknowledgements alone slept
+    // out the whole `wait` whenever a command came after its car's
+    // acknowledgement (most ticks: a lockstep run was idle four fifths of
+    // its wall time).
+    inbox_.changed.wait_for(lock, wait, [&] { return !inbox_.acks.empty() || inbox_.received != drained_commands_; });
+    drained_commands_ = inbox_.received;
     for (const TickAck& a : inbox_.acks) {
       if (!barrier_.knows(a.process_id)) spdlog::info("process '{}' registered at tick {}", a.process_id, a.tick);
       barrier_.acknowledge(a.process_id, a.tick);
@@ -369,6 +375,7 @@ class WorldNode {
   std::unique_ptr<dds::Writer<avp_msg::GroundTruth>> truth_;
   std::unique_ptr<dds::Writer<avp_msg::OperatorRequest>> operator_;
   std::unique_ptr<dds::Reader<avp_msg::VehicleCommand>> commands_;
+  std::uint64_t drained_commands_ = 0;  // inbox_.received when the inbox was last drained
   std::unique_ptr<dds::Reader<avp_msg::TickAck>> acks_;
   std::unique_ptr<dds::Reader<avp_msg::Assignment>> assignments_;
   std::unique_ptr<dds::Reader<avp_msg::CarStatus>> statuses_;
