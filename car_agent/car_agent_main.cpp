@@ -360,7 +360,7 @@ class CarNode {
         std::string nearest = "-", near_ones;
         double nearest_d = std::numeric_limits<double>::infinity();
         for (const PredictedObstacle& m : future_->movingObstacles()) {
-          const double d = (m.poseAt(t).translation() - middle).norm();
+          const double d = (m.positionAt(t) - middle).norm();
           if (d < 6.0 + m.spreadAt(t)) near_ones += fmt::format(" {}@{:.1f}+-{:.1f}", m.id, d, m.spreadAt(t));
           if (d < nearest_d) {
             nearest_d = d;

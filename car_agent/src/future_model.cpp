@@ -50,16 +50,40 @@ DiscCover carCover(const VehicleParams& params, double margin, double end_inset)
   return DiscCover::ofBox(params.length, params.width, params.centreAhead(), end_inset, margin);
 }
 
+namespace {
+
+// The path samples either side of t and how far t is from the first to the
+// second; one sample twice where t is at or beyond an end of the path.
+struct Bracket {
+  const TimedPose& a;
+  const TimedPose& b;
+  double s;
+};
+
+Bracket bracket(const std::vector<TimedPose>& path, double t) {
+  if (t <= path.front().t) return {path.front(), path.front(), 0.0};
+  if (t >= path.back().t) return {path.back(), path.back(), 0.0};
+  const auto it = std::upper_bound(path.begin(), path.end(), t, [](double v, const TimedPose& p) { return v < p.t; });
+  return {*(it - 1), *it, (t - (it - 1)->t) / (it->t - (it - 1)->t)};
+}
+
+Vec2 lerp(const Bracket& k) {
+  return k.a.pose.translation() + k.s * (k.b.pose.translation() - k.a.pose.translation());
+}
+
+}  // namespace
+
 Pose2 PredictedObstacle::poseAt(double t) const {
   if (path.empty()) return Pose2();
-  if (t <= path.front().t) return path.front().pose;
-  if (t >= path.back().t) return path.back().pose;
-  const auto it = std::upper_bound(path.begin(), path.end(), t, [](double v, const TimedPose& p) { return v < p.t; });
-  const TimedPose& b = *it;
-  const TimedPose& a = *(it - 1);
-  const double s = (t - a.t) / (b.t - a.t);
-  const Vec2 p = a.pose.translation() + s * (b.pose.translation() - a.pose.translation());
-  return Pose2(p.x(), p.y(), angleLerp(a.pose.heading(), b.pose.heading(), s));
+  const Bracket k = bracket(path, t);
+  if (&k.a == &k.b) return k.a.pose;
+  return Pose2(lerp(k), angleLerp(k.a.pose.heading(), k.b.pose.heading(), k.s));
+}
+
+Vec2 PredictedObstacle::positionAt(double t) const {
+  if (path.empty()) return Vec2::Zero();
+  const Bracket k = bracket(path, t);
+  return &k.a == &k.b ? k.a.pose.translation() : lerp(k);
 }
 
 FutureModel::FutureModel(StaticObstacleField field, DiscCover car) : field_(std::move(field)), car_(std::move(car)) {}
@@ -126,10 +150,10 @@ std::pair<const PredictedObstacle*, double> FutureModel::closestMovingObstacle(c
   const PredictedObstacle* closest = nullptr;
   const Vec2 o = rear_axle.translation();
   for (const PredictedObstacle& m : moving_) {
-    const Pose2 pose = m.poseAt(t);
     const double spread = m.spreadAt(t);
-    const double centres = (pose.translation() - o).norm();
+    const double centres = (m.positionAt(t) - o).norm();
     if (centres - car_.bound - m.body.bound - spread > gap) continue;
+    const Pose2 pose = m.poseAt(t);
     for (std::size_t j = 0; j < m.body.centres.size(); ++j) {
       const Vec2 q = pose.transformPoint(m.body.centres[j]);
       for (std::size_t i = 0; i < car_.centres.size(); ++i) {
@@ -147,9 +171,9 @@ std::pair<const PredictedObstacle*, double> FutureModel::closestMovingObstacle(c
 bool FutureModel::collidesMoving(const Pose2& rear_axle, double t, double speed) const {
   const Vec2 o = rear_axle.translation();
   for (const PredictedObstacle& m : moving_) {
-    const Pose2 pose = m.poseAt(t);
     const double spread = m.spreadAt(t) + speed_margin_ * std::abs(speed);
-    if ((pose.translation() - o).squaredNorm() > std::pow(car_.bound + m.body.bound + spread, 2)) continue;
+    if ((m.positionAt(t) - o).squaredNorm() > std::pow(car_.bound + m.body.bound + spread, 2)) continue;
+    const Pose2 pose = m.poseAt(t);
     for (std::size_t j = 0; j < m.body.centres.size(); ++j) {
       const Vec2 q = pose.transformPoint(m.body.centres[j]);
       for (std::size_t i = 0; i < car_.centres.size(); ++i) {

@@ -95,7 +95,7 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
            told_of(q);
   };
   for (PredictedObstacle& p : perception.movingObstacles(t, not_a_mover)) {
-    others.push_back(p.poseAt(t).translation());
+    others.push_back(p.positionAt(t));
     moving.push_back(std::move(p));
   }
   if (memory != nullptr) {

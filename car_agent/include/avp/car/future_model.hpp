@@ -49,6 +49,10 @@ struct PredictedObstacle {
   double spread_rate = 0.0;  // m/s
   // Where it is at t, and the speed bound between path samples.
   Pose2 poseAt(double t) const;
+  // Where it is at t without the heading (the same point as poseAt's): what
+  // the distance bounds need, which rule out most obstacles before their
+  // heading's angle and sine and cosine are worth computing.
+  Vec2 positionAt(double t) const;
   double spreadAt(double t) const { return spread + spread_rate * std::max(0.0, t - since); }
 };
 
