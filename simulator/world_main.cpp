@@ -256,8 +256,7 @@ class WorldNode {
     // Woken by a command as much as by an acknowledgement: either may be the
     // last the tick waits for, and waiting on acknowledgements alone slept
     // out the whole `wait` whenever a command came after its car's
-    // acknowledgement (most ticks: a lockstep run was idle four fifths of
-    // its wall time).
+    // acknowledgement.
     inbox_.changed.wait_for(lock, wait, [&] { return !inbox_.acks.empty() || inbox_.received != drained_commands_; });
     drained_commands_ = inbox_.received;
     for (const TickAck& a : inbox_.acks) {
