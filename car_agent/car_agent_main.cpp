@@ -267,6 +267,9 @@ class CarNode {
         spdlog::info("{}: in the world at the drop-off zone ({:.2f}, {:.2f})", o_.id, start.x(), start.y());
       }
       localisation_.predict({od.stamp, od.speed, od.yaw_rate});
+      if (od.stamp > last_odometry_ && last_odometry_ > 0) {
+        odometer_m_ += od.speed * toSeconds(od.stamp - last_odometry_);
+      }
       last_odometry_ = std::max(last_odometry_, od.stamp);
       speed_ = od.speed;
       steering_ = od.steering;
@@ -324,8 +327,10 @@ class CarNode {
     static_points_ = updateFutureModel(*future_, perception_, o_.id, params_, localisation_.pose(), t, others_status_,
                                        moving_objects_, {}, &blind_spot_, scan_seen_ ? &*scan_seen_ : nullptr);
     const NavPhase phase = navigator_->phase();
+    standstill_.observe(odometer_m_, t);
     updateFieldSlack(*future_, localisation_.pose(),
-                     phase == NavPhase::kArrived || (phase == NavPhase::kLeaving && std::abs(speed_) < 0.05));
+                     phase == NavPhase::kArrived || (phase == NavPhase::kLeaving && std::abs(speed_) < 0.05),
+                     standstill_.stoodFor(t));
   }
 
   void drive(std::uint64_t tick) {
@@ -578,6 +583,8 @@ class CarNode {
   std::optional<TimeNs> last_scan_;
   std::optional<LaserObservation> scan_seen_;  // the latest scan, in the world frame
   BlindSpotMemory blind_spot_;
+  Standstill standstill_;
+  double odometer_m_ = 0.0;  // signed: forward less backward
   double speed_ = 0.0, steering_ = 0.0;
   bool car_seen_ = false;
   TimeNs last_odometry_ = 0;

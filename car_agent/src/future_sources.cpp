@@ -128,13 +128,22 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   return n;
 }
 
-double updateFieldSlack(FutureModel& future, const Pose2& self, bool in_place) {
+void Standstill::observe(double odometer_m, double now) {
+  if (since_ && std::abs(odometer_m - at_) <= 0.02) return;
+  at_ = odometer_m;
+  since_ = now;
+}
+
+double updateFieldSlack(FutureModel& future, const Pose2& self, bool in_place, double stood_still_s) {
   // 1 cm more than the overlap: the way out is checked with the speed's
   // margin (0.08 m per m/s), 0.008 m at its least speed, which the first
   // centimetres out would not make up.
   const double overlap = -future.fieldClearance(self);
   const double wanted = overlap > 0.0 ? overlap + 0.01 : 0.0;
-  if (in_place || wanted < future.fieldSlack()) future.setFieldSlack(wanted);
+  // Deeper than kFieldSlackMaxM, a driving car's estimate is off, or it
+  // touches: it had better stand.
+  const bool stuck = stood_still_s >= kFieldSlackAfterS && overlap <= kFieldSlackMaxM;
+  if (in_place || stuck || wanted < future.fieldSlack()) future.setFieldSlack(wanted);
   return future.fieldSlack();
 }
 

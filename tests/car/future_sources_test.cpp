@@ -258,6 +258,52 @@ TEST(FutureSources, TheMapsSlackIsGivenOnlyInThePlaceAndOnlyShrinksElsewhere) {
   EXPECT_TRUE(future.collidesStatic(self));
 }
 
+// A driving car stopped with the pillar's margin under its cover: the
+// overlap as slack once it has stood still 5 s, not before, not deeper than
+// 0.1 m, and shrinking as it moves as elsewhere.
+TEST(FutureSources, ADrivingCarThatStoodStillFiveSecondsInAPillarsMarginGetsTheOverlap) {
+  const VehicleParams params;
+  const Polygon pillar({Vec2(21.0, 10.95), Vec2(21.4, 10.95), Vec2(21.4, 11.35), Vec2(21.0, 11.35)});
+  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {pillar}, 0.025),
+                     carCover(params, 0.04));
+  const Pose2 self(20.0, 9.9, 0.0);
+  const double overlap = -future.fieldClearance(self);
+  ASSERT_GT(overlap, 0.0);
+  ASSERT_LE(overlap, kFieldSlackMaxM);
+  EXPECT_EQ(updateFieldSlack(future, self, false, 4.9), 0.0) << "not yet";
+  EXPECT_NEAR(updateFieldSlack(future, self, false, 5.0), overlap + 0.01, 1e-12);
+  EXPECT_FALSE(future.collidesStatic(self));
+  EXPECT_TRUE(future.collidesStatic(Pose2(20.0, 9.95, 0.0))) << "0.05 m deeper";
+  const Pose2 out(20.0, 9.87, 0.0);
+  const double left = std::max(0.0, -future.fieldClearance(out));
+  ASSERT_GT(left, 0.0);
+  ASSERT_LT(left, overlap);
+  EXPECT_NEAR(updateFieldSlack(future, out, false, 0.0), left + 0.01, 1e-12) << "moving out";
+  EXPECT_TRUE(future.collidesStatic(self)) << "back where it stood: less room than it had";
+  // Deeper than kFieldSlackMaxM: none, however long it stands.
+  future.setFieldSlack(0.0);
+  const Pose2 deep(20.0, 9.9 + kFieldSlackMaxM, 0.0);
+  ASSERT_GT(-future.fieldClearance(deep), kFieldSlackMaxM);
+  EXPECT_EQ(updateFieldSlack(future, deep, false, 60.0), 0.0);
+}
+
+// Standing still is the odometer's (signed: forward less backward), not
+// the estimate's: 2 cm of it restart the count, so a car creeping at
+// 1 cm/s never stands still 5 s, and one rocking on its brakes by a few
+// millimetres does.
+TEST(FutureSources, ACarCreepingACentimetreASecondNeverStandsStill) {
+  Standstill standing, rocking, creeping;
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 0.1 * k;
+    standing.observe(3.0, t);
+    rocking.observe(3.0 + 0.005 * (k % 2), t);
+    creeping.observe(3.0 - 0.01 * t, t);
+  }
+  EXPECT_NEAR(standing.stoodFor(10.0), 10.0, 1e-9);
+  EXPECT_NEAR(rocking.stoodFor(10.0), 10.0, 1e-9);
+  EXPECT_LT(creeping.stoodFor(10.0), 2.1);
+}
+
 // The laser's picture of the wall behind the A row, each scan placed 5 cm
 // and 0.01 rad off (the localisation's error): it spreads in front of the
 // wall. Those points are the map's business; a post 0.5 m in front of the

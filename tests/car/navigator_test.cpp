@@ -453,6 +453,45 @@ TEST(Navigator, LeavesAPlaceItStandsTooDeepIn) {
   }
 }
 
+// Stopped on its way with its tail in pillar-1's margin (where an emergency
+// brake left car-1 in a 1-car demo; no plan starts in collision, and it
+// stood there 440 s): once it has stood still 5 s the slack lets it drive
+// out and on, never deeper in; without the slack it never moves.
+TEST(Navigator, DrivesOnFromAPillarsMarginItStoppedIn) {
+  const Pose2 start(13.47, 15.56, -1.10);
+  for (const bool slack : {true, false}) {
+    SCOPED_TRACE(slack);
+    Loop loop(VehicleState{start.x(), start.y(), start.heading(), 0.0, 0.0});
+    const double overlap = -loop.future->fieldClearance(start);
+    ASSERT_GT(overlap, 0.0);
+    ASSERT_LT(overlap, kFieldSlackMaxM);
+    std::vector<Pose2> itinerary;
+    for (double s = 0.0; s <= 4.0; s += 0.5) itinerary.push_back(start * Pose2(s, 0.0, 0.0));
+    PlanGoal goal;
+    goal.pose = itinerary.back();
+    loop.navigator->toPose(itinerary, goal);
+    Standstill still;
+    double odometer = 0.0, deepest = overlap;
+    loop.watch = [&](const sim::SimCar& c) {
+      const double now = toSeconds(loop.world.now());
+      odometer += c.state().speed * 0.05;  // signed, as the car agent's
+      still.observe(odometer, now);
+      updateFieldSlack(*loop.future, c.state().pose(), false, slack ? still.stoodFor(now) : 0.0);
+      deepest = std::max(deepest, -loop.future->fieldClearance(c.state().pose()));
+    };
+    const bool arrived = loop.run(slack ? 60.0 : 20.0);
+    if (!slack) {
+      EXPECT_FALSE(arrived);
+      EXPECT_LT((loop.world.car("ego")->state().pose().translation() - start.translation()).norm(), 0.05);
+      continue;
+    }
+    ASSERT_TRUE(arrived);
+    EXPECT_LE(deepest, overlap + 0.01);
+    EXPECT_EQ(loop.future->fieldSlack(), 0.0) << "gone once the car is out";
+    EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
+  }
+}
+
 // Parked tail first in A01 (as it backs in with A02 and B01 taken): out
 // forward, and on to the pick-up zone.
 TEST(Navigator, LeavesAPlaceItBackedIntoForward) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 
 #include "avp/car/blind_spot_memory.hpp"
@@ -74,14 +75,33 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
                               const FutureSourcesConfig& config = {}, BlindSpotMemory* memory = nullptr,
                               const LaserObservation* scan = nullptr);
 
+// How long the car has stood still: since it last moved 2 cm along its
+// length by a signed odometer (forward less backward; free of the
+// estimate's jitter, which wanders by 0.1 m at rest). A car rocking on its
+// brakes by millimetres stands still; one that creeps at 1-4 cm/s does not.
+class Standstill {
+ public:
+  void observe(double odometer_m, double now);
+  double stoodFor(double now) const { return since_ ? now - *since_ : 0.0; }
+
+ private:
+  double at_ = 0.0;
+  std::optional<double> since_;
+};
+
 // The model's slack for the map's walls and pillars where the car stands
-// (FutureModel::setFieldSlack): grown to the cover's overlap with them only
+// (FutureModel::setFieldSlack): grown to the cover's overlap with them
 // while the car is in its place (`in_place`: parked, or standing to leave
 // it), where its estimate wanders by 0.1 m at rest and the A row's stop is
-// 0.07 m from the wall's margin; elsewhere, and as the car moves, it only
-// shrinks to what the car still overlaps, so that a car that drives never
-// gains room into a wall (with such slack a car crept along a pillar and
-// touched it). Returns the slack.
-double updateFieldSlack(FutureModel& future, const Pose2& self, bool in_place);
+// 0.07 m from the wall's margin, or when a driving car has stood still for
+// kFieldSlackAfterS with at most kFieldSlackMaxM of overlap (stopped by an
+// emergency brake with its tail in a pillar's margin, where no plan starts
+// out of collision: it stood there for good). Elsewhere, and as the car
+// moves, the slack only shrinks to what the car still overlaps, so that a
+// car that drives never gains room into a wall (with slack that grew as it
+// moved, a car crept along a pillar and touched it). Returns the slack.
+inline constexpr double kFieldSlackAfterS = 5.0;
+inline constexpr double kFieldSlackMaxM = 0.1;
+double updateFieldSlack(FutureModel& future, const Pose2& self, bool in_place, double stood_still_s = 0.0);
 
 }  // namespace avp::car
