@@ -217,12 +217,17 @@ TEST(FutureSources, ACarStandingInItsStaticObstaclesMayMoveButNotDeeperIn) {
   EXPECT_GT(future.staticSlack(), slack);
 }
 
+// The map of a pillar alone, 0.05 m off the left side of a car at (20, 10)
+// facing east.
+FutureModel besideAPillar(const VehicleParams& params) {
+  const Polygon pillar({Vec2(21.0, 10.95), Vec2(21.4, 10.95), Vec2(21.4, 11.35), Vec2(21.0, 11.35)});
+  return FutureModel(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {pillar}, 0.025),
+                     carCover(params, 0.04));
+}
+
 TEST(FutureSources, NoSlackForTheMapsWallsAndPillars) {
   const VehicleParams params;
-  // A pillar 0.05 m off the car's left side.
-  const Polygon pillar({Vec2(21.0, 10.95), Vec2(21.4, 10.95), Vec2(21.4, 11.35), Vec2(21.0, 11.35)});
-  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {pillar}, 0.025),
-                     carCover(params, 0.04));
+  FutureModel future = besideAPillar(params);
   CarPerception perception;
   const Pose2 self(20.0, 10.0, 0.0);
   updateFutureModel(future, perception, "car-1", params, self, 1.0, {}, {});
@@ -237,9 +242,7 @@ TEST(FutureSources, NoSlackForTheMapsWallsAndPillars) {
 // and keeps only what it still overlaps as it moves out.
 TEST(FutureSources, TheMapsSlackIsGivenOnlyInThePlaceAndOnlyShrinksElsewhere) {
   const VehicleParams params;
-  const Polygon pillar({Vec2(21.0, 10.95), Vec2(21.4, 10.95), Vec2(21.4, 11.35), Vec2(21.0, 11.35)});
-  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {pillar}, 0.025),
-                     carCover(params, 0.04));
+  FutureModel future = besideAPillar(params);
   const Pose2 self(20.0, 10.0, 0.0);
   const double overlap = -future.fieldClearance(self);
   ASSERT_GT(overlap, 0.0);
@@ -263,9 +266,7 @@ TEST(FutureSources, TheMapsSlackIsGivenOnlyInThePlaceAndOnlyShrinksElsewhere) {
 // 0.1 m, and shrinking as it moves as elsewhere.
 TEST(FutureSources, ADrivingCarThatStoodStillFiveSecondsInAPillarsMarginGetsTheOverlap) {
   const VehicleParams params;
-  const Polygon pillar({Vec2(21.0, 10.95), Vec2(21.4, 10.95), Vec2(21.4, 11.35), Vec2(21.0, 11.35)});
-  FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)), {pillar}, 0.025),
-                     carCover(params, 0.04));
+  FutureModel future = besideAPillar(params);
   const Pose2 self(20.0, 9.9, 0.0);
   const double overlap = -future.fieldClearance(self);
   ASSERT_GT(overlap, 0.0);
