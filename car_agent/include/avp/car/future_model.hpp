@@ -95,8 +95,9 @@ class FutureModel {
   // place (parked, or leaving it): there the cover reaches 0.07 m from the
   // A row's wall, and the estimate of a car at rest wanders by 0.1 m; in
   // its model it then stood in the wall's margin and every way out was
-  // refused (for 700 s in one system run). Set only there (updateFieldSlack,
-  // future_sources.hpp).
+  // refused (for 700 s in one system run); and for a car that has stood
+  // still 5 s there on its way (an emergency brake's stop). Set only so
+  // (updateFieldSlack, future_sources.hpp).
   void setFieldSlack(double m) { field_slack_ = std::max(0.0, m); }
   double fieldSlack() const { return field_slack_; }
   // The gap between the cover and the map's walls and pillars only (no slack).
