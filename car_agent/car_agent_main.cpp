@@ -357,8 +357,21 @@ class CarNode {
       model_ms_max_ = std::max(model_ms_max_, std::chrono::duration<double, std::milli>(t1 - t0).count());
       cycle_ms_max_ = std::max(cycle_ms_max_, std::chrono::duration<double, std::milli>(t2 - t1).count());
       report(ego);
-      if (t >= next_trace_ && spdlog::should_log(spdlog::level::debug)) {
+      // A car that sets off from rest is traced at once, not up to 2 s later:
+      // the moments before it meets something are what a failed run needs
+      // (a kill-car run, 2026-12-20: a car moved 0.16 m between two traces
+      // and touched a walker; what it followed was not in the log).
+      const bool setting_off = !in_motion_ && std::abs(ego.speed) >= 0.1;
+      if (std::abs(ego.speed) >= 0.1) in_motion_ = true;
+      if (std::abs(ego.speed) < 0.03) in_motion_ = false;
+      if ((t >= next_trace_ || setting_off) && spdlog::should_log(spdlog::level::debug)) {
         next_trace_ = t + 2.0;
+        if (setting_off) {
+          const VehicleState ahead = stateAt(navigator_->driver().committed(), t + 1.0, model_);
+          spdlog::debug("{}: sets off at t {:.2f}, {:.2f} m/s, following a path {}, committed {:.2f} m/s in 1 s at "
+                        "({:.2f}, {:.2f})",
+                        o_.id, t, ego.speed, navigator_->driver().followingPath(), ahead.speed, ahead.x, ahead.y);
+        }
         const auto& st = navigator_->driver().stats();
         // What is nearest the car's middle, moving and standing.
         const Vec2 middle = params_.centreOf(ego.pose()).translation();
@@ -596,6 +609,7 @@ class CarNode {
   std::uint64_t last_tick_ = 0;
   double next_cycle_ = 0.0;
   double next_trace_ = 0.0;
+  bool in_motion_ = false;  // since |speed| reached 0.1 m/s, until under 0.03
   double model_ms_max_ = 0.0, cycle_ms_max_ = 0.0;
   std::size_t static_points_ = 0;
   TimeNs next_status_ = 0, next_diagnostics_ = 0;

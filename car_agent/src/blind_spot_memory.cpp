@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace avp::car {
 
@@ -29,19 +30,24 @@ bool BlindSpotMemory::wasPerson(const std::string& id, double t) const {
 std::vector<PredictedObstacle> BlindSpotMemory::update(double t, const std::vector<Sighting>& people,
                                                        const std::vector<Vec2>& others, const OrientedBox& body,
                                                        const LaserObservation* scan) {
+  // Where a coasting track puts a person is a guess, not a sighting.
+  std::vector<Sighting> seen;
+  std::copy_if(people.begin(), people.end(), std::back_inserter(seen),
+               [&](const Sighting& s) { return s.spread <= config_.seen_spread_m; });
   const auto seen_near = [&](const Vec2& p) {
     const auto within = [&](const Vec2& q) { return (q - p).norm() < config_.rematch_m; };
-    return std::any_of(people.begin(), people.end(), [&](const Sighting& s) { return within(s.position); }) ||
+    return std::any_of(seen.begin(), seen.end(), [&](const Sighting& s) { return within(s.position); }) ||
            std::any_of(others.begin(), others.end(), within);
+  };
+  const auto seen_as = [&](const std::string& id) {
+    return std::any_of(seen.begin(), seen.end(), [&](const Sighting& s) { return s.id == id; });
   };
   const auto seen_gone = [&](const Vec2& p) { return scan != nullptr && seenFree(*scan, p, config_.seen_free_beyond_m); };
   std::erase_if(held_, [&](const Held& h) {
-    return t - h.since > config_.hold_s || seen_near(h.position) || seen_gone(h.position);
+    return t - h.since > config_.hold_s || seen_as(h.id) || seen_near(h.position) || seen_gone(h.position);
   });
   for (const Sighting& before : near_) {
-    const bool still_seen =
-        std::any_of(people.begin(), people.end(), [&](const Sighting& s) { return s.id == before.id; });
-    if (!still_seen && !seen_near(before.position) && !seen_gone(before.position)) {
+    if (!seen_as(before.id) && !seen_near(before.position) && !seen_gone(before.position)) {
       held_.push_back({before.id, before.position, t});
     }
   }
@@ -51,7 +57,7 @@ std::vector<PredictedObstacle> BlindSpotMemory::update(double t, const std::vect
     if (s.by_vote) persons_[s.id] = t;
   }
   const OrientedBox near_body = body.shrunk(-config_.near_m);
-  for (const Sighting& s : people) {
+  for (const Sighting& s : seen) {
     if (near_body.contains(s.position)) near_.push_back(s);
   }
   std::vector<PredictedObstacle> out;

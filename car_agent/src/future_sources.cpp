@@ -73,7 +73,7 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     }
     if (o.velocity.norm() > 0.3) movers.emplace_back(o.pose.translation(), car ? 2.8 : 0.8);
     if (!car) {  // a person, or what the car park cannot tell (near a car, a person's track may be voted so)
-      people.push_back({p.id, o.pose.translation(), !voted_car});
+      people.push_back({p.id, o.pose.translation(), !voted_car, p.spread});
     } else {
       others.push_back(o.pose.translation());
     }

@@ -425,6 +425,37 @@ TEST(BlindSpotMemory, FarAwayOrSeenAgainOrSeenGoneIsNotRemembered) {
   }
 }
 
+// The car park's tracker carries a walker it no longer sees on at their
+// last velocity: the track drifts off, its spread growing, and is dropped
+// far from where the walker stopped. What it guesses is not a sighting.
+TEST(BlindSpotMemory, APersonWhoseTrackCoastsAwayStaysWhereLastSeen) {
+  Behind b;
+  const auto at = [&](double t, const Vec2& where, double spread) {
+    return b.memory.update(t, {{"track-7", where, true, spread}}, {}, b.body, nullptr);
+  };
+  EXPECT_TRUE(at(0.0, b.at, 0.2).empty());                       // seen
+  EXPECT_TRUE(at(0.1, b.at + Vec2(-0.1, 0.0), 0.3).empty());      // still seen, a step on
+  const Vec2 last = b.at + Vec2(-0.1, 0.0);
+  auto held = at(0.2, b.at + Vec2(-0.4, 0.0), 0.6);               // coasting
+  ASSERT_EQ(held.size(), 1u);
+  EXPECT_NEAR((held[0].poseAt(1.0).translation() - last).norm(), 0.0, 1e-12);
+  held = at(1.5, b.at + Vec2(-3.0, 0.0), 1.5);                    // 3 m off in the track
+  ASSERT_EQ(held.size(), 1u);
+  EXPECT_NEAR((held[0].poseAt(2.0).translation() - last).norm(), 0.0, 1e-12);
+  EXPECT_EQ(b.memory.update(2.0, {}, {}, b.body, nullptr).size(), 1u);  // and the track dropped
+  // Seen again, by its own track, wherever that is: it walked on.
+  EXPECT_TRUE(at(2.5, b.at + Vec2(-3.0, 0.0), 0.2).empty());
+}
+
+TEST(BlindSpotMemory, ACoastingTrackIsNoSightingOfAHeldPerson) {
+  Behind b;
+  b.memory.update(0.0, {{"track-7", b.at}}, {}, b.body, nullptr);
+  ASSERT_EQ(b.memory.update(0.1, {}, {}, b.body, nullptr).size(), 1u);
+  // Another track's guess at the place keeps it held; a sighting there does not.
+  EXPECT_EQ(b.memory.update(0.2, {{"track-9", b.at + Vec2(0.3, 0.0), true, 0.9}}, {}, b.body, nullptr).size(), 1u);
+  EXPECT_TRUE(b.memory.update(0.3, {{"track-9", b.at + Vec2(0.3, 0.0), true, 0.2}}, {}, b.body, nullptr).empty());
+}
+
 // Through the model of the future: the person who vanished behind the car
 // stops it reversing (a moving obstacle where they were), and without the
 // memory nothing does.
@@ -445,6 +476,37 @@ TEST(BlindSpotMemory, TheModelOfTheFutureKeepsTheRememberedPersonBehindTheCar) {
     const Pose2 backed(-0.5, 0.0, 0.0);
     EXPECT_EQ(future.collidesMoving(backed, 12.0, -0.5), remember);
     EXPECT_FALSE(future.collidesMoving(Pose2(3.0, 0.0, 0.0), 12.0, 0.5));  // ahead is free
+  }
+}
+
+// Through the model of the future, as in the two CI runs: the walker's
+// track beside the car, then coasting away from it (its covariance grown to
+// what 2 s without a detection give) until the tracker drops it. The car
+// may not reverse into where the walker was last seen.
+TEST(BlindSpotMemory, TheModelOfTheFutureKeepsAWalkerWhoseTrackCoastedAway) {
+  for (const bool remember : {true, false}) {
+    Behind b;
+    FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(-20, -20), Vec2(20, 20)), {}, 0.05),
+                       carCover(b.params, 0.04));
+    CarPerception perception;
+    BlindSpotMemory* memory = remember ? &b.memory : nullptr;
+    MovingObjects seen;
+    seen.stamp = fromSeconds(10.0);
+    seen.objects = {track(7, ObjectClass::kPedestrian, b.at, Vec2(-1.2, 0.0))};
+    updateFutureModel(future, perception, "self", b.params, b.self, 10.0, {}, seen, {}, memory);
+    for (int k = 1; k <= 20; ++k) {  // 2 s coasting on at 1.2 m/s, its doubt growing
+      MovingObjects coasting;
+      coasting.stamp = fromSeconds(10.0 + 0.1 * k);
+      MovingObject o = track(7, ObjectClass::kPedestrian, b.at + Vec2(-0.12 * k, 0.0), Vec2(-1.2, 0.0));
+      o.covariance.topLeftCorner<2, 2>() = Eigen::Matrix2d::Identity() * std::pow(0.05 * k, 2.0);
+      coasting.objects = {o};
+      updateFutureModel(future, perception, "self", b.params, b.self, 10.0 + 0.1 * k, {}, coasting, {}, memory);
+    }
+    MovingObjects nobody;
+    nobody.stamp = fromSeconds(12.2);
+    updateFutureModel(future, perception, "self", b.params, b.self, 12.2, {}, nobody, {}, memory);
+    EXPECT_EQ(future.collidesMoving(Pose2(-0.5, 0.0, 0.0), 13.0, -0.5), remember);
+    EXPECT_FALSE(future.collidesMoving(Pose2(3.0, 0.0, 0.0), 13.0, 0.5));  // ahead is free
   }
 }
 

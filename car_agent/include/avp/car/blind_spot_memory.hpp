@@ -29,11 +29,19 @@ struct BlindSpotMemoryConfig {
   // the car park's vote calls it a car, or names it a car (a person beside
   // a car gets the car's detections and votes).
   double person_memory_s = 10.0;
+  // A track whose position is this doubtful (m: the root of its
+  // covariance's trace) is coasting, not seen: the car park's tracker
+  // carries a walker it lost on at their last velocity, and one who
+  // stopped beside the car, hidden by it, drifted away in the track for 2 s
+  // before it was dropped 3 m off (two collisions in one CI run,
+  // 2026-12-20: the car set off into them). Seen tracks are 0.1-0.3 m.
+  double seen_spread_m = 0.5;
 };
 
 // A person seen next to the car and then by nobody — in the laser's blind
 // cone behind its mount, hidden from the car park's sensors by the car
-// itself — is still there. Forgotten, a person standing at the rear bumper
+// itself — is still there (and so is one whose track goes on only as a
+// coasting guess: see seen_spread_m). Forgotten, a person standing at the rear bumper
 // went out of the model of the future, and the car reversed into three
 // people at once (demo seed 7, 0.34 m/s). They are kept as standing
 // obstacles where they were last seen until someone is seen there again,
@@ -48,9 +56,11 @@ class BlindSpotMemory {
     // The car park's vote says a person (else it is one only because it
     // was one a moment ago: that does not make it one for longer).
     bool by_vote = true;
+    double spread = 0.0;  // the doubt about `position` (m)
   };
-  // One cycle at time t: `people`, the persons seen now (by id, stable
-  // across cycles); `others`, where anything else moving is seen now (the
+  // One cycle at time t: `people`, the persons the car park tracks now (by
+  // id, stable across cycles; seen where their spread is within
+  // seen_spread_m); `others`, where anything else moving is seen now (the
   // BOF's movers, tracks of other classes); `body`, the car's footprint;
   // `scan`, the car's latest laser scan (none: no place is seen free).
   // Returns the remembered persons, as obstacles standing from now on.
@@ -68,7 +78,7 @@ class BlindSpotMemory {
     double since;
   };
   BlindSpotMemoryConfig config_;
-  std::vector<Sighting> near_;  // persons near the car at the last cycle
+  std::vector<Sighting> near_;  // persons seen near the car at the last cycle
   std::vector<Held> held_;
   std::map<std::string, double> persons_;  // track id -> when last seen as a person
 };
