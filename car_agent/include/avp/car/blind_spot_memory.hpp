@@ -34,8 +34,12 @@ struct BlindSpotMemoryConfig {
   // carries a walker it lost on at their last velocity, and one who
   // stopped beside the car, hidden by it, drifted away in the track for 2 s
   // before it was dropped 3 m off (two collisions in one CI run,
-  // 2026-12-20: the car set off into them). Seen tracks are 0.1-0.3 m.
-  double seen_spread_m = 0.5;
+  // 2026-12-20: the car set off into them). With the default map's cameras
+  // (10 Hz, 0.15 m) a tracked walker's spread is 0.15-0.20 m, 0.27 m after
+  // two missed frames, 0.36 m after three and 0.55 m after five: the place
+  // where they were last seen is then at most 0.3 m behind where a walker
+  // who stopped is guessed on.
+  double seen_spread_m = 0.35;
 };
 
 // A person seen next to the car and then by nobody — in the laser's blind
