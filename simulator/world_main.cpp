@@ -260,7 +260,10 @@ class WorldNode {
     inbox_.changed.wait_for(lock, wait, [&] { return !inbox_.acks.empty() || inbox_.received != drained_commands_; });
     drained_commands_ = inbox_.received;
     for (const TickAck& a : inbox_.acks) {
-      if (!barrier_.knows(a.process_id)) spdlog::info("process '{}' registered at tick {}", a.process_id, a.tick);
+      // (A retired car's agent acknowledges until it ends: ignored, not news.)
+      if (!barrier_.knows(a.process_id) && !barrier_.retired(a.process_id)) {
+        spdlog::info("process '{}' registered at tick {}", a.process_id, a.tick);
+      }
       barrier_.acknowledge(a.process_id, a.tick);
     }
     inbox_.acks.clear();

@@ -64,6 +64,8 @@ TEST(TickBarrier, ARetiredCarAndItsAgentAreNotWaitedFor) {
   barrier.acknowledge("server", 2);
   EXPECT_TRUE(barrier.complete()) << "the agent's late acknowledgement of tick 1 brought it back";
   EXPECT_FALSE(barrier.knows("car-1"));
+  EXPECT_TRUE(barrier.retired("car-1"));  // (the world does not log it as registering anew)
+  EXPECT_FALSE(barrier.retired("server"));
   EXPECT_TRUE(barrier.dropSilent(t0 + 150ms).empty());
 }
 

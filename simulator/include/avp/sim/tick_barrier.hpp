@@ -37,6 +37,7 @@ class TickBarrier {
 
   std::size_t registeredProcesses() const { return processes_.size(); }
   bool knows(const std::string& process_id) const { return processes_.contains(process_id); }
+  bool retired(const std::string& id) const { return retired_.contains(id); }
   std::uint64_t tick() const { return tick_; }
 
  private:
