@@ -456,57 +456,51 @@ TEST(BlindSpotMemory, ACoastingTrackIsNoSightingOfAHeldPerson) {
   EXPECT_TRUE(b.memory.update(0.3, {{"track-9", b.at + Vec2(0.3, 0.0), true, 0.2}}, {}, b.body, nullptr).empty());
 }
 
+// Behind, with a model of the future in an empty car park to learn it all.
+struct BehindInTheModel : Behind {
+  FutureModel future{StaticObstacleField(Eigen::AlignedBox2d(Vec2(-20, -20), Vec2(20, 20)), {}, 0.05),
+                     carCover(params, 0.04)};
+  CarPerception perception;
+  void update(double t, std::vector<MovingObject> objects, bool remember) {
+    MovingObjects seen;
+    seen.stamp = fromSeconds(t);
+    seen.objects = std::move(objects);
+    updateFutureModel(future, perception, "self", params, self, t, {}, seen, {}, remember ? &memory : nullptr);
+  }
+  // Whether the car may reverse half a metre, and drive on 3 m.
+  bool reversingCollides() const { return future.collidesMoving(Pose2(-0.5, 0.0, 0.0), 13.0, -0.5); }
+  bool aheadCollides() const { return future.collidesMoving(Pose2(3.0, 0.0, 0.0), 13.0, 0.5); }
+};
+
 // Through the model of the future: the person who vanished behind the car
 // stops it reversing (a moving obstacle where they were), and without the
 // memory nothing does.
 TEST(BlindSpotMemory, TheModelOfTheFutureKeepsTheRememberedPersonBehindTheCar) {
   for (const bool remember : {true, false}) {
-    Behind b;
-    FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(-20, -20), Vec2(20, 20)), {}, 0.05),
-                       carCover(b.params, 0.04));
-    CarPerception perception;
-    MovingObjects seen;
-    seen.stamp = fromSeconds(10.0);
-    seen.objects = {track(7, ObjectClass::kPedestrian, b.at, Vec2::Zero())};
-    BlindSpotMemory* memory = remember ? &b.memory : nullptr;
-    updateFutureModel(future, perception, "self", b.params, b.self, 10.0, {}, seen, {}, memory);
-    MovingObjects nobody;
-    nobody.stamp = fromSeconds(10.1);
-    updateFutureModel(future, perception, "self", b.params, b.self, 10.1, {}, nobody, {}, memory);
-    const Pose2 backed(-0.5, 0.0, 0.0);
-    EXPECT_EQ(future.collidesMoving(backed, 12.0, -0.5), remember);
-    EXPECT_FALSE(future.collidesMoving(Pose2(3.0, 0.0, 0.0), 12.0, 0.5));  // ahead is free
+    BehindInTheModel b;
+    b.update(10.0, {track(7, ObjectClass::kPedestrian, b.at, Vec2::Zero())}, remember);
+    b.update(10.1, {}, remember);
+    EXPECT_EQ(b.reversingCollides(), remember);
+    EXPECT_FALSE(b.aheadCollides());
   }
 }
 
 // Through the model of the future, as in the two CI runs: the walker's
-// track beside the car, then coasting away from it (its covariance grown to
-// what 2 s without a detection give) until the tracker drops it. The car
-// may not reverse into where the walker was last seen.
+// track beside the car, then coasting away from it (its covariance grown as
+// 2 s without a detection grow it) until the tracker drops it. The car may
+// not reverse into where the walker was last seen.
 TEST(BlindSpotMemory, TheModelOfTheFutureKeepsAWalkerWhoseTrackCoastedAway) {
   for (const bool remember : {true, false}) {
-    Behind b;
-    FutureModel future(StaticObstacleField(Eigen::AlignedBox2d(Vec2(-20, -20), Vec2(20, 20)), {}, 0.05),
-                       carCover(b.params, 0.04));
-    CarPerception perception;
-    BlindSpotMemory* memory = remember ? &b.memory : nullptr;
-    MovingObjects seen;
-    seen.stamp = fromSeconds(10.0);
-    seen.objects = {track(7, ObjectClass::kPedestrian, b.at, Vec2(-1.2, 0.0))};
-    updateFutureModel(future, perception, "self", b.params, b.self, 10.0, {}, seen, {}, memory);
+    BehindInTheModel b;
+    b.update(10.0, {track(7, ObjectClass::kPedestrian, b.at, Vec2(-1.2, 0.0))}, remember);
     for (int k = 1; k <= 20; ++k) {  // 2 s coasting on at 1.2 m/s, its doubt growing
-      MovingObjects coasting;
-      coasting.stamp = fromSeconds(10.0 + 0.1 * k);
       MovingObject o = track(7, ObjectClass::kPedestrian, b.at + Vec2(-0.12 * k, 0.0), Vec2(-1.2, 0.0));
       o.covariance.topLeftCorner<2, 2>() = Eigen::Matrix2d::Identity() * std::pow(0.05 * k, 2.0);
-      coasting.objects = {o};
-      updateFutureModel(future, perception, "self", b.params, b.self, 10.0 + 0.1 * k, {}, coasting, {}, memory);
+      b.update(10.0 + 0.1 * k, {o}, remember);
     }
-    MovingObjects nobody;
-    nobody.stamp = fromSeconds(12.2);
-    updateFutureModel(future, perception, "self", b.params, b.self, 12.2, {}, nobody, {}, memory);
-    EXPECT_EQ(future.collidesMoving(Pose2(-0.5, 0.0, 0.0), 13.0, -0.5), remember);
-    EXPECT_FALSE(future.collidesMoving(Pose2(3.0, 0.0, 0.0), 13.0, 0.5));  // ahead is free
+    b.update(12.2, {}, remember);
+    EXPECT_EQ(b.reversingCollides(), remember);
+    EXPECT_FALSE(b.aheadCollides());
   }
 }
 
