@@ -43,8 +43,16 @@ std::vector<PredictedObstacle> BlindSpotMemory::update(double t, const std::vect
     return std::any_of(seen.begin(), seen.end(), [&](const Sighting& s) { return s.id == id; });
   };
   const auto seen_gone = [&](const Vec2& p) { return scan != nullptr && seenFree(*scan, p, config_.seen_free_beyond_m); };
+  // Their own track seen again where they could have walked to since: a
+  // coasting track's gate is metres wide, and one that took another
+  // walker's detection is seen far from where this one stands.
+  const auto walked_on = [&](const Held& h) {
+    const double reach = config_.rematch_m + config_.walking_speed_mps * (t - h.since);
+    return std::any_of(seen.begin(), seen.end(),
+                       [&](const Sighting& s) { return s.id == h.id && (s.position - h.position).norm() <= reach; });
+  };
   std::erase_if(held_, [&](const Held& h) {
-    return t - h.since > config_.hold_s || seen_as(h.id) || seen_near(h.position) || seen_gone(h.position);
+    return t - h.since > config_.hold_s || walked_on(h) || seen_near(h.position) || seen_gone(h.position);
   });
   for (const Sighting& before : near_) {
     if (!seen_as(before.id) && !seen_near(before.position) && !seen_gone(before.position)) {

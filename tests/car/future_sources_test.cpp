@@ -443,8 +443,19 @@ TEST(BlindSpotMemory, APersonWhoseTrackCoastsAwayStaysWhereLastSeen) {
   ASSERT_EQ(held.size(), 1u);
   EXPECT_NEAR((held[0].poseAt(2.0).translation() - last).norm(), 0.0, 1e-12);
   EXPECT_EQ(b.memory.update(2.0, {}, {}, b.body, nullptr).size(), 1u);  // and the track dropped
-  // Seen again, by its own track, wherever that is: it walked on.
-  EXPECT_TRUE(at(2.5, b.at + Vec2(-3.0, 0.0), 0.2).empty());
+  // Seen again by its own track, 2.9 m on, 2.3 s after it was held: it walked on.
+  EXPECT_TRUE(at(2.5, last + Vec2(-2.9, 0.0), 0.2).empty());
+}
+
+// A coasting track's gate is metres wide: the track that takes another
+// walker's detection far off is not the held person seen again.
+TEST(BlindSpotMemory, AHeldPersonsTrackSeenFartherThanTheyCouldHaveWalkedIsSomeoneElse) {
+  Behind b;
+  b.memory.update(0.0, {{"track-7", b.at}}, {}, b.body, nullptr);
+  ASSERT_EQ(b.memory.update(0.1, {{"track-7", b.at + Vec2(-0.6, 0.0), true, 0.6}}, {}, b.body, nullptr).size(), 1u);
+  // 0.4 s after: 1 m + 0.8 m of walk at most; seen 2.5 m off.
+  EXPECT_EQ(b.memory.update(0.5, {{"track-7", b.at + Vec2(-2.5, 0.0), true, 0.3}}, {}, b.body, nullptr).size(), 1u);
+  EXPECT_TRUE(b.memory.update(0.6, {{"track-7", b.at + Vec2(-1.5, 0.0), true, 0.3}}, {}, b.body, nullptr).empty());
 }
 
 TEST(BlindSpotMemory, ACoastingTrackIsNoSightingOfAHeldPerson) {

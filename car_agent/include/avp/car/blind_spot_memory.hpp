@@ -20,6 +20,10 @@ struct BlindSpotMemoryConfig {
   // Anyone seen this near a remembered person (m) is that person again
   // (the car park's tracker gives a new id to a track it lost and found).
   double rematch_m = 1.0;
+  // A remembered person's own track, seen again, is them if it is no
+  // farther from where they were held than rematch_m and a walk at this
+  // speed (m/s) since.
+  double walking_speed_mps = 2.0;
   // A laser beam that passes this far beyond a remembered person's place
   // (m) sees it free.
   double seen_free_beyond_m = 0.3;
