@@ -48,12 +48,13 @@ struct BlindSpotMemoryConfig {
 
 // A person seen next to the car and then by nobody — in the laser's blind
 // cone behind its mount, hidden from the car park's sensors by the car
-// itself — is still there (and so is one whose track goes on only as a
-// coasting guess: see seen_spread_m). Forgotten, a person standing at the rear bumper
-// went out of the model of the future, and the car reversed into three
-// people at once (demo seed 7, 0.34 m/s). They are kept as standing
-// obstacles where they were last seen until someone is seen there again,
-// a laser beam passes through the place, or `hold_s` has gone by.
+// itself — is still there, and so is one whose track goes on only as a
+// coasting guess (seen_spread_m). Forgotten, a person standing at the rear
+// bumper went out of the model of the future, and the car reversed into
+// three people at once (demo seed 7, 0.34 m/s). They are kept as standing
+// obstacles where they were last seen until someone is seen there again
+// (or their own track, where they could have walked to), a laser beam
+// passes through the place, or `hold_s` has gone by.
 class BlindSpotMemory {
  public:
   explicit BlindSpotMemory(BlindSpotMemoryConfig config = {}) : config_(config) {}
