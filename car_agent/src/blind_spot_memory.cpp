@@ -39,23 +39,25 @@ std::vector<PredictedObstacle> BlindSpotMemory::update(double t, const std::vect
     return std::any_of(seen.begin(), seen.end(), [&](const Sighting& s) { return within(s.position); }) ||
            std::any_of(others.begin(), others.end(), within);
   };
-  const auto seen_as = [&](const std::string& id) {
-    return std::any_of(seen.begin(), seen.end(), [&](const Sighting& s) { return s.id == id; });
+  // (Track ids are unique: at most one sighting each.)
+  const auto sighting_of = [&](const std::string& id) -> const Sighting* {
+    const auto it = std::find_if(seen.begin(), seen.end(), [&](const Sighting& s) { return s.id == id; });
+    return it == seen.end() ? nullptr : &*it;
   };
   const auto seen_gone = [&](const Vec2& p) { return scan != nullptr && seenFree(*scan, p, config_.seen_free_beyond_m); };
   // Their own track seen again where they could have walked to since: a
   // coasting track's gate is metres wide, and one that took another
   // walker's detection is seen far from where this one stands.
   const auto walked_on = [&](const Held& h) {
+    const Sighting* s = sighting_of(h.id);
     const double reach = config_.rematch_m + config_.walking_speed_mps * (t - h.since);
-    return std::any_of(seen.begin(), seen.end(),
-                       [&](const Sighting& s) { return s.id == h.id && (s.position - h.position).norm() <= reach; });
+    return s != nullptr && (s->position - h.position).norm() <= reach;
   };
   std::erase_if(held_, [&](const Held& h) {
     return t - h.since > config_.hold_s || walked_on(h) || seen_near(h.position) || seen_gone(h.position);
   });
   for (const Sighting& before : near_) {
-    if (!seen_as(before.id) && !seen_near(before.position) && !seen_gone(before.position)) {
+    if (sighting_of(before.id) == nullptr && !seen_near(before.position) && !seen_gone(before.position)) {
       held_.push_back({before.id, before.position, t});
     }
   }
