@@ -8,6 +8,10 @@
 
 namespace avp::parking {
 
+namespace {
+const std::map<std::uint32_t, GrowingHmm::OnwardPath> kNoPaths;
+}  // namespace
+
 GrowingHmm::GrowingHmm(GrowingHmmConfig config)
     : config_(config), states_(config.states), goals_(config.goals) {}
 
@@ -63,12 +67,29 @@ void GrowingHmm::dropRemoved() {
     counts_.links.erase(removed);
     for (auto& [from, to] : counts_.links) to.erase(removed);
     for (auto& [goal, paths] : counts_.onward) paths.erase(removed);
+    for (auto& [journey, table] : counts_.journey_transitions) {
+      std::erase_if(table, [&](const auto& kv) { return kv.first.first == removed || kv.first.second == removed; });
+    }
+    for (auto& [journey, paths] : counts_.journey_onward) paths.erase(removed);
+    // (The built tables keep the removed id until rebuilt: ids are never
+    // reused, and nothing looks up a state that is not in the model.)
   }
   for (std::uint32_t removed : goals_.takeRemoved()) {
     counts_.transitions.erase(removed);
     counts_.ended.erase(removed);
     counts_.onward.erase(removed);
+    const auto touches = [&](const auto& kv) { return kv.first.first == removed || kv.first.second == removed; };
+    std::erase_if(counts_.journey_transitions, touches);
+    std::erase_if(counts_.journeys, touches);
+    std::erase_if(counts_.journey_onward, touches);
+    std::erase_if(journey_models_, touches);
   }
+}
+
+std::uint32_t GrowingHmm::originOf(const Vec2& start) const {
+  if (goals_.nodes().empty()) return 0;
+  const std::uint32_t near = goals_.nearest(start);
+  return (goals_.nodes().at(near).weight - start).norm() <= config_.origin_radius_m ? near : 0;
 }
 
 std::vector<std::uint32_t> GrowingHmm::stateSequence(std::uint32_t goal, const std::vector<Vec2>& trajectory) const {
@@ -169,28 +190,39 @@ std::vector<std::uint32_t> GrowingHmm::stateSequence(std::uint32_t goal, const s
 
 void GrowingHmm::learn(const std::vector<Vec2>& trajectory) {
   if (trajectory.size() < 2) return;
+  std::uint32_t origin = originOf(trajectory.front());  // among the goals known before its own end
   for (const Vec2& z : trajectory) states_.learn(z);
   goals_.learn(trajectory.back());
   dropRemoved();
   const std::uint32_t goal = goals_.nearest(trajectory.back());
+  if (!goals_.nodes().contains(origin) || origin == goal) origin = 0;
+  const Journey journey{origin, goal};
   auto& table = counts_.transitions[goal];
+  auto* journey_table = origin != 0 ? &counts_.journey_transitions[journey] : nullptr;
   const auto sequence = stateSequence(goal, trajectory);
   for (std::size_t t = 1; t < sequence.size(); ++t) {
     if (sequence[t - 1] == 0 || sequence[t] == 0) continue;
     table[{sequence[t - 1], sequence[t]}] += 1.0;
+    if (journey_table != nullptr) (*journey_table)[{sequence[t - 1], sequence[t]}] += 1.0;
     if (sequence[t - 1] != sequence[t] && !states_.neighbours(sequence[t - 1]).contains(sequence[t])) {
       counts_.links[sequence[t - 1]].insert(sequence[t]);
     }
   }
-  learnOnward(goal, trajectory, sequence);
+  std::vector<std::map<std::uint32_t, OnwardPath>*> onward{&counts_.onward[goal]};
+  if (origin != 0) {
+    onward.push_back(&counts_.journey_onward[journey]);
+    counts_.journeys[journey] += 1.0;
+    journey_changed_.insert(journey);
+  }
+  learnOnward(onward, trajectory, sequence);
   onward_changed_.insert(goal);
   counts_.ended[goal] += 1.0;
   ++learnt_;
   model_.reset();
 }
 
-void GrowingHmm::learnOnward(std::uint32_t goal, const std::vector<Vec2>& trajectory,
-                             const std::vector<std::uint32_t>& sequence) {
+void GrowingHmm::learnOnward(const std::vector<std::map<std::uint32_t, OnwardPath>*>& into,
+                             const std::vector<Vec2>& trajectory, const std::vector<std::uint32_t>& sequence) {
   const auto K = static_cast<std::size_t>(std::max(0, config_.onward_points));
   const std::size_t T = trajectory.size();
   if (K == 0 || T < 2) return;
@@ -206,7 +238,7 @@ void GrowingHmm::learnOnward(std::uint32_t goal, const std::vector<Vec2>& trajec
     const double f = span > 0.0 ? (s - along[j]) / span : 0.0;
     return trajectory[j] + f * (trajectory[j + 1] - trajectory[j]);
   };
-  auto& paths = counts_.onward[goal];
+  std::vector<OnwardPath*> paths(into.size());
   std::size_t t = 0;  // the observation of sequence[q]; 0 in the sequence separates its pieces
   for (std::size_t q = 0; q < sequence.size(); ++q) {
     if (sequence[q] == 0) continue;
@@ -219,14 +251,18 @@ void GrowingHmm::learnOnward(std::uint32_t goal, const std::vector<Vec2>& trajec
     const Vec2 u = ahead.normalized();
     const double a = std::clamp((trajectory[at] - states_.nodes().at(sequence[q]).weight).dot(u), -2.0, 2.0);
     const Vec2 base = trajectory[at] - a * u;
-    OnwardPath& path = paths[sequence[q]];
-    path.holdPoints(K);
-    path.visits += 1.0;
+    for (std::size_t n = 0; n < into.size(); ++n) {
+      paths[n] = &(*into[n])[sequence[q]];
+      paths[n]->holdPoints(K);
+      paths[n]->visits += 1.0;
+    }
     for (std::size_t k = 0; k < K; ++k) {
       const auto p = pointAt(along[at] - a + config_.onward_step_m * static_cast<double>(k + 1));
       if (!p) break;
-      path.sum[k] += *p - base;
-      path.reached[k] += 1.0;
+      for (OnwardPath* path : paths) {
+        path->sum[k] += *p - base;
+        path->reached[k] += 1.0;
+      }
     }
   }
 }
@@ -237,39 +273,68 @@ void GrowingHmm::restore(GrowWhenRequired states, GrowWhenRequired goals, Counts
   counts_ = std::move(counts);
   learnt_ = learnt;
   onward_paths_.clear();
+  journey_models_.clear();
+  journey_changed_.clear();
   model_.reset();
+}
+
+std::shared_ptr<const OnwardPathTable> GrowingHmm::onwardTable(const std::map<std::uint32_t, OnwardPath>& paths) const {
+  auto table = std::make_shared<OnwardPathTable>();
+  table->step = config_.onward_step_m;
+  if (paths.empty()) return table;
+  const std::uint32_t last = paths.rbegin()->first;
+  table->first.assign(last + 2, 0);
+  table->open.assign(last + 1, 0);
+  // A path goes as far as half the walkers seen there went on.
+  const auto length = [&](const OnwardPath& path) {
+    std::size_t k = 0;
+    if (path.visits < config_.onward_min_visits) return k;
+    while (k < path.sum.size() && path.reached[k] >= 0.5 * path.visits) ++k;
+    return k;
+  };
+  std::size_t total = 0;
+  for (const auto& [id, path] : paths) total += length(path);
+  table->points.reserve(total);  // one allocation: rebuilt after every learnt walk, it grew in steps
+  std::uint32_t filled = 0;      // first[] is set up to here
+  for (const auto& [id, path] : paths) {
+    for (; filled <= id; ++filled) table->first[filled] = static_cast<std::uint32_t>(table->points.size());
+    const std::size_t k = length(path);
+    for (std::size_t n = 0; n < k; ++n) table->points.push_back(path.sum[n] / path.reached[n]);
+    table->open[id] = k == path.sum.size() ? 1 : 0;
+  }
+  table->first[last + 1] = static_cast<std::uint32_t>(table->points.size());
+  return table;
 }
 
 std::shared_ptr<const OnwardPathTable> GrowingHmm::onwardPaths(std::uint32_t goal) const {
   auto& cached = onward_paths_[goal];
   if (cached && !onward_changed_.contains(goal)) return cached;
-  auto table = std::make_shared<OnwardPathTable>();
-  table->step = config_.onward_step_m;
-  if (const auto paths = counts_.onward.find(goal); paths != counts_.onward.end() && !paths->second.empty()) {
-    const std::uint32_t last = paths->second.rbegin()->first;
-    table->first.assign(last + 2, 0);
-    table->open.assign(last + 1, 0);
-    // A path goes as far as half the walkers seen there went on.
-    const auto length = [&](const OnwardPath& path) {
-      std::size_t k = 0;
-      if (path.visits < config_.onward_min_visits) return k;
-      while (k < path.sum.size() && path.reached[k] >= 0.5 * path.visits) ++k;
-      return k;
-    };
-    std::size_t total = 0;
-    for (const auto& [id, path] : paths->second) total += length(path);
-    table->points.reserve(total);  // one allocation: rebuilt after every learnt walk, it grew in steps
-    std::uint32_t filled = 0;  // first[] is set up to here
-    for (const auto& [id, path] : paths->second) {
-      for (; filled <= id; ++filled) table->first[filled] = static_cast<std::uint32_t>(table->points.size());
-      const std::size_t k = length(path);
-      for (std::size_t n = 0; n < k; ++n) table->points.push_back(path.sum[n] / path.reached[n]);
-      table->open[id] = k == path.sum.size() ? 1 : 0;
-    }
-    table->first[last + 1] = static_cast<std::uint32_t>(table->points.size());
-  }
+  const auto paths = counts_.onward.find(goal);
+  cached = onwardTable(paths != counts_.onward.end() ? paths->second : kNoPaths);
   onward_changed_.erase(goal);
-  cached = std::move(table);
+  return cached;
+}
+
+std::shared_ptr<const JourneyModel> GrowingHmm::journeyModel(const Journey& journey) const {
+  auto& cached = journey_models_[journey];
+  if (cached && !journey_changed_.contains(journey)) return cached;
+  auto j = std::make_shared<JourneyModel>();
+  if (const auto t = counts_.journey_transitions.find(journey); t != counts_.journey_transitions.end() && !t->second.empty()) {
+    // The counts are ordered by (from, to): each from's run is contiguous.
+    const std::uint32_t last = t->second.rbegin()->first.first;
+    j->first.assign(last + 2, 0);
+    std::uint32_t filled = 0;
+    for (const auto& [key, count] : t->second) {
+      for (; filled <= key.first; ++filled) j->first[filled] = static_cast<std::uint32_t>(j->to.size());
+      j->to.push_back(key.second);
+      j->count.push_back(count);
+    }
+    j->first[last + 1] = static_cast<std::uint32_t>(j->to.size());
+  }
+  const auto paths = counts_.journey_onward.find(journey);
+  j->paths = onwardTable(paths != counts_.journey_onward.end() ? paths->second : kNoPaths);
+  journey_changed_.erase(journey);
+  cached = std::move(j);
   return cached;
 }
 
@@ -340,6 +405,16 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
     }
   }
   for (std::uint32_t id : m->goal_ids) m->paths.push_back(onwardPaths(id));
+  m->origin_radius = config_.origin_radius_m;
+  const std::size_t G = m->goals();
+  std::map<std::uint32_t, std::uint32_t> goal_index;
+  for (std::uint32_t g = 0; g < G; ++g) goal_index[m->goal_ids[g]] = g;
+  m->journeys.assign(G * G, nullptr);
+  for (const auto& [journey, n] : counts_.journeys) {
+    const auto o = goal_index.find(journey.first), g = goal_index.find(journey.second);
+    if (o != goal_index.end() && g != goal_index.end()) m->journeys[o->second * G + g->second] = journeyModel(journey);
+  }
+  std::erase_if(journey_models_, [&](const auto& kv) { return !counts_.journeys.contains(kv.first); });
   std::erase_if(onward_paths_, [&](const auto& kv) { return !goals_.nodes().contains(kv.first); });
   m->buildGrid();
   model_ = std::move(m);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 #include "sparse_accumulator.hpp"
 
@@ -54,10 +55,12 @@ void MotionFilter::start(const Vec2& z, const std::vector<double>* goal_weights)
 }
 
 void MotionFilter::observe(const Vec2& z) {
+  if (!first_) first_ = z;
   if (observations_.size() >= config_.history) observations_.erase(observations_.begin());
   observations_.push_back(z);
   if (model_ == nullptr || model_->empty()) return;
   if (hypotheses_.empty()) {
+    origin_ = config_.journey_backoff >= 0.0 ? model_->originOf(*first_) : MotionModel::kNone;
     start(z, nullptr);
   } else if (config_.method == MotionFilterConfig::Method::kExact) {
     stepExact(z);
@@ -66,8 +69,27 @@ void MotionFilter::observe(const Vec2& z) {
   }
 }
 
+std::span<const double> MotionFilter::transitions(std::uint32_t goal, std::uint32_t state) {
+  const bool own = origin_ != MotionModel::kNone && model_->journey(origin_, goal) != nullptr;
+  if (!own && config_.transition_power == 1.0) return model_->row(goal, state);
+  if (own) {
+    model_->journeyRow(origin_, goal, state, config_.journey_backoff, row_);
+  } else {
+    const auto r = model_->row(goal, state);
+    row_.assign(r.begin(), r.end());
+  }
+  if (config_.transition_power == 1.0) return row_;
+  double total = 0.0;
+  for (double& p : row_) {
+    total += p = config_.transition_power == 0.5 ? std::sqrt(p) : std::pow(p, config_.transition_power);
+  }
+  for (double& p : row_) p /= total;
+  return row_;
+}
+
 void MotionFilter::rebase(std::shared_ptr<const MotionModel> model) {
   model_ = std::move(model);
+  origin_ = MotionModel::kNone;
   hypotheses_.clear();
   particles_.clear();
   const std::vector<Vec2> seen = std::move(observations_);
@@ -115,7 +137,7 @@ void MotionFilter::stepExact(const Vec2& z) {
   acc.reset(m.goals() * S);
   for (const Hypothesis& h : hypotheses_) {
     const auto next = m.successors(h.state);
-    const auto p = m.row(h.goal, h.state);
+    const auto p = transitions(h.goal, h.state);
     for (std::size_t k = 0; k < next.size(); ++k) {
       acc.add(static_cast<std::uint32_t>(h.goal * S + next[k]), h.p * p[k]);
     }
@@ -152,10 +174,18 @@ void MotionFilter::stepParticles(const Vec2& z) {
   std::vector<double> w(particles_.size());
   double total = 0.0;
   const Vec2 heading = direction();
+  // Most particles share their (goal, state) with others: each row once.
+  std::unordered_map<std::uint32_t, std::size_t> row_at;
+  std::vector<double> rows;
   for (std::size_t n = 0; n < particles_.size(); ++n) {
     Particle& q = particles_[n];
     const auto next = m.successors(q.state);
-    const auto p = m.row(q.goal, q.state);
+    const auto [at, fresh] = row_at.try_emplace(static_cast<std::uint32_t>(q.goal * m.states() + q.state), rows.size());
+    if (fresh) {
+      const auto row = transitions(q.goal, q.state);
+      rows.insert(rows.end(), row.begin(), row.end());
+    }
+    const double* p = rows.data() + at->second;
     double r = u(rng_);
     std::size_t k = 0;
     while (k + 1 < next.size() && r >= p[k]) r -= p[k++];

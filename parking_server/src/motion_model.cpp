@@ -11,6 +11,43 @@ double MotionModel::emission(std::uint32_t i, const Vec2& z) const {
   return std::exp(-0.5 * (z - centroid[i]).squaredNorm() / (s * s)) / (2.0 * M_PI * s * s);
 }
 
+std::uint32_t MotionModel::originOf(const Vec2& start) const {
+  std::uint32_t best = kNone;
+  double nearest = origin_radius;
+  for (std::uint32_t g = 0; g < goals(); ++g) {
+    if (const double d = (goal_centre[g] - start).norm(); d <= nearest) {
+      nearest = d;
+      best = g;
+    }
+  }
+  return best;
+}
+
+void MotionModel::journeyRow(std::uint32_t origin, std::uint32_t goal, std::uint32_t i, double backoff,
+                             std::vector<double>& out) const {
+  const auto base = row(goal, i);
+  out.assign(base.begin(), base.end());
+  const JourneyModel* j = origin == kNone ? nullptr : journey(origin, goal);
+  if (j == nullptr) return;
+  const auto to = j->targets(state_ids[i]);
+  if (to.empty()) return;
+  const auto count = j->counts(state_ids[i]);
+  const auto next = successors(i);
+  double total = 0.0;
+  for (std::size_t k = 0; k < next.size(); ++k) {
+    double c = 0.0;
+    for (std::size_t n = 0; n < to.size(); ++n) {
+      if (to[n] == state_ids[next[k]]) c = count[n];
+    }
+    total += out[k] = c + backoff * base[k];
+  }
+  if (!(total > 0.0)) {
+    out.assign(base.begin(), base.end());
+    return;
+  }
+  for (double& p : out) p /= total;
+}
+
 void MotionModel::buildGrid() {
   cell_first.assign(1, 0);
   cell_states.clear();

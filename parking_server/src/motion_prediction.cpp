@@ -71,19 +71,27 @@ std::vector<Vec2> smooth(const Polyline& raw, const MotionPredictionConfig& conf
 // starts; the walkers' lanes and curves come with it, where a chain of
 // states forgets them. None where too few were seen there, or the object
 // stands (no way to tell where it crosses).
-std::optional<Route> onwardRoute(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec2& z,
-                                 const Vec2& direction) {
-  const auto path = m.onwardPath(h.goal, h.state);
-  if (path.empty() || direction.squaredNorm() == 0.0) return std::nullopt;
+std::optional<Route> onwardRoute(const MotionModel& m, const MotionFilter::Hypothesis& h, std::uint32_t origin,
+                                 const Vec2& z, const Vec2& direction) {
+  if (direction.squaredNorm() == 0.0) return std::nullopt;
+  // The walkers who made the object's journey, where enough of them were
+  // seen in the state; else all those bound for its goal.
+  const JourneyModel* journey = m.journey(origin, h.goal);
+  const OnwardPathTable* table = journey != nullptr ? journey->paths.get() : nullptr;
+  if (table == nullptr || table->of(m.state_ids[h.state]).empty()) {
+    table = h.goal < m.paths.size() ? m.paths[h.goal].get() : nullptr;
+  }
+  const auto path = table != nullptr ? table->of(m.state_ids[h.state]) : std::span<const Vec2>{};
+  if (path.empty()) return std::nullopt;
   const double a = std::clamp((z - m.centroid[h.state]).dot(direction), -2.0, 2.0);
   const Vec2 base = z - a * direction;
   std::vector<Vec2> points{z};
   for (std::size_t k = 0; k < path.size(); ++k) {
-    if (m.paths[h.goal]->step * static_cast<double>(k + 1) > a) points.push_back(base + path[k]);
+    if (table->step * static_cast<double>(k + 1) > a) points.push_back(base + path[k]);
   }
   Route r{Polyline(std::move(points))};
   r.first_metre = r.line.pointAt(1.0) - z;
-  if (m.onwardPathGoesOn(h.goal, h.state)) {  // else it ends where they stopped
+  if (table->goesOn(m.state_ids[h.state])) {  // else it ends where they stopped
     const auto& p = r.line.points();
     r.open_end = true;
     r.heading = p.size() >= 2 ? Vec2((p.back() - p[p.size() - 2]).normalized()) : direction;
@@ -205,7 +213,7 @@ std::vector<PredictedPoint> predictMotion(const MotionFilter& filter, const Moti
   double taken = 0.0, model_weight = 0.0;
   for (const MotionFilter::Hypothesis& h : filter.hypotheses()) {
     if (taken >= config.mass || routes.size() >= config.max_hypotheses) break;
-    auto learnt = onwardRoute(*m, h, here, direction);
+    auto learnt = onwardRoute(*m, h, filter.origin(), here, direction);
     Route r = learnt ? std::move(*learnt)
                      : chainRoute(*m, h, here, direction, speed * horizon + 1.0 + 3.0 * config.smoothing_m, config);
     double agree = 1.0;

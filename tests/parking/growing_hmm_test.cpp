@@ -187,6 +187,67 @@ TEST(GrowingHmm, KeepsEachGoalsTransitionsApartAndLearnsHowOftenEachIsTheEnd) {
   }
 }
 
+TEST(GrowingHmm, CountsEachJourneyByTheGoalItsTrajectoryStartedAt) {
+  // Eleven states 1 m apart on a line (ids 1..11 at x = 0..10).
+  std::map<std::uint32_t, GrowWhenRequired::Node> nodes;
+  std::vector<GrowWhenRequired::Edge> edges;
+  for (std::uint32_t id = 1; id <= 11; ++id) {
+    nodes[id] = {Vec2(static_cast<double>(id - 1), 0.0)};
+    if (id > 1) edges.push_back({id - 1, id, 0});
+  }
+  GrowingHmm hmm = onFixedStates(nodes, edges);
+  const auto walk = [](double from, double to) {
+    std::vector<Vec2> out;
+    const double step = to > from ? 1.0 : -1.0;
+    for (double x = from; step * (to - x) >= -1e-9; x += step) out.emplace_back(x, 0.0);
+    return out;
+  };
+  hmm.learn(walk(10, 0));  // no goal known yet: from nowhere
+  hmm.learn(walk(0, 10));  // from the goal at x = 0 to a new one at 10
+  hmm.learn(walk(10, 0));  // from 10 back to 0
+  hmm.learn(walk(5, 0));   // 5 m from both goals (origin_radius_m 3): from nowhere
+  ASSERT_EQ(hmm.goals().nodes().size(), 2u);
+  const std::uint32_t west = hmm.goals().nearest({0, 0}), east = hmm.goals().nearest({10, 0});
+  EXPECT_EQ(hmm.originOf({0.5, 0.5}), west);
+  EXPECT_EQ(hmm.originOf({5, 0}), 0u);
+  const auto& c = hmm.counts();
+  EXPECT_EQ(c.journeys, (std::map<GrowingHmm::Journey, double>{{{west, east}, 1.0}, {{east, west}, 1.0}}));
+  // East to west holds its one walk's ten steps; the goal holds all three
+  // walks that ended in the west.
+  EXPECT_EQ(c.journey_transitions.at({east, west}).size(), 10u);
+  EXPECT_EQ(c.journey_transitions.at({east, west}).at({6, 5}), 1.0);
+  EXPECT_EQ(c.transitions.at(west).at({6, 5}), 3.0);
+  EXPECT_EQ(c.journey_onward.at({east, west}).at(6).visits, 1.0);
+  EXPECT_EQ(c.onward.at(west).at(6).visits, 3.0);
+  // The model: a walker who came from the east steps from state 6 (x = 5)
+  // by its journey's count plus one step's worth of the goal's row, whose
+  // successors are 6 itself, 5 and 7 with (0.1, 3.1, 0.1) / 3.3.
+  const auto m = hmm.model();
+  const auto dense = [&](std::uint32_t id) {
+    return static_cast<std::uint32_t>(std::find(m->goal_ids.begin(), m->goal_ids.end(), id) - m->goal_ids.begin());
+  };
+  const std::uint32_t o = dense(east), g = dense(west), i = 5;
+  ASSERT_EQ(m->state_ids[i], 6u);
+  EXPECT_EQ(m->originOf({9.5, 0.2}), o);
+  EXPECT_EQ(m->originOf({5, 0}), MotionModel::kNone);
+  const auto next = m->successors(i);
+  const std::vector<double> base{0.1 / 3.3, 3.1 / 3.3, 0.1 / 3.3};
+  std::vector<double> row;
+  m->journeyRow(o, g, i, 1.0, row);
+  ASSERT_EQ(row.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_NEAR(m->row(g, i)[k], base[k], 1e-12) << k;
+    const double count = m->state_ids[next[k]] == 5 ? 1.0 : 0.0;
+    EXPECT_NEAR(row[k], (count + base[k]) / 2.0, 1e-12) << k;
+  }
+  // No journey from the west to the west, and none from nowhere: the goal's row.
+  EXPECT_EQ(m->journey(g, g), nullptr);
+  for (const std::uint32_t from : {g, MotionModel::kNone}) {
+    m->journeyRow(from, g, i, 1.0, row);
+    for (std::size_t k = 0; k < 3; ++k) EXPECT_NEAR(row[k], base[k], 1e-12) << k;
+  }
+}
+
 TEST(GrowingHmm, AStepNoEdgeExplainsSplitsTheStateSequence) {
   // Two separate pairs: 1-2 at y = 0 and 3-4 at y = 10.
   const GrowingHmm hmm =
@@ -255,9 +316,13 @@ TEST_P(ForkFilter, TheGoalBecomesCertainAfterTheFork) {
   double total = 0.0;
   for (const auto& h : filter.hypotheses()) total += h.p;
   EXPECT_NEAR(total, 1.0, 1e-9);
-  // ...past it, the walker heading down goes to C.
-  for (std::size_t k = 12; k < 22; ++k) filter.observe(walk[k]);
+  // ...3.5 m past it, the walker heading down goes to C (the tempered
+  // likelihoods and transitions take 1-2 observations more than the full
+  // product would: 0.93 at 2.4 m).
+  for (std::size_t k = 12; k < 24; ++k) filter.observe(walk[k]);
   EXPECT_GT(massNear(filter, {20, -8}), 0.95);
+  for (std::size_t k = 24; k < walk.size(); ++k) filter.observe(walk[k]);
+  EXPECT_GT(massNear(filter, {20, -8}), 0.99);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ForkFilter,
@@ -433,6 +498,49 @@ TEST(MotionPrediction, AWalkerIsPredictedToStopWhereTheWalkersBoundForItsGoalSto
   for (const Vec2& z : w) stopped.observe(z);
   for (int k = 0; k < 8; ++k) stopped.observe(w.back());
   for (const auto& p : predictMotion(stopped)) EXPECT_LT((p.mean - w.back()).norm(), 0.05) << p.mean.transpose();
+}
+
+TEST(MotionPrediction, AWalkerGoesTheWayOfThoseWhoCameFromWhereItCame) {
+  // From O1 (-10, 6) and O2 (-10, -6) into one corridor from (0, 0) to
+  // (12, 0), then on to G (26, 0): those from O1 round the north, by
+  // (19, 5), those from O2 round the south, by (19, -5). 1.2 m/s, 0.5 s
+  // apart. Walks back from G to each end make O1 and O2 goals first.
+  const auto along = [](std::vector<Vec2> corners, double lateral) {
+    std::vector<Vec2> out;
+    for (std::size_t k = 1; k < corners.size(); ++k) {
+      const Vec2 a = corners[k - 1], d = corners[k] - a;
+      for (double s = out.empty() ? 0.0 : 0.6; s < d.norm(); s += 0.6) out.push_back(a + s * d.normalized() + Vec2(0, lateral));
+    }
+    out.push_back(corners.back() + Vec2(0, lateral));
+    return out;
+  };
+  const Vec2 o1(-10, 6), o2(-10, -6), j1(0, 0), j2(12, 0), north(19, 5), south(19, -5), g(26, 0);
+  GrowingHmm hmm;
+  hmm.learn(along({g, north, j2, j1, o1}, 0.0));
+  hmm.learn(along({g, south, j2, j1, o2}, 0.0));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> lateral(-0.3, 0.3);
+  for (int k = 0; k < 30; ++k) {
+    hmm.learn(k % 2 == 0 ? along({o1, j1, j2, north, g}, lateral(rng)) : along({o2, j1, j2, south, g}, lateral(rng)));
+  }
+  ASSERT_EQ(hmm.goals().nodes().size(), 3u);
+  const auto walk = along({o1, j1, j2, north, g}, 0.0);
+  const auto at5s = [&](double journey_backoff) {
+    MotionFilterConfig config;
+    config.journey_backoff = journey_backoff;
+    MotionFilter filter(hmm.model(), config);
+    for (std::size_t k = 0; k < walk.size() && walk[k].x() <= 10.0; ++k) filter.observe(walk[k]);
+    EXPECT_EQ(filter.origin() == MotionModel::kNone, journey_backoff < 0.0);
+    return predictMotion(filter)[9].mean;
+  };
+  // Observed up to x = 9.8 in the corridor; 6 m on is 2.2 m to the split
+  // and 3.8 m up the north side: (15.1, 2.2).
+  const Vec2 own = at5s(1.0);
+  EXPECT_LT((own - Vec2(15.1, 2.2)).norm(), 1.0) << own.transpose();
+  // Without its origin it is half the walkers bound for G, who went either
+  // way: between the two sides.
+  const Vec2 pooled = at5s(-1.0);
+  EXPECT_LT(std::abs(pooled.y()), 1.0) << pooled.transpose();
 }
 
 TEST(MotionPrediction, WhereTheModelKnowsNothingItIsConstantVelocity) {

@@ -33,6 +33,14 @@ FinishedTrajectory turningWalk(std::uint32_t id, double lateral) {
   return f;
 }
 
+// The same walk the other way, from its end back to its start.
+FinishedTrajectory walkedBack(FinishedTrajectory f) {
+  std::vector<TimedPoint> back(f.points.rbegin(), f.points.rend());
+  for (std::size_t k = 0; k < back.size(); ++k) back[k].t = f.points[k].t;
+  f.points = std::move(back);
+  return f;
+}
+
 Track walkerTrack(std::uint32_t id, const Vec2& p, const Vec2& v, TimeNs t, TimeNs began) {
   Track track;
   track.id = id;
@@ -96,7 +104,11 @@ TEST(MotionPatterns, ASavedModelLoadsBackTheSame) {
   MotionPatterns motion;
   std::mt19937_64 rng(10);
   std::uniform_real_distribution<double> lateral(-0.2, 0.2);
-  for (std::uint32_t k = 0; k < 25; ++k) motion.learn(turningWalk(k, lateral(rng)));
+  // There and back: all but the first start at the other's goal (journeys).
+  for (std::uint32_t k = 0; k < 25; ++k) {
+    const auto walk = turningWalk(k, lateral(rng));
+    motion.learn(k % 2 == 0 ? walk : walkedBack(walk));
+  }
   const auto file = tempFile("roundtrip.pb");
   ASSERT_TRUE(motion.save(file));
   MotionPatterns loaded;
@@ -121,12 +133,26 @@ TEST(MotionPatterns, ASavedModelLoadsBackTheSame) {
     }
   }
   EXPECT_GT(points, 0u) << "the onward paths were saved and loaded";
+  ASSERT_EQ(a.counts().journeys.size(), 2u);
+  ASSERT_EQ(ma->journeys.size(), mb->journeys.size());
+  std::size_t journeys = 0;
+  for (std::size_t k = 0; k < ma->journeys.size(); ++k) {
+    ASSERT_EQ(ma->journeys[k] == nullptr, mb->journeys[k] == nullptr) << k;
+    if (!ma->journeys[k]) continue;
+    ++journeys;
+    EXPECT_EQ(ma->journeys[k]->first, mb->journeys[k]->first);
+    EXPECT_EQ(ma->journeys[k]->to, mb->journeys[k]->to);
+    EXPECT_EQ(ma->journeys[k]->count, mb->journeys[k]->count);
+    EXPECT_EQ(ma->journeys[k]->paths->points, mb->journeys[k]->paths->points);
+    EXPECT_FALSE(ma->journeys[k]->paths->points.empty());
+  }
+  EXPECT_EQ(journeys, 2u) << "both journeys were saved and loaded";
   EXPECT_EQ(loaded.model(ObjectClass::kCar)->learnt(), 0u);
 }
 
 TEST(MotionPatterns, ABadFileIsRefusedWithItsReasonAndChangesNothing) {
   MotionPatterns motion;
-  for (std::uint32_t k = 0; k < 3; ++k) motion.learn(turningWalk(k, 0.0));
+  for (std::uint32_t k = 0; k < 3; ++k) motion.learn(k % 2 == 0 ? turningWalk(k, 0.0) : walkedBack(turningWalk(k, 0.0)));
   const auto garbage = tempFile("garbage.pb");
   std::ofstream(garbage) << "this is not a protobuf message \xff\xff\xff";
   auto r = motion.load(garbage);
@@ -170,6 +196,18 @@ TEST(MotionPatterns, ABadFileIsRefusedWithItsReasonAndChangesNothing) {
   r = motion.load(write(overcounted, "overcounted.pb"));
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().find("above its visits"), std::string::npos) << r.error();
+  auto nowhere = record;
+  bool from_somewhere = false;
+  for (auto& e : *nowhere.mutable_pedestrians()->mutable_ended()) {
+    if (e.origin() != 0) {
+      e.set_origin(e.goal());
+      from_somewhere = true;
+    }
+  }
+  ASSERT_TRUE(from_somewhere);
+  r = motion.load(write(nowhere, "nowhere.pb"));
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().find("no other goal"), std::string::npos) << r.error();
   auto negative = record;
   negative.mutable_pedestrians()->mutable_ended(0)->set_ended(-1.0);
   EXPECT_FALSE(motion.load(write(negative, "negative.pb")));

@@ -34,6 +34,11 @@ struct GrowingHmmConfig {
   int onward_points = 24;
   double onward_min_visits = 2.0;  // observations in a state before its onward path is used
   double onward_min_motion_m = 0.2;  // over two steps: a walker standing still says nothing of its way
+  // A trajectory that starts this near a goal (m) came from there: its
+  // transitions and onward paths are counted for its (origin, goal) too.
+  // At a junction a goal's walkers split by where they came from, which
+  // per-goal counts cannot tell (MotionModel::journeys).
+  double origin_radius_m = 3.0;
 };
 
 // The learning half of the growing HMM of DESIGN.md section 5.3: a state
@@ -46,7 +51,13 @@ struct GrowingHmmConfig {
 // sequence, and so are its onward paths: from each state it passed, the way
 // it went on, every onward_step_m, measured from where it crossed the
 // state's centroid (summed per goal and state: the model's mean onward
-// paths, which predictions follow). Counts, not probabilities, are kept so that rows and columns come
+// paths, which predictions follow). A trajectory that started at a goal
+// is counted for its journey, (origin, goal), too: the filter steps an
+// object that came from a goal by its journey's transitions and predicts
+// along its journey's onward paths, where the goal's walkers from
+// everywhere would blur a split by origin into one mean way (motion_eval,
+// 2026-12-20: plaza ADE 5 s 0.02-0.03 m less on each of six seeds, the car
+// park's 0.01 m). Counts, not probabilities, are kept so that rows and columns come
 // and go with the GWRs' nodes. `model()` is the frozen copy that filtering
 // and prediction (motion_filter.hpp, motion_prediction.hpp) run on.
 class GrowingHmm {
@@ -87,6 +98,7 @@ class GrowingHmm {
       reached.assign(points, 0.0);
     }
   };
+  using Journey = std::pair<std::uint32_t, std::uint32_t>;  // (origin goal, goal), GWR ids
   // Everything learnt, for saving and loading.
   struct Counts {
     std::map<std::uint32_t, std::map<std::pair<std::uint32_t, std::uint32_t>, double>> transitions;  // [goal][(from, to)]
@@ -96,8 +108,16 @@ class GrowingHmm {
     // [goal][state]: the walkers' displacements from where they were in
     // the state, summed at each onward_step_m of the way they went on.
     std::map<std::uint32_t, std::map<std::uint32_t, OnwardPath>> onward;
+    // The same for the trajectories that started at a goal, by (origin,
+    // goal); one that started near no goal is in its goal's counts only.
+    std::map<Journey, std::map<std::pair<std::uint32_t, std::uint32_t>, double>> journey_transitions;
+    std::map<Journey, double> journeys;  // trajectories
+    std::map<Journey, std::map<std::uint32_t, OnwardPath>> journey_onward;
   };
   const Counts& counts() const { return counts_; }
+  // The goal (GWR id) a trajectory starting at `start` came from: the
+  // nearest within origin_radius_m, else 0.
+  std::uint32_t originOf(const Vec2& start) const;
   void restore(GrowWhenRequired states, GrowWhenRequired goals, Counts counts, std::size_t learnt);
 
  private:
@@ -107,8 +127,13 @@ class GrowingHmm {
   // weights (count + alpha, each looked up once); returns the weights' sum.
   double row(std::uint32_t goal, std::uint32_t from, std::vector<std::uint32_t>& next, std::vector<double>& weight) const;
   void dropRemoved();
-  void learnOnward(std::uint32_t goal, const std::vector<Vec2>& trajectory, const std::vector<std::uint32_t>& sequence);
+  // Into each of `into` (a goal's onward paths, its journey's).
+  void learnOnward(const std::vector<std::map<std::uint32_t, OnwardPath>*>& into, const std::vector<Vec2>& trajectory,
+                   const std::vector<std::uint32_t>& sequence);
   std::shared_ptr<const OnwardPathTable> onwardPaths(std::uint32_t goal) const;
+  std::shared_ptr<const OnwardPathTable> onwardTable(const std::map<std::uint32_t, OnwardPath>& paths) const;
+  // A journey's part of the model (rebuilt when a trajectory of it is learnt).
+  std::shared_ptr<const JourneyModel> journeyModel(const Journey& journey) const;
 
   GrowingHmmConfig config_;
   GrowWhenRequired states_;
@@ -120,6 +145,8 @@ class GrowingHmm {
   // learnt since (only theirs are built again).
   mutable std::map<std::uint32_t, std::shared_ptr<const OnwardPathTable>> onward_paths_;
   mutable std::set<std::uint32_t> onward_changed_;
+  mutable std::map<Journey, std::shared_ptr<const JourneyModel>> journey_models_;
+  mutable std::set<Journey> journey_changed_;
 };
 
 }  // namespace avp::parking

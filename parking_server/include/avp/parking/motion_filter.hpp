@@ -2,7 +2,9 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "avp/parking/motion_model.hpp"
@@ -38,6 +40,21 @@ struct MotionFilterConfig {
   // young model's belief spread over states behind and ahead and its chained
   // routes rounded a corner 2 m late: the turn tests failed with 0.5.)
   double likelihood_power = 0.5;
+  // Each transition's probability is raised to this power (the row
+  // normalised again), for the same reason: a walker keeps to its lane, so
+  // one learnt walker's successive steps are not independent evidence, and
+  // a goal few walkers were learnt for, its rows peaked on their states,
+  // outweighed a frequent one that an object followed as well. motion_eval
+  // (2026-12-20, with journeys): plaza seeds 1 / 2 goal at half way 0.552
+  // / 0.562 instead of 0.530 / 0.528, ADE 5 s 0.680 / 0.698 m instead of
+  // 0.691 / 0.704; 0.3 and 0.7 were worse at 5 s.
+  double transition_power = 0.5;
+  // An object whose first observation is near a goal came from there
+  // (MotionModel::originOf) and steps by the transitions of the walkers who
+  // made the same journey, with this many steps' worth of the goal's own
+  // (MotionModel::journeyRow; 0.5-2 scored alike, 0 and 10 worse).
+  // Negative: origins are not used.
+  double journey_backoff = 1.0;
 };
 
 // Where one tracked object is in the growing HMM and where it is going: the
@@ -62,6 +79,8 @@ class MotionFilter {
   const std::vector<Vec2>& observations() const { return observations_; }
   const MotionModel& model() const { return *model_; }
   const std::shared_ptr<const MotionModel>& sharedModel() const { return model_; }
+  // The goal (a model index) the object came from, or MotionModel::kNone.
+  std::uint32_t origin() const { return origin_; }
 
  private:
   void start(const Vec2& z, const std::vector<double>* goal_weights);
@@ -70,6 +89,8 @@ class MotionFilter {
   void stepParticles(const Vec2& z);
   void summariseParticles();
   void sortHypotheses();
+  // Row `state` of `goal`'s transitions for this object (its journey's).
+  std::span<const double> transitions(std::uint32_t goal, std::uint32_t state);
   // The observed direction of motion, or zero when it is not known.
   Vec2 direction() const;
   double agreement(std::uint32_t goal, std::uint32_t state, const Vec2& direction) const;
@@ -79,11 +100,14 @@ class MotionFilter {
   MotionFilterConfig config_;
   std::mt19937_64 rng_;
   std::vector<Vec2> observations_;
+  std::optional<Vec2> first_;  // the first observation ever (the history forgets it)
+  std::uint32_t origin_ = MotionModel::kNone;
   std::vector<Hypothesis> hypotheses_;
   struct Particle {
     std::uint32_t goal, state;
   };
   std::vector<Particle> particles_;
+  std::vector<double> row_;  // transitions()'s
 };
 
 }  // namespace avp::parking

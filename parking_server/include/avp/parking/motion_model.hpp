@@ -28,6 +28,23 @@ struct OnwardPathTable {
   bool goesOn(std::uint32_t id) const { return id < open.size() && open[id] != 0; }
 };
 
+// What the walkers who started at one goal and ended at another did, by GWR
+// state id: their transitions out of the state with id `id`, to[k] counted
+// count[k] times for k in first[id] .. first[id + 1), and their onward paths.
+struct JourneyModel {
+  std::vector<std::uint32_t> first{0}, to;
+  std::vector<double> count;
+  std::shared_ptr<const OnwardPathTable> paths;
+  std::span<const std::uint32_t> targets(std::uint32_t id) const {
+    if (id + 1 >= first.size()) return {};
+    return {to.data() + first[id], first[id + 1] - first[id]};
+  }
+  std::span<const double> counts(std::uint32_t id) const {
+    if (id + 1 >= first.size()) return {};
+    return {count.data() + first[id], first[id + 1] - first[id]};
+  }
+};
+
 // A frozen, densely indexed copy of what the growing HMM has learnt, built
 // after each learnt trajectory: filtering and prediction run on it many
 // times per second, and the GWRs' maps keyed by stable ids are too slow to
@@ -59,6 +76,24 @@ struct MotionModel {
   // Per goal (null where none was learnt): where its walkers went on from
   // each state.
   std::vector<std::shared_ptr<const OnwardPathTable>> paths;
+  // Journeys: a trajectory that starts within origin_radius of a goal came
+  // from there. journeys[o * goals + g] (null where none was learnt): what
+  // the walkers from goal o to goal g did.
+  double origin_radius = 3.0;
+  std::vector<std::shared_ptr<const JourneyModel>> journeys;
+  // The goal a trajectory that starts at `start` came from, or kNone.
+  std::uint32_t originOf(const Vec2& start) const;
+  const JourneyModel* journey(std::uint32_t origin, std::uint32_t goal) const {
+    const std::size_t k = static_cast<std::size_t>(origin) * goals() + goal;
+    return origin < goals() && k < journeys.size() ? journeys[k].get() : nullptr;
+  }
+  // Row i of goal's transitions for a walker who came from `origin`: the
+  // journey's own counts where it has them, with `backoff` steps' worth of
+  // the goal's row (its shares where the journey has none); over
+  // successors(i), into `out`.
+  void journeyRow(std::uint32_t origin, std::uint32_t goal, std::uint32_t i, double backoff,
+                  std::vector<double>& out) const;
+
   // A coarse grid of states for the states near a point.
   Vec2 grid_origin = Vec2::Zero();
   double grid_cell = 2.0;

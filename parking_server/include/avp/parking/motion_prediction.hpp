@@ -17,7 +17,11 @@ struct MotionPredictionConfig {
   double smoothing_m = 1.0;     // m along a route: its smoothing kernel's standard deviation (0: none)
   double smoothing_spacing_m = 0.5;
   double goal_reach_m = 3.0;    // a route that ends this near its goal ends there (the object stops)
-  double direction_kappa = 4.0; // a route heading off the object's motion by angle counts exp(kappa (cos - 1))
+  // A route heading off the object's motion by angle counts exp(kappa (cos
+  // - 1)). 2 rather than 4 since journeys (motion_eval 2026-12-20: ADE 5 s
+  // plaza seeds 1 / 2 0.678 / 0.691 m instead of 0.680 / 0.698, car park
+  // 0.270 instead of 0.275; 1 and 8 worse).
+  double direction_kappa = 2.0;
   double spread_growth = 0.1;   // m per s of doubt on top of the mixture's scatter
 };
 
@@ -28,8 +32,9 @@ struct PredictedPoint {
 
 // Where the object will be every step_s up to steps * step_s. Each (goal,
 // state) hypothesis of the filter is a route: where the walkers bound for
-// that goal who were in that state went on, as the model learnt it (their
-// mean onward path, measured from where each crossed the state's centroid,
+// that goal who were in that state went on, as the model learnt it (those
+// who made the object's journey, from the goal it came from, where enough
+// of them were seen there; their mean onward path, measured from where each crossed the state's centroid,
 // started where the object crosses it), or, where the model has no such
 // path, the mean path the transitions without their self-loops lead along
 // (the model says where, not when), moved onto the object and smoothed. It
