@@ -59,19 +59,22 @@ double GrowingHmm::transition(std::uint32_t goal, std::uint32_t from, std::uint3
 }
 
 void GrowingHmm::dropRemoved() {
-  // Rows and columns of removed states go; so do the tables of removed goals.
-  for (std::uint32_t removed : states_.takeRemoved()) {
-    for (auto& [goal, table] : counts_.transitions) {
-      std::erase_if(table, [&](const auto& kv) { return kv.first.first == removed || kv.first.second == removed; });
+  // Rows and columns of removed states go; so do the tables of removed
+  // goals. One pass over each table for all the states removed at once: the
+  // tables are most of what is learnt.
+  const std::vector<std::uint32_t> removed_states = states_.takeRemoved();
+  if (!removed_states.empty()) {
+    const std::set<std::uint32_t> gone(removed_states.begin(), removed_states.end());
+    const auto step_touches = [&](const auto& kv) { return gone.contains(kv.first.first) || gone.contains(kv.first.second); };
+    for (auto& [goal, table] : counts_.transitions) std::erase_if(table, step_touches);
+    for (auto& [journey, table] : counts_.journey_transitions) std::erase_if(table, step_touches);
+    for (const std::uint32_t removed : gone) {
+      counts_.links.erase(removed);
+      for (auto& [from, to] : counts_.links) to.erase(removed);
+      for (auto& [goal, paths] : counts_.onward) paths.erase(removed);
+      for (auto& [journey, paths] : counts_.journey_onward) paths.erase(removed);
     }
-    counts_.links.erase(removed);
-    for (auto& [from, to] : counts_.links) to.erase(removed);
-    for (auto& [goal, paths] : counts_.onward) paths.erase(removed);
-    for (auto& [journey, table] : counts_.journey_transitions) {
-      std::erase_if(table, [&](const auto& kv) { return kv.first.first == removed || kv.first.second == removed; });
-    }
-    for (auto& [journey, paths] : counts_.journey_onward) paths.erase(removed);
-    // (The built tables keep the removed id until rebuilt: ids are never
+    // (The built tables keep the removed ids until rebuilt: ids are never
     // reused, and nothing looks up a state that is not in the model.)
   }
   for (std::uint32_t removed : goals_.takeRemoved()) {
