@@ -67,13 +67,24 @@ if(TARGET dds_latency)
 endif()
 
 # ---------------------------------------------------------------- simulator
-add_executable(avp_sim_tests sim/laser_test.cpp sim/world_test.cpp sim/tick_barrier_test.cpp sim/demo_referee_test.cpp)
-target_link_libraries(avp_sim_tests PRIVATE avp::sim GTest::gtest_main avp::warnings)
+add_executable(avp_sim_tests sim/laser_test.cpp sim/world_test.cpp sim/tick_barrier_test.cpp sim/demo_referee_test.cpp
+  sim/recording_excerpt_test.cpp)
+target_link_libraries(avp_sim_tests PRIVATE avp::sim avp_recording_excerpt GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_sim_tests PRIVATE
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
   AVP_SCENARIO_DIR="${AVP_SOURCE_ROOT}/deploy/scenarios/pmp"
   AVP_README="${AVP_SOURCE_ROOT}/README.md")
 gtest_discover_tests(avp_sim_tests DISCOVERY_TIMEOUT 60)
+
+# The recording printer as a user runs it.
+add_test(NAME recording.missing_file_exits_2
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:avp_recording> -DARGS=/nonexistent/run.pb
+          -DEXPECT_CODE=2 -DEXPECT_OUTPUT=cannot\ read\ /nonexistent/run.pb
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME recording.a_bad_point_exits_64
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:avp_recording> "-DARGS=/nonexistent/run.pb;--at;14.5"
+          -DEXPECT_CODE=64 -DEXPECT_OUTPUT=--at\ wants\ X,Y
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 
 add_executable(avp_world_process_tests sim/world_process_test.cpp)
 target_link_libraries(avp_world_process_tests PRIVATE avp::sim avp::dds GTest::gtest_main avp::warnings)

@@ -1,1 +1,2 @@
 add_subdirectory(mapcheck)
+add_subdirectory(recording)

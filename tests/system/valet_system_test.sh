@@ -16,6 +16,10 @@
 #                the other cars finish.
 #   kill-server  the parking server killed (SIGKILL) mid-run and restarted
 #                from its journal: every car keeps its place and finishes.
+#
+# A failed run's directory stays: the processes' logs, the world's output,
+# its summary, picture and recording (ground truth every 0.1 s, the scans,
+# the car park's detections, the collisions).
 set -euo pipefail
 
 mode=$1 build=$2 src=$3 domain=$4
@@ -24,7 +28,7 @@ logs=$work/logs
 cars=3
 world_args=(--seed 3 --pedestrians 10 --pedestrians-yield --occupied-places 12 --first-arrival 6
   --arrival-interval 30 --retrieve-after 10 --progress 10 --until-done --strict
-  --summary-json "$work/summary.json" --picture "$work/run.svg")
+  --summary-json "$work/summary.json" --picture "$work/run.svg" --record "$work/recording.pb")
 # Debug logs (a trace every 2 s per car): a failed run says why its cars did what they did.
 launcher_args=(--bin "$build" --logs "$logs" --cars "$cars" --domain "$domain" --car-args "--log-level debug")
 duration=1500  # simulated s: passing runs took 346-853 (2026-12-19)
@@ -32,7 +36,7 @@ duration=1500  # simulated s: passing runs took 346-853 (2026-12-19)
 fail() {
   echo "FAIL: $*"
   echo "--- world output (tail)"; tail -40 "$work/world.out" 2>/dev/null || true
-  echo "--- logs in $logs"
+  echo "--- logs in $logs; who was where: $build/tools/recording/avp_recording $work/recording.pb --near car-N --from S --to S"
   exit 1
 }
 
