@@ -250,6 +250,14 @@ void GrowingHmm::learnOnward(const std::vector<std::map<std::uint32_t, OnwardPat
     // centroid (its along-track offset in the state taken off): a walker
     // 0.5 m past the centroid is 0.5 m further on, not 0.5 m aside.
     const Vec2 ahead = trajectory[std::min(at + 1, T - 1)] - trajectory[at > 0 ? at - 1 : 0];
+    const Vec2 came = at >= config_.flow_steps ? Vec2(trajectory[at] - trajectory[at - config_.flow_steps]) : Vec2::Zero();
+    if (came.norm() >= config_.onward_min_motion_m) {
+      for (auto* table : into) {
+        OnwardPath& path = (*table)[sequence[q]];
+        path.holdPoints(K);  // (a path is as long wherever it was made)
+        path.came += came.normalized();
+      }
+    }
     if (ahead.norm() < config_.onward_min_motion_m) continue;  // standing: no way to measure
     const Vec2 u = ahead.normalized();
     const double a = std::clamp((trajectory[at] - states_.nodes().at(sequence[q]).weight).dot(u), -2.0, 2.0);
@@ -288,6 +296,7 @@ std::shared_ptr<const OnwardPathTable> GrowingHmm::onwardTable(const std::map<st
   const std::uint32_t last = paths.rbegin()->first;
   table->first.assign(last + 2, 0);
   table->open.assign(last + 1, 0);
+  table->heading.assign(last + 1, Vec2::Zero());
   // A path goes as far as half the walkers seen there went on.
   const auto length = [&](const OnwardPath& path) {
     std::size_t k = 0;
@@ -304,6 +313,7 @@ std::shared_ptr<const OnwardPathTable> GrowingHmm::onwardTable(const std::map<st
     const std::size_t k = length(path);
     for (std::size_t n = 0; n < k; ++n) table->points.push_back(path.sum[n] / path.reached[n]);
     table->open[id] = k == path.sum.size() ? 1 : 0;
+    if (path.came.norm() > 1e-9) table->heading[id] = path.came.normalized();
   }
   table->first[last + 1] = static_cast<std::uint32_t>(table->points.size());
   return table;
@@ -371,7 +381,9 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
   m->flow.assign(m->goals() * S, Vec2::Zero());
   m->onward.assign(m->goals() * E, 0.0);
   std::vector<double> best(S);
+  for (std::uint32_t id : m->goal_ids) m->paths.push_back(onwardPaths(id));
   for (std::uint32_t g = 0; g < m->goals(); ++g) {
+    const OnwardPathTable* paths = m->paths[g].get();
     double* p = m->prob.data() + g * E;
     std::fill(best.begin(), best.end(), 0.0);
     if (const auto table = counts_.transitions.find(m->goal_ids[g]); table != counts_.transitions.end()) {
@@ -399,7 +411,9 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
         for (std::uint32_t k = m->first[i] + 1; k < m->first[i + 1]; ++k) onward[k] /= moved;
       }
       const std::uint32_t j = m->next_hop[g * S + i];
-      if (j != MotionModel::kNone && (m->centroid[j] - m->centroid[i]).norm() > 1e-9) {
+      if (const Vec2 came = paths->headingAt(m->state_ids[i]); came.squaredNorm() > 0.0) {
+        m->flow[g * S + i] = came;
+      } else if (j != MotionModel::kNone && (m->centroid[j] - m->centroid[i]).norm() > 1e-9) {
         m->flow[g * S + i] = (m->centroid[j] - m->centroid[i]).normalized();
       }
       double total = 0.0;
@@ -407,7 +421,6 @@ std::shared_ptr<const MotionModel> GrowingHmm::model() const {
       for (std::uint32_t k = m->first[i]; k < m->first[i + 1]; ++k) p[k] /= total;
     }
   }
-  for (std::uint32_t id : m->goal_ids) m->paths.push_back(onwardPaths(id));
   m->origin_radius = config_.origin_radius_m;
   const std::size_t G = m->goals();
   std::map<std::uint32_t, std::uint32_t> goal_index;

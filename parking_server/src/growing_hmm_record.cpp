@@ -74,6 +74,10 @@ void addOnward(proto::GrowingHmmRecord& r, std::uint32_t origin, std::uint32_t g
     if (origin != 0) o->set_origin(origin);
     o->set_state(state);
     o->set_visits(path.visits);
+    if (path.came.squaredNorm() > 0.0) {
+      o->set_came_x(path.came.x());
+      o->set_came_y(path.came.y());
+    }
     for (std::size_t k = 0; k < path.sum.size(); ++k) {
       o->add_sum_x(path.sum[k].x());
       o->add_sum_y(path.sum[k].y());
@@ -165,7 +169,7 @@ std::expected<void, std::string> restoreFromRecord(const proto::GrowingHmmRecord
       return std::unexpected(fmt::format("onward path ({}, {}) has {} x, {} y and {} reached: they must be as many",
                                          o.goal(), o.state(), o.sum_x_size(), o.sum_y_size(), o.reached_size()));
     }
-    bool finite = std::isfinite(o.visits()) && o.visits() >= 0.0;
+    bool finite = std::isfinite(o.visits()) && o.visits() >= 0.0 && std::isfinite(o.came_x()) && std::isfinite(o.came_y());
     for (std::size_t k = 0; k < n && finite; ++k) {
       const auto i = static_cast<int>(k);
       finite = std::isfinite(o.sum_x(i)) && std::isfinite(o.sum_y(i)) && std::isfinite(o.reached(i)) && o.reached(i) >= 0.0 &&
@@ -179,6 +183,7 @@ std::expected<void, std::string> restoreFromRecord(const proto::GrowingHmmRecord
         (o.origin() != 0 ? counts.journey_onward[{o.origin(), o.goal()}] : counts.onward[o.goal()])[o.state()];
     path.holdPoints(points);
     path.visits += o.visits();
+    path.came += Vec2(o.came_x(), o.came_y());
     // Saved with another number of steps: as far as both go.
     for (std::size_t k = 0; k < std::min(n, points); ++k) {
       const auto i = static_cast<int>(k);

@@ -111,6 +111,9 @@ Vec2 MotionFilter::direction() const {
 
 double MotionFilter::agreement(std::uint32_t goal, std::uint32_t state, const Vec2& direction) const {
   if (direction.squaredNorm() == 0.0) return 1.0;
+  // The goal's walkers' heading there, not its journey's: the few walkers
+  // of a journey made it too sharp (motion_eval 2026-12-20, plaza seed 4:
+  // ADE 5 s 0.709 m with it, 0.696 without).
   const Vec2& flow = model_->flow[goal * model_->states() + state];
   const double c = flow.squaredNorm() > 0.0 ? flow.dot(direction) : config_.unlearnt_cos;
   return std::exp(config_.direction_kappa * (c - 1.0));

@@ -164,6 +164,14 @@ TEST(GrowingHmm, LearnsWhereWalkersWentOnFromEachStateMeasuredFromWhereTheyCross
   EXPECT_FALSE(m->onwardPathGoesOn(0, 1));
   // State 4 (3, 0) was never visited: no path.
   EXPECT_TRUE(m->onwardPath(0, 3).empty());
+  // Their heading in state 3, the corner where they ended (no state to go
+  // on to): each observation's way over the last two steps, as a unit
+  // vector: east, east, north-east, north on the left; east, east,
+  // north-east, north, north on the right.
+  const double d = std::sqrt(0.5);
+  const Vec2 came = Vec2(1, 0) * 4 + Vec2(d, d) * 2 + Vec2(0, 1) * 3;
+  EXPECT_EQ(m->next_hop[2], MotionModel::kNone);
+  EXPECT_NEAR((m->flow[2] - came.normalized()).norm(), 0.0, 1e-9) << m->flow[2].transpose();
 }
 
 TEST(GrowingHmm, KeepsEachGoalsTransitionsApartAndLearnsHowOftenEachIsTheEnd) {
@@ -460,11 +468,13 @@ TEST(MotionPrediction, WalkersKeepTheirLaneRoundACorner) {
     // 6 m on from x = 4.8: 5.2 - o to its own corner, then north.
     const double to_corner = 10.0 - o - 4.8;
     const Vec2 expected = to_corner < 6.0 ? Vec2(10.0 - o, o + 6.0 - to_corner) : Vec2(10.8, o);
-    // (The model's states each hold walkers of several lanes: 0.3 and 0.7 m
-    // off by hand; the transitions' chain, which forgets the lane, 0.9 and
-    // 2.0 m.)
+    // (The model's states each hold walkers of several lanes: 0.35 and 0.80
+    // m off by hand, 0.3 and 0.7 while the filter's flow was the way to the
+    // next state, which told the lanes' chains of states apart by the
+    // zigzags between them; the transitions' chain, which forgets the lane,
+    // 0.9 and 2.0 m.)
     at[o] = predictedAt5s(o);
-    EXPECT_LT((at[o] - expected).norm(), 0.8) << "lane " << o << ": " << at[o].transpose();
+    EXPECT_LT((at[o] - expected).norm(), 0.85) << "lane " << o << ": " << at[o].transpose();
   }
   // The inside lane round its corner first, 1.6 m before the outside one
   // (the chain: 0.35 m after it).

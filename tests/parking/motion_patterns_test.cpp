@@ -120,6 +120,7 @@ TEST(MotionPatterns, ASavedModelLoadsBackTheSame) {
   const auto ma = a.model(), mb = b.model();
   EXPECT_EQ(ma->prob, mb->prob);
   EXPECT_EQ(ma->next_hop, mb->next_hop);
+  EXPECT_EQ(ma->flow, mb->flow);
   ASSERT_FALSE(a.counts().onward.empty());
   ASSERT_EQ(ma->paths.size(), mb->paths.size());
   std::size_t points = 0;

@@ -34,6 +34,10 @@ struct GrowingHmmConfig {
   int onward_points = 24;
   double onward_min_visits = 2.0;  // observations in a state before its onward path is used
   double onward_min_motion_m = 0.2;  // over two steps: a walker standing still says nothing of its way
+  // The walkers' heading in a state (OnwardPath::came) is measured over
+  // this many steps back, when they moved at least onward_min_motion_m:
+  // as the filter measures an object's (MotionFilterConfig::direction_steps).
+  std::size_t flow_steps = 2;
   // A trajectory that starts this near a goal (m) came from there: its
   // transitions and onward paths are counted for its (origin, goal) too.
   // At a junction a goal's walkers split by where they came from, which
@@ -89,6 +93,9 @@ class GrowingHmm {
   // (k + 1) * onward_step_m on, over the reached[k] of them that went so far.
   struct OnwardPath {
     double visits = 0.0;
+    // The sum of the unit directions they had come in over their last
+    // second (flow_steps observations) there.
+    Vec2 came = Vec2::Zero();
     std::vector<Vec2> sum;
     std::vector<double> reached;
     // `points` steps, all zero, unless it has them already.

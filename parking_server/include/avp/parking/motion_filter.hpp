@@ -27,7 +27,12 @@ struct MotionFilterConfig {
   // (goal, state) pair whose learnt flow points elsewhere is less likely by
   // exp(kappa (cos angle - 1)); a pair with no learnt flow counts as
   // `unlearnt_cos`. kappa 0: positions alone, as in the paper.
-  double direction_kappa = 1.0;
+  // 4 since the learnt flow is the walkers' heading in the state rather
+  // than the way to the next state (motion_eval 2026-12-20: plaza seeds
+  // 1 / 4 goal at half way 0.560 / 0.558 instead of 0.552 / 0.536, ADE 5 s
+  // 0.674 / 0.696 m instead of 0.678 / 0.717; the car park 0.264 instead
+  // of 0.270; with the way to the next state, 2 was no better than 1).
+  double direction_kappa = 4.0;
   double unlearnt_cos = 0.5;
   std::size_t direction_steps = 2;
   double direction_min_m = 0.2;

@@ -13,7 +13,9 @@ namespace avp::parking {
 // state with GWR id `id`, points[first[id] .. first[id + 1]) are their mean
 // displacements, every `step` m of their way, from where they crossed the
 // state's centroid (empty where too few were seen there); open[id]: they
-// went on past the last point (else they stopped there). Kept by id, not by
+// went on past the last point (else they stopped there); heading[id]: the
+// unit mean of the directions they had come in over their last second
+// there (zero where none was seen moving). Kept by id, not by
 // the model's dense index, so that a goal's table is rebuilt only when a
 // walker bound for it is learnt.
 struct OnwardPathTable {
@@ -21,11 +23,13 @@ struct OnwardPathTable {
   std::vector<std::uint32_t> first{0};
   std::vector<Vec2> points;
   std::vector<std::uint8_t> open;
+  std::vector<Vec2> heading;
   std::span<const Vec2> of(std::uint32_t id) const {
     if (id + 1 >= first.size()) return {};
     return {points.data() + first[id], first[id + 1] - first[id]};
   }
   bool goesOn(std::uint32_t id) const { return id < open.size() && open[id] != 0; }
+  Vec2 headingAt(std::uint32_t id) const { return id < heading.size() ? heading[id] : Vec2::Zero(); }
 };
 
 // What the walkers who started at one goal and ended at another did, by GWR
@@ -65,8 +69,10 @@ struct MotionModel {
   // next_hop[g * states + i], or kNone where no learnt walker went on.
   static constexpr std::uint32_t kNone = 0xffffffffu;
   std::vector<std::uint32_t> next_hop;
-  // The unit direction from state i to next_hop (zero where there is none):
-  // which way the walkers bound for g went there.
+  // Which way the walkers bound for g were going in state i, a unit vector
+  // (zero where nothing was learnt): the heading they had come in over
+  // their last second there (OnwardPathTable::heading), else the direction
+  // to next_hop. The object's own last second is compared with it.
   std::vector<Vec2> flow;
   // How the walkers bound for g who moved on from a state shared out among
   // its successors (the state itself, first in its row, never):
