@@ -16,13 +16,17 @@ double recentSpeed(std::span<const Vec2> z, const MotionPredictionConfig& config
   const std::size_t chord = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(1.0 / config.step_s)));
   if (n <= chord) return (z[n - 1] - z[0]).norm() / (config.step_s * static_cast<double>(n - 1));
   const std::size_t window = std::max(chord, static_cast<std::size_t>(std::lround(config.speed_window_s / config.step_s)));
+  const double span = config.step_s * static_cast<double>(chord);
+  const bool walking = (z[n - 1] - z[n - 1 - chord]).norm() / span >= config.walking_speed_mps;
   double sum = 0.0;
   int count = 0;
   for (std::size_t t = n - 1; t >= chord && t + window >= n - 1 + chord; --t) {
-    sum += (z[t] - z[t - chord]).norm();
+    const double v = (z[t] - z[t - chord]).norm() / span;
+    if (walking && v < config.walking_speed_mps) continue;  // where it stood, or set off
+    sum += v;
     ++count;
   }
-  return sum / (static_cast<double>(count) * config.step_s * static_cast<double>(chord));
+  return sum / static_cast<double>(count);
 }
 
 namespace {

@@ -381,6 +381,25 @@ TEST(MotionPrediction, TheSpeedIsTheMeanOfTheRecentOneSecondChords) {
   EXPECT_EQ(recentSpeed(std::vector<Vec2>{{0, 0}}, c), 0.0);
 }
 
+TEST(MotionPrediction, AWalkerWhoPausedWalksOnAtTheirOwnPace) {
+  MotionPredictionConfig c;  // chords slower than 0.6 m/s left out while walking
+  // Stands at x = 0 for 2.5 s (six observations), then walks at 1.2 m/s
+  // (0.6 m a step) for 2 s: of the seven 1 s chords in the last 4 s, three
+  // are 1.2 m/s, one 0.6 m/s (half standing) and three 0.
+  std::vector<Vec2> z(6, Vec2(0, 0));
+  for (int k = 1; k <= 4; ++k) z.emplace_back(0.6 * k, 0.0);
+  EXPECT_NEAR(recentSpeed(z, c), (3 * 1.2 + 0.6) / 4.0, 1e-12);
+  // All seven, as the mean was: 0.6 m/s, half the walker's pace.
+  c.walking_speed_mps = 100.0;
+  EXPECT_NEAR(recentSpeed(z, c), (3 * 1.2 + 0.6) / 7.0, 1e-12);
+  // Slowing down to a stop, the last chord slow: every chord counts.
+  c.walking_speed_mps = 0.6;
+  std::vector<Vec2> stopping;
+  for (int k = 0; k <= 6; ++k) stopping.emplace_back(0.6 * k, 0.0);
+  for (int k = 0; k < 3; ++k) stopping.emplace_back(3.6, 0.0);
+  EXPECT_NEAR(recentSpeed(stopping, c), (1.2 + 1.2 + 1.2 + 1.2 + 0.6 + 0.0 + 0.0) / 7.0, 1e-12);
+}
+
 TEST(MotionPrediction, FollowsTheLearntTurnWhereConstantVelocityGoesStraight) {
   // An L: east along y = 0 to (12, 0), then north to (12, 12), at 1.2 m/s.
   const auto l_walk = [](double lateral) {

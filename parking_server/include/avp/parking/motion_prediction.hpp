@@ -11,6 +11,12 @@ struct MotionPredictionConfig {
   double step_s = 0.5;          // the model's step: observations are this far apart
   int steps = 10;               // predicted points, one per step (5 s)
   double speed_window_s = 4.0;  // the object's speed: mean of its 1 s chords over this much of the past
+  // ...leaving out the chords slower than this (m/s) while its last one is
+  // at least as fast: a walker who paused walks on at their own pace, not
+  // at its mean with the pause (motion_eval 2026-12-20: plaza seeds 1 / 4 /
+  // 5 ADE 5 s 0.654 / 0.679 / 0.678 m instead of 0.674 / 0.696 / 0.700; the
+  // car park's walkers, who never pause, the same at 0.6 and worse at 0.9).
+  double walking_speed_mps = 0.6;
   int position_average = 3;     // the object is where the mean of its last observations says (noise)
   double mass = 0.99;           // hypotheses taken, heaviest first, until this share of the belief
   std::size_t max_hypotheses = 64;
