@@ -29,7 +29,7 @@ struct MotionFilterConfig {
   // `unlearnt_cos`. kappa 0: positions alone, as in the paper.
   // 4 since the learnt flow is the walkers' heading in the state rather
   // than the way to the next state (motion_eval 2026-12-20: plaza seeds
-  // 1 / 4 goal at half way 0.560 / 0.558 instead of 0.552 / 0.536, ADE 5 s
+  // 1 / 4 goal at half way 0.564 / 0.560 instead of 0.552 / 0.536, ADE 5 s
   // 0.674 / 0.696 m instead of 0.678 / 0.717; the car park 0.264 instead
   // of 0.270; with the way to the next state, 2 was no better than 1).
   double direction_kappa = 4.0;
