@@ -108,12 +108,40 @@ std::vector<std::uint32_t> GrowingHmm::stateSequence(std::uint32_t goal, const s
   std::vector<std::vector<Cell>> lattice;
   std::vector<std::uint32_t> out;
   std::unordered_map<std::uint32_t, double> sigma;
+  // The states near the trajectory, bucketed in viterbi_radius squares:
+  // each observation looks at the 3 x 3 around its own (walking every node
+  // of the network for each was a fifth of learning).
+  const double r = config_.viterbi_radius, r2 = r * r;
+  Eigen::AlignedBox2d box;
+  for (const Vec2& z : trajectory) box.extend(z);
+  const Vec2 corner = box.isEmpty() ? Vec2::Zero() : Vec2(box.min() - Vec2(r, r));
+  const int cols = box.isEmpty() ? 1 : static_cast<int>((box.max().x() - corner.x() + r) / r) + 1;
+  const int rows = box.isEmpty() ? 1 : static_cast<int>((box.max().y() - corner.y() + r) / r) + 1;
+  std::vector<std::vector<std::pair<std::uint32_t, Vec2>>> buckets(static_cast<std::size_t>(cols * rows));
+  const auto cellOf = [&](const Vec2& p, int& cx, int& cy) {
+    cx = static_cast<int>(std::floor((p.x() - corner.x()) / r));
+    cy = static_cast<int>(std::floor((p.y() - corner.y()) / r));
+    return cx >= 0 && cy >= 0 && cx < cols && cy < rows;
+  };
+  for (const auto& [id, n] : states_.nodes()) {
+    int cx = 0, cy = 0;
+    if (cellOf(n.weight, cx, cy)) buckets[static_cast<std::size_t>(cy * cols + cx)].emplace_back(id, n.weight);
+  }
   const auto candidates = [&](const Vec2& z) {
     std::vector<Cell> cells;
-    const double r2 = config_.viterbi_radius * config_.viterbi_radius;
-    for (const auto& [id, n] : states_.nodes()) {
-      if ((n.weight - z).squaredNorm() <= r2) cells.push_back({id, -std::numeric_limits<double>::infinity(), -1});
+    int cx = 0, cy = 0;
+    cellOf(z, cx, cy);  // (every observation is inside the box)
+    for (int y = std::max(0, cy - 1); y <= std::min(rows - 1, cy + 1); ++y) {
+      for (int x = std::max(0, cx - 1); x <= std::min(cols - 1, cx + 1); ++x) {
+        for (const auto& [id, at] : buckets[static_cast<std::size_t>(y * cols + x)]) {
+          if ((at - z).squaredNorm() <= r2) {
+            cells.push_back({id, -std::numeric_limits<double>::infinity(), -1});
+          }
+        }
+      }
     }
+    // In id order, as walking the network gave them (ties keep their order).
+    std::sort(cells.begin(), cells.end(), [](const Cell& a, const Cell& b) { return a.state < b.state; });
     if (cells.empty()) cells.push_back({states_.nearest(z), -std::numeric_limits<double>::infinity(), -1});
     for (Cell& c : cells) {
       // sigma walks the node's edges: once per state per trajectory.
