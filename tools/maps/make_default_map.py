@@ -147,16 +147,18 @@ def main():
                     ("crossing-west", rect(7.25, 16.1, 13.75, 18.1))):
         w(f'crossing {{\n  id: "{name}"\n' + polygon("area", r, 2) + "}\n")
 
-    w("\n# ---------------------------------------------------------------- sensors\n")
-    sensors = [("cam-aisle-1-west", rect(7.0, 3.0, 34.0, 14.0)),
-               ("cam-aisle-1-east", rect(32.0, 3.0, 59.5, 14.0)),
-               ("cam-aisle-2-west", rect(7.0, 20.0, 34.0, 31.0)),
-               ("cam-aisle-2-east", rect(32.0, 20.0, 59.5, 31.0)),
-               ("cam-west-entrance", rect(0.5, 5.0, 14.0, 35.0)),
-               ("cam-east-cross", rect(50.0, 5.0, 59.5, 30.0))]
-    for name, r in sensors:
-        cx = (r[0][0] + r[2][0]) / 2
-        cy = (r[0][1] + r[2][1]) / 2
+    w("\n# ---------------------------------------------------------------- sensors\n"
+      "# Each aisle's two cameras both see the whole aisle and both rows of places\n"
+      "# along it: a car standing next to one of them hides half of that camera's\n"
+      "# view (cars block the line of sight), and the other one still sees there.\n")
+    aisle_1, aisle_2 = rect(7.0, 0.3, 59.5, 17.0), rect(7.0, 17.2, 59.5, 34.0)
+    sensors = [("cam-aisle-1-west", (20.5, 8.5), aisle_1),
+               ("cam-aisle-1-east", (45.75, 8.5), aisle_1),
+               ("cam-aisle-2-west", (20.5, 25.5), aisle_2),
+               ("cam-aisle-2-east", (45.75, 25.5), aisle_2),
+               ("cam-west-entrance", (7.25, 20.0), rect(0.5, 5.0, 14.0, 35.0)),
+               ("cam-east-cross", (54.75, 17.5), rect(50.0, 5.0, 59.5, 30.0))]
+    for name, (cx, cy), r in sensors:
         w(f'sensor {{\n  id: "{name}"\n' + pose("pose", cx, cy, 0, 2) + polygon("coverage", r, 2) +
           "  rate_hz: 10\n  position_sigma_m: 0.15\n  detection_probability: 0.95\n"
           "  false_alarm_rate_hz: 0.05\n  latency_s: 0.05\n}\n")
