@@ -19,7 +19,8 @@
 #
 # A failed run's directory stays: the processes' logs, the world's output,
 # its summary, picture and recording (ground truth every 0.1 s, the scans,
-# the car park's detections, the collisions).
+# the car park's detections, the collisions: about 55 kB per simulated
+# second, 26 MB for a 477 s netns run).
 set -euo pipefail
 
 mode=$1 build=$2 src=$3 domain=$4
