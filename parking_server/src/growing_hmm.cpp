@@ -279,22 +279,19 @@ void GrowingHmm::learnOnward(const std::vector<std::map<std::uint32_t, OnwardPat
     // 0.5 m past the centroid is 0.5 m further on, not 0.5 m aside.
     const Vec2 ahead = trajectory[std::min(at + 1, T - 1)] - trajectory[at > 0 ? at - 1 : 0];
     const Vec2 came = at >= config_.flow_steps ? Vec2(trajectory[at] - trajectory[at - config_.flow_steps]) : Vec2::Zero();
-    if (came.norm() >= config_.onward_min_motion_m) {
-      for (auto* table : into) {
-        OnwardPath& path = (*table)[sequence[q]];
-        path.holdPoints(K);  // (a path is as long wherever it was made)
-        path.came += came.normalized();
-      }
+    const bool came_moving = came.norm() >= config_.onward_min_motion_m;
+    const bool going_on = ahead.norm() >= config_.onward_min_motion_m;  // standing: no way to measure
+    if (!came_moving && !going_on) continue;
+    for (std::size_t n = 0; n < into.size(); ++n) {
+      paths[n] = &(*into[n])[sequence[q]];
+      paths[n]->holdPoints(K);  // (a path is as long wherever it was made)
+      if (came_moving) paths[n]->came += came.normalized();
     }
-    if (ahead.norm() < config_.onward_min_motion_m) continue;  // standing: no way to measure
+    if (!going_on) continue;
     const Vec2 u = ahead.normalized();
     const double a = std::clamp((trajectory[at] - states_.nodes().at(sequence[q]).weight).dot(u), -2.0, 2.0);
     const Vec2 base = trajectory[at] - a * u;
-    for (std::size_t n = 0; n < into.size(); ++n) {
-      paths[n] = &(*into[n])[sequence[q]];
-      paths[n]->holdPoints(K);
-      paths[n]->visits += 1.0;
-    }
+    for (OnwardPath* path : paths) path->visits += 1.0;
     for (std::size_t k = 0; k < K; ++k) {
       const auto p = pointAt(along[at] - a + config_.onward_step_m * static_cast<double>(k + 1));
       if (!p) break;
