@@ -80,11 +80,7 @@ std::optional<Route> onwardRoute(const MotionModel& m, const MotionFilter::Hypot
   if (direction.squaredNorm() == 0.0) return std::nullopt;
   // The walkers who made the object's journey, where enough of them were
   // seen in the state; else all those bound for its goal.
-  const JourneyModel* journey = m.journey(origin, h.goal);
-  const OnwardPathTable* table = journey != nullptr ? journey->paths.get() : nullptr;
-  if (table == nullptr || table->of(m.state_ids[h.state]).empty()) {
-    table = h.goal < m.paths.size() ? m.paths[h.goal].get() : nullptr;
-  }
+  const OnwardPathTable* table = m.onwardPathsFor(origin, h.goal, h.state);
   const auto path = table != nullptr ? table->of(m.state_ids[h.state]) : std::span<const Vec2>{};
   if (path.empty()) return std::nullopt;
   const double a = std::clamp((z - m.centroid[h.state]).dot(direction), -2.0, 2.0);

@@ -118,12 +118,23 @@ struct MotionModel {
   std::span<const double> onwardRow(std::uint32_t goal, std::uint32_t i) const {
     return {onward.data() + goal * succ.size() + first[i], first[i + 1] - first[i]};
   }
+  // The onward paths a walker from `origin` (kNone: from anywhere) bound
+  // for `goal` follows from state i: its journey's where they have a path
+  // there, else the goal's; null where there is no table.
+  const OnwardPathTable* onwardPathsFor(std::uint32_t origin, std::uint32_t goal, std::uint32_t i) const {
+    const JourneyModel* j = journey(origin, goal);
+    if (j != nullptr && !j->paths->of(state_ids[i]).empty()) return j->paths.get();
+    return goal < paths.size() ? paths[goal].get() : nullptr;
+  }
+  // The goal's own (all its walkers').
   std::span<const Vec2> onwardPath(std::uint32_t goal, std::uint32_t i) const {
-    return goal < paths.size() && paths[goal] ? paths[goal]->of(state_ids[i]) : std::span<const Vec2>{};
+    const OnwardPathTable* t = onwardPathsFor(kNone, goal, i);
+    return t != nullptr ? t->of(state_ids[i]) : std::span<const Vec2>{};
   }
   // The walkers went on past the end of the onward path (else they stopped there).
   bool onwardPathGoesOn(std::uint32_t goal, std::uint32_t i) const {
-    return goal < paths.size() && paths[goal] && paths[goal]->goesOn(state_ids[i]);
+    const OnwardPathTable* t = onwardPathsFor(kNone, goal, i);
+    return t != nullptr && t->goesOn(state_ids[i]);
   }
   double emission(std::uint32_t i, const Vec2& z) const;
   // States whose emission at z is not negligible (within `radius`); the
