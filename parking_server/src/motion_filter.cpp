@@ -70,14 +70,8 @@ void MotionFilter::observe(const Vec2& z) {
 }
 
 std::span<const double> MotionFilter::transitions(std::uint32_t goal, std::uint32_t state) {
-  const bool own = origin_ != MotionModel::kNone && model_->journey(origin_, goal) != nullptr;
-  if (!own && config_.transition_power == 1.0) return model_->row(goal, state);
-  if (own) {
-    model_->journeyRow(origin_, goal, state, config_.journey_backoff, row_);
-  } else {
-    const auto r = model_->row(goal, state);
-    row_.assign(r.begin(), r.end());
-  }
+  if (origin_ == MotionModel::kNone && config_.transition_power == 1.0) return model_->row(goal, state);
+  model_->journeyRow(origin_, goal, state, config_.journey_backoff, row_);  // the goal's row where no journey
   if (config_.transition_power == 1.0) return row_;
   double total = 0.0;
   for (double& p : row_) {
