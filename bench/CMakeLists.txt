@@ -1,5 +1,5 @@
-# Benchmarks: programs that print JSON (or Google Benchmark). See README.md
-# "Performance" for what each reports and the figures measured here.
+# Benchmarks: programs that print JSON (or Google Benchmark). See
+# bench/README.md for what each reports and the figures measured here.
 add_executable(dds_latency
   dds_latency/main.cpp
   dds_latency/wrapped_path.cpp

@@ -6,8 +6,8 @@
 //   BM_CoverWithPoints      the cover, plus perception's occupied points (the parked
 //                           cars' outlines every 0.125 m, as the WOG reports them) in
 //                           PointBuckets, what the car agent does
-//   BM_CoverWithPointsScan  the same points, every one visited per check (the agent
-//                           until 2026-12-15)
+//   BM_CoverWithPointsScan  the same points, every one visited per check (the
+//                           baseline that PointBuckets replace)
 // Counters: `collisions` (share of poses found in collision, so the two can
 // be compared: the cover is conservative, it finds a few more).
 //   build/bench/collision_bench --benchmark_format=json

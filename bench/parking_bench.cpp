@@ -91,7 +91,10 @@ double requestsPerSecond(const Premises& premises, int minimum) {
   int done = 0;
   const auto start = std::chrono::steady_clock::now();
   while (done < minimum) {
-    ParkingService service(premises, {}, journal);
+    // Every request answered at once (no traffic control): allocation and routing are what is measured.
+    ServerConfig config;
+    config.max_moving_cars = 0;
+    ParkingService service(premises, config, journal);
     for (std::size_t i = 0; i < premises.places.size(); ++i, ++done) {
       service.onRequest({1, fmt::format("car-{}", i), 1, RequestKind::kPark, VehicleParams{}}, 1);
     }
@@ -114,7 +117,7 @@ struct Fleet {
     o.name = fmt::format("bench_fleet_{}", index);
     p = valueOrThrow(dds::Participant::create(o));
     writer = valueOrThrow(dds::Writer<avp_msg::ParkingRequest>::create(*p, dds::topics::kRequest));
-    // Every fleet receives every car's answer (no content filter: see README, Performance).
+    // Every fleet receives every car's answer (no content filter: see bench/README.md).
     reader = valueOrThrow(dds::Reader<avp_msg::Assignment>::create(
         *p, dds::topics::kAssignment, {.on_sample = [this](const avp_msg::Assignment& a, const dds::SampleMeta&) {
           const auto now = std::chrono::steady_clock::now();

@@ -58,7 +58,7 @@ struct Result {
 };
 
 // The cover's safety margin and the obstacle field's cells: slim enough to
-// drive into a place between two parked cars (see README, Performance).
+// drive into a place between two parked cars (see bench/README.md).
 bool g_trace = false;  // --trace: the closed loop's progress on stderr
 
 constexpr double kCarMargin = 0.04;
@@ -67,9 +67,9 @@ constexpr double kSpeedMargin = 0.08;  // m per m/s
 constexpr double kManoeuvreSpeed = 0.5;
 constexpr double kFieldResolution = 0.025;
 // Around what moves, room for the car's own tracking error: in stop-and-go
-// the car ran 0.1 m ahead of its plan, which passed a walker at 0.03 m.
-// (It also reaches more goals: ics_exact 98.6 % against 94.6 % without it,
-// both without collision, when off track was 0.15 m.)
+// the car runs up to 0.1 m ahead of its plan, and a plan may pass a walker
+// by a few centimetres. (It also reaches more goals, without collision
+// either way.)
 constexpr double kTrackingBerth = 0.1;
 
 std::vector<PredictedObstacle> predictions(const sim::World& world, const VehicleParams& car, bool exact,
@@ -136,10 +136,10 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   // margin at manoeuvring speed (0.04 m + 0.08 s x 0.5 m/s): the car is no
   // longer covered by it where it slows near something, and starts again
   // from where it is. Plans brake and steer at the car's limits, which
-  // leaves the tracker nothing to catch up with: at 0.15 m the car ran 0.1 m
-  // ahead of a plan that slowed past a pillar at 0.04 m, and hit it. (At
-  // the agent's 0.5 m, which its localisation's jumps need, the car grazed
-  // a parked car in 041-hidden.)
+  // leaves the tracker nothing to catch up with: with a looser bound the car
+  // runs ahead of a plan that slows past an obstacle a few centimetres off,
+  // and hits it. (The agent's 0.5 m, which its localisation's jumps need, is
+  // too loose here: the car grazes parked cars.)
   nc.tracker.off_track_m = kCarMargin + kSpeedMargin * kManoeuvreSpeed;
   Navigator navigator(model, future, pc, nc);
   PlanGoal goal_pose;

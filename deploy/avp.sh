@@ -2,12 +2,12 @@
 # AVP's one entry point. Each subcommand installs what is missing, configures
 # and builds incrementally, then runs.
 #
-#   deploy/avp.sh demo [ARGS...]   the valet parking demo (see README.md)
+#   deploy/avp.sh demo [ARGS...]   the valet parking demo (see deploy/README.md)
 #   deploy/avp.sh test [CTEST ARGS...]  the whole test suite (ctest), the
 #                                  system tests (label `system`) last
 #   deploy/avp.sh system-test [MODE...]  only the end-to-end runs of the whole
 #                                  system, one by one, with their output:
-#                                  loopback netns kill-car kill-server (README: Tests)
+#                                  loopback netns kill-car kill-server (deploy/README.md)
 #   deploy/avp.sh build            install and build only
 #   deploy/avp.sh mapcheck FILE    check a premises map
 #
@@ -36,7 +36,7 @@ build() {
 }
 
 clean_shm() {
-  # kill -9 leaves Fast DDS shared-memory segments behind (DESIGN.md section 6).
+  # kill -9 leaves Fast DDS shared-memory segments behind.
   if command -v fastdds >/dev/null 2>&1; then fastdds shm clean >/dev/null 2>&1 || true; fi
 }
 
@@ -110,8 +110,8 @@ run_demo() {
   [[ "$clock" == lockstep || "$clock" == real ]] || { echo "demo: --clock must be lockstep or real" >&2; return 64; }
   [[ "$seed" =~ ^[0-9]+$ ]] || { echo "demo: --seed must be a non-negative integer" >&2; return 64; }
   # Enough simulated time for every car to arrive 30 s apart, park and come back.
-  # One car drives at a time (the server's traffic control): 2-5 minutes each
-  # (3-car system runs took 346-853 s); the run ends when the last is back.
+  # One car drives at a time (the server's traffic control): 2-5 minutes
+  # each; the run ends when the last is back.
   duration=${duration:-$((300 + 300 * cars))}
   local domain=${AVP_DEMO_DOMAIN:-90} logs
   logs=$(mktemp -d "${TMPDIR:-/tmp}/avp-demo.XXXXXX")

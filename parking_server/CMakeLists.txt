@@ -16,6 +16,7 @@ add_library(avp_parking STATIC
   src/assignment.cpp
   src/multi_target_tracker.cpp
   src/car_fixes.cpp
+  src/car_park_tracking.cpp
   src/grow_when_required.cpp
   src/growing_hmm.cpp
   src/motion_model.cpp

@@ -1,27 +1,25 @@
-// parking_server: place allocation, routes, monitoring and the AVP protocol
-// over DDS, with a durable journal. See README.md "Parking server".
+// parking_server: place allocation, routes, monitoring, tracking and the
+// AVP protocol over DDS, with a durable journal. The logic is ParkingService
+// and CarParkTracking; this file only wires them to DDS. See
+// parking_server/README.md.
 #include <cmath>
-#include <condition_variable>
-#include <limits>
-#include <deque>
-#include <mutex>
-#include <set>
+#include <filesystem>
 #include <thread>
 #include <variant>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "avp/util/expected.hpp"
+#include "avp/dds/inbox.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/shutdown.hpp"
 #include "avp/dds/writer.hpp"
-#include "avp/parking/car_fixes.hpp"
+#include "avp/parking/car_park_tracking.hpp"
 #include "avp/parking/group_commit.hpp"
 #include "avp/parking/motion_patterns.hpp"
-#include "avp/parking/multi_target_tracker.hpp"
 #include "avp/parking/parking_service.hpp"
 #include "avp/premises/premises_loader.hpp"
+#include "avp/util/expected.hpp"
 #include "avp/util/logging.hpp"
 
 namespace avp::parking {
@@ -29,65 +27,13 @@ namespace {
 
 using namespace std::chrono_literals;
 
-
-struct VehicleSightings {
-  std::vector<Vec2> positions;
-};
 // A request that failed validation, from a car we can name.
 struct InvalidRequest {
   std::string car_id;
   std::uint64_t request_id;
   std::string reason;
 };
-using Message =
-    std::variant<ParkingRequest, OperatorRequest, CarStatus, VehicleSightings, Detections, ClockTick, InvalidRequest>;
-
-// The tracks the server publishes on avp/moving_objects: confirmed ones (an
-// AVP car's with its id), with the motion patterns' predictions every 0.5 s
-// up to 5 s and goal probabilities where their class has a model, else
-// constant-velocity predictions whose spread comes from the track's
-// covariance.
-MovingObjects movingObjects(const MultiTargetTracker& tracker, const MotionPatterns& motion,
-                            const std::map<std::uint32_t, std::string>& car_of_track, TimeNs now) {
-  MovingObjects out;
-  out.stamp = now;
-  for (const Track& t : tracker.tracks()) {
-    if (!t.confirmed) continue;
-    MovingObject o;
-    o.track_id = t.id;
-    o.object_class = t.objectClass();
-    if (const auto car = car_of_track.find(t.id); car != car_of_track.end()) {
-      o.object_class = ObjectClass::kAvpCar;
-      o.car_id = car->second;
-    }
-    const Vec2 v = t.velocity();
-    o.pose = Pose2(t.position().x(), t.position().y(), v.norm() > 0.2 ? std::atan2(v.y(), v.x()) : 0.0);
-    o.velocity = v;
-    o.covariance.setZero();
-    o.covariance.topLeftCorner<2, 2>() = t.P.topLeftCorner<2, 2>();
-    o.covariance(2, 2) = v.norm() > 0.2 ? std::min(10.0, t.P.bottomRightCorner<2, 2>().trace() / v.squaredNorm()) : 10.0;
-    // An AVP car's intentions are its own published trajectory, not a
-    // pattern: its track keeps constant velocity.
-    const auto forecast = o.object_class == ObjectClass::kAvpCar ? std::nullopt : motion.forecast(t);
-    if (forecast) {
-      o.prediction = forecast->prediction;
-      const char* prefix = t.objectClass() == ObjectClass::kPedestrian ? "pedestrian-goal-" : "vehicle-goal-";
-      for (const auto& [goal, p] : forecast->goals) o.goals.emplace_back(fmt::format("{}{}", prefix, goal), p);
-      out.objects.push_back(std::move(o));
-      continue;
-    }
-    for (int k = 1; k <= 10; ++k) {
-      const double dt = 0.5 * k;
-      Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
-      F(0, 2) = F(1, 3) = dt;
-      const Eigen::Matrix4d P = F * t.P * F.transpose();
-      o.prediction.push_back({t.time + fromSeconds(dt), t.position() + dt * v,
-                              std::sqrt(std::max(0.0, P.topLeftCorner<2, 2>().trace()))});
-    }
-    out.objects.push_back(std::move(o));
-  }
-  return out;
-}
+using Message = std::variant<ParkingRequest, OperatorRequest, CarStatus, Detections, ClockTick, InvalidRequest>;
 
 class ServerNode {
  public:
@@ -95,8 +41,8 @@ class ServerNode {
              ClockMode clock, std::size_t snapshot_every, std::string process_id, MotionPatterns& motion,
              std::optional<std::filesystem::path> motion_file)
       : premises_(premises), service_(service), journal_(journal), clock_mode_(clock), snapshot_every_(snapshot_every),
-        process_id_(std::move(process_id)), motion_(motion), motion_file_(std::move(motion_file)) {
-    context_.premises = &premises;
+        process_id_(std::move(process_id)), context_(std::make_shared<const Premises>(premises)), motion_(motion),
+        tracking_(premises_, motion), motion_file_(std::move(motion_file)) {
     premises_writer_ = valueOrThrow(dds::Writer<avp_msg::Premises>::create(participant, dds::topics::kPremises));
     moving_ = valueOrThrow(dds::Writer<avp_msg::MovingObjects>::create(participant, dds::topics::kMovingObjects));
     fixes_ = valueOrThrow(dds::Writer<avp_msg::LocalisationFix>::create(participant, dds::topics::kLocalisationFix));
@@ -110,36 +56,26 @@ class ServerNode {
         participant, dds::topics::kRequest,
         {.on_sample = dds::validated<avp_msg::ParkingRequest>(
              dds::topics::kRequest.name, rejected_, &context_,
-             [this](const ParkingRequest& r, const dds::SampleMeta&) { push(r); },
+             [this](const ParkingRequest& r, const dds::SampleMeta&) { inbox_.push(r); },
              [this](const avp_msg::ParkingRequest& m, const Rejection& why) {
                if (!m.car_id().empty() && m.car_id().size() <= avp_msg::MAX_ID_LENGTH && m.car_id() != kAllCars) {
-                 push(InvalidRequest{m.car_id(), m.request_id(), why.describe()});
+                 inbox_.push(InvalidRequest{m.car_id(), m.request_id(), why.describe()});
                }
              })}));
-    operators_ = reader<avp_msg::OperatorRequest, OperatorRequest>(participant, dds::topics::kOperator);
+    operators_ = valueOrThrow(
+        dds::subscribe<avp_msg::OperatorRequest>(participant, dds::topics::kOperator, inbox_, rejected_, context_));
     status_ = valueOrThrow(dds::Reader<avp_msg::CarStatus>::create(
         participant, dds::topics::kCarStatus,
         {.on_sample = dds::validated<avp_msg::CarStatus>(dds::topics::kCarStatus.name, rejected_, &context_,
-                                                         [this](const CarStatus& s, const dds::SampleMeta&) { push(s); }),
+                                                         [this](const CarStatus& s, const dds::SampleMeta&) { inbox_.push(s); }),
          .on_deadline_missed = [this](int) { ++deadline_misses_; },
          .on_liveliness_changed = [this](const dds::LivelinessChange& c) {
            if (c.alive_change < 0 || c.not_alive_change > 0) ++liveliness_losses_;
          }}));
-    detections_ = valueOrThrow(dds::Reader<avp_msg::Detections>::create(
-        participant, dds::topics::kSimDetections,
-        {.on_sample = dds::validated<avp_msg::Detections>(
-             dds::topics::kSimDetections.name, rejected_, &context_, [this](const Detections& d, const dds::SampleMeta&) {
-               VehicleSightings cars;
-               for (const auto& det : d.detections) {
-                 if (det.object_class == ObjectClass::kCar || det.object_class == ObjectClass::kAvpCar) {
-                   cars.positions.push_back(det.position);
-                 }
-               }
-               if (!cars.positions.empty()) push(std::move(cars));
-               push(d);
-             })}));
+    detections_ = valueOrThrow(
+        dds::subscribe<avp_msg::Detections>(participant, dds::topics::kSimDetections, inbox_, rejected_, context_));
     if (clock == ClockMode::kLockstep) {
-      ticks_ = reader<avp_msg::ClockTick, ClockTick>(participant, dds::topics::kSimClock);
+      ticks_ = valueOrThrow(dds::subscribe<avp_msg::ClockTick>(participant, dds::topics::kSimClock, inbox_, rejected_, context_));
     }
   }
 
@@ -148,14 +84,7 @@ class ServerNode {
     publish(service_.currentState(now()));  // after a restart, the same state as before it
     auto next_diagnostics = std::chrono::steady_clock::now();
     while (!dds::ShutdownSignal::requested()) {
-      std::vector<Message> batch;
-      {
-        std::unique_lock lock(mutex_);
-        changed_.wait_for(lock, 100ms, [&] { return !inbox_.empty(); });
-        batch.assign(std::make_move_iterator(inbox_.begin()), std::make_move_iterator(inbox_.end()));
-        inbox_.clear();
-      }
-      process(batch);
+      process(inbox_.take(100ms));
       if (std::chrono::steady_clock::now() >= next_diagnostics) {
         next_diagnostics += 1s;
         checkSilentCars();
@@ -168,76 +97,41 @@ class ServerNode {
   }
 
  private:
-  template <typename Idl, typename Domain>
-  std::unique_ptr<dds::Reader<Idl>> reader(dds::Participant& participant, const dds::TopicSpec& spec) {
-    return valueOrThrow(dds::Reader<Idl>::create(
-        participant, spec,
-        {.on_sample = dds::validated<Idl>(spec.name, rejected_, &context_,
-                                          [this](const Domain& m, const dds::SampleMeta&) { push(m); })}));
-  }
-
   TimeNs now() const { return clock_mode_ == ClockMode::kLockstep ? sim_time_ : RealClock().now(); }
-
-  void push(Message m) {
-    {
-      std::lock_guard lock(mutex_);
-      inbox_.push_back(std::move(m));
-    }
-    changed_.notify_one();
-  }
 
   // Group commit: every change of the batch is appended, one sync makes them
   // durable, and only then does anything about them leave the server.
-  void process(std::vector<Message>& batch) {
+  void process(const std::vector<Message>& batch) {
     GroupCommit commit(journal_, [this](const Effects& fx) { publish(fx); });
     std::vector<ClockTick> ticks;
-    bool tracked = false;
-    for (Message& m : batch) {
+    for (const Message& m : batch) {
       if (auto* r = std::get_if<ParkingRequest>(&m)) commit.add(service_.onRequest(*r, now()));
       if (auto* o = std::get_if<OperatorRequest>(&m)) commit.add(service_.onOperator(*o, now()));
       if (auto* s = std::get_if<CarStatus>(&m)) {
         last_status_[s->car_id] = std::chrono::steady_clock::now();
-        statuses_[s->car_id] = *s;
+        tracking_.onCarStatus(*s);
         commit.add(service_.onCarBack(s->car_id, now()));
         commit.add(service_.onCarStatus(*s, now()));
       }
       if (auto* bad = std::get_if<InvalidRequest>(&m)) {
         commit.add(service_.onInvalidRequest(bad->car_id, bad->request_id, bad->reason, now()));
       }
-      if (auto* v = std::get_if<VehicleSightings>(&m)) commit.add(service_.onVehicleDetections(v->positions, now()));
       if (auto* d = std::get_if<Detections>(&m)) {
-        tracker_.update(*d);
-        tracked = true;
+        std::vector<Vec2> vehicles;
+        for (const auto& det : d->detections) {
+          if (det.object_class == ObjectClass::kCar || det.object_class == ObjectClass::kAvpCar) {
+            vehicles.push_back(det.position);
+          }
+        }
+        if (!vehicles.empty()) commit.add(service_.onVehicleDetections(vehicles, now()));
+        tracking_.onDetections(*d);
       }
       if (auto* t = std::get_if<ClockTick>(&m)) ticks.push_back(*t);
     }
-    // The tracks go out at most 10 times a second: six sensors' frames at
-    // 10 Hz each would otherwise send every track 60 times a second to every
-    // car, for planning cycles of 10 Hz.
-    if (tracked && now() - last_moving_ >= fromSeconds(0.1)) {
-      last_moving_ = now();
-      const auto cars = carTracks(tracker_, statuses_, now(), track_of_car_);
-      track_of_car_.clear();
-      for (const auto& [track_id, car] : cars) track_of_car_[car] = track_id;
-      for (const auto& [track_id, car] : cars) avp_car_tracks_.insert(track_id);
-      for (const FinishedTrajectory& f : tracker_.takeFinished()) {
-        // AVP cars stop and go as they are told, and wait for each other:
-        // no motion pattern of anybody's.
-        if (avp_car_tracks_.erase(f.track_id) > 0) continue;
-        if (motion_.learn(f)) ++motion_learnt_since_save_;
-      }
-      motion_.observe(tracker_.tracks());
-      moving_->write(dds::toIdl(movingObjects(tracker_, motion_, cars, now())));
-      for (const auto& [track_id, car] : cars) {
-        // At most 10 fixes a second per car: the sensors' frames come more often.
-        TimeNs& last = last_fix_[car];
-        if (now() - last < fromSeconds(0.1)) continue;
-        last = now();
-        for (const Track& t : tracker_.tracks()) {
-          if (t.id == track_id) fixes_->write(dds::toIdl(fixOf(t, car, &statuses_.at(car), now())));
-        }
-      }
-    }
+    const TrackingOutputs tracked = tracking_.publish(now());
+    if (tracked.moving) moving_->write(dds::toIdl(*tracked.moving));
+    for (const LocalisationFix& f : tracked.fixes) fixes_->write(dds::toIdl(f));
+    motion_learnt_since_save_ += tracking_.takeLearnt();
     entries_since_snapshot_ += commit.commit();
     if (entries_since_snapshot_ >= snapshot_every_) {
       if (auto ok = journal_.writeSnapshot(service_.state().snapshot()); !ok) {
@@ -247,7 +141,7 @@ class ServerNode {
     }
     for (const ClockTick& t : ticks) {
       sim_time_ = t.sim_time;
-      acks_->write(dds::toIdl(TickAck{t.sim_time, process_id_, t.tick}));
+      acks_->write(dds::toIdl(TickAck{.stamp = t.sim_time, .process_id = process_id_, .tick = t.tick}));
     }
   }
 
@@ -304,45 +198,31 @@ class ServerNode {
   ClockMode clock_mode_;
   std::size_t snapshot_every_;
   std::string process_id_;
-  dds::ValidationContext context_;
+  dds::SharedValidationContext context_;
   RejectionCounters rejected_;
   std::atomic<std::uint64_t> deadline_misses_{0}, liveliness_losses_{0};
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<Message> inbox_;
+  dds::Inbox<Message> inbox_;
   std::map<std::string, std::chrono::steady_clock::time_point> last_status_;
   std::size_t entries_since_snapshot_ = 0;
   TimeNs sim_time_ = 0;
+  MotionPatterns& motion_;
+  CarParkTracking tracking_;
+  std::optional<std::filesystem::path> motion_file_;
+  std::size_t motion_learnt_since_save_ = 0;
+  std::chrono::steady_clock::time_point next_motion_save_ = std::chrono::steady_clock::now() + 60s;
   std::unique_ptr<dds::Writer<avp_msg::Premises>> premises_writer_;
   std::unique_ptr<dds::Writer<avp_msg::PlaceStatus>> places_;
   std::unique_ptr<dds::Writer<avp_msg::Assignment>> assignments_;
   std::unique_ptr<dds::Writer<avp_msg::CarCommand>> commands_;
   std::unique_ptr<dds::Writer<avp_msg::Diagnostics>> diagnostics_;
   std::unique_ptr<dds::Writer<avp_msg::TickAck>> acks_;
+  std::unique_ptr<dds::Writer<avp_msg::MovingObjects>> moving_;
+  std::unique_ptr<dds::Writer<avp_msg::LocalisationFix>> fixes_;
   std::unique_ptr<dds::Reader<avp_msg::ParkingRequest>> requests_;
   std::unique_ptr<dds::Reader<avp_msg::OperatorRequest>> operators_;
   std::unique_ptr<dds::Reader<avp_msg::CarStatus>> status_;
   std::unique_ptr<dds::Reader<avp_msg::Detections>> detections_;
-  std::unique_ptr<dds::Writer<avp_msg::MovingObjects>> moving_;
-  std::unique_ptr<dds::Writer<avp_msg::LocalisationFix>> fixes_;
-  std::map<std::string, CarStatus> statuses_;  // the latest of each car
-  std::map<std::string, std::uint32_t> track_of_car_;  // each AVP car's track, as last picked
-  std::map<std::string, TimeNs> last_fix_;
-  TimeNs last_moving_ = std::numeric_limits<TimeNs>::min() / 2;
-  std::set<std::uint32_t> avp_car_tracks_;  // tracks that were an AVP car's: not learnt from
-  // Tracks of everything the car park's sensors see; a track out of a
-  // sensor's coverage has no chance in that sensor's frames.
-  MultiTargetTracker tracker_{TrackerConfig{}, premises_.bounds, [this](const std::string& sensor, const Vec2& p) {
-                                for (const InfrastructureSensor& s : premises_.sensors) {
-                                  if (s.id == sensor) return s.coverage.contains(p);
-                                }
-                                return false;
-                              }};
   std::unique_ptr<dds::Reader<avp_msg::ClockTick>> ticks_;
-  MotionPatterns& motion_;
-  std::optional<std::filesystem::path> motion_file_;
-  std::size_t motion_learnt_since_save_ = 0;
-  std::chrono::steady_clock::time_point next_motion_save_ = std::chrono::steady_clock::now() + 60s;
 };
 
 }  // namespace

@@ -1,18 +1,19 @@
 // avp_world: the simulated car park over DDS. It publishes the cars' laser
 // scans and odometry, the infrastructure sensors' detections, collisions and
 // ground truth (on its own partition), takes the cars' vehicle commands, and
-// owns time in lockstep mode. See README.md "Simulator".
+// owns time in lockstep mode. The world itself is avp::sim::World; this file
+// wires it to DDS. See simulator/README.md.
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <thread>
+#include <variant>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "avp/dds/inbox.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/shutdown.hpp"
 #include "avp/dds/writer.hpp"
@@ -23,6 +24,7 @@
 #include "avp/sim/run_summary.hpp"
 #include "avp/sim/tick_barrier.hpp"
 #include "avp/sim/world.hpp"
+#include "avp/util/expected.hpp"
 #include "avp/util/logging.hpp"
 
 namespace avp::sim {
@@ -49,67 +51,28 @@ struct Options {
   WorldConfig world;
 };
 
-template <typename T>
-T need(std::expected<T, std::string> value) {
-  if (!value) throw std::invalid_argument(value.error());
-  return std::move(*value);
-}
-
-// Messages from the DDS threads, handed to the main loop.
-struct Inbox {
-  std::mutex mutex;
-  std::condition_variable changed;
-  struct Received {
-    VehicleCommand command;
-    std::uint64_t sequence;  // order of arrival, to apply each command once
-  };
-  std::map<std::string, Received> commands;  // latest per car
-  std::uint64_t received = 0;
-  std::vector<TickAck> acks;
-  // What the referee watches, from the other processes.
-  std::vector<Assignment> assignments;
-  std::vector<CarStatus> statuses;
-  std::vector<Diagnostics> diagnostics;
-  RejectionCounters rejected;
-};
+// What the other processes send the world: their commands and tick
+// acknowledgements, and what the referee watches.
+using Message = std::variant<VehicleCommand, TickAck, Assignment, CarStatus, Diagnostics>;
 
 class WorldNode {
  public:
   WorldNode(const Options& o, const Premises& premises, World& world, dds::Participant& participant)
-      : o_(o), world_(world), barrier_(o.ack_timeout), referee_(premises) {
-    context_.premises = &premises;
-    scans_ = need(dds::Writer<avp_msg::LaserScan>::create(participant, dds::topics::kSimLaserScan));
-    odometry_ = need(dds::Writer<avp_msg::Odometry>::create(participant, dds::topics::kSimOdometry));
-    detections_ = need(dds::Writer<avp_msg::Detections>::create(participant, dds::topics::kSimDetections));
-    collisions_ = need(dds::Writer<avp_msg::CollisionEvent>::create(participant, dds::topics::kSimCollision));
-    clock_ = need(dds::Writer<avp_msg::ClockTick>::create(participant, dds::topics::kSimClock));
-    truth_ = need(dds::Writer<avp_msg::GroundTruth>::create(participant, dds::topics::kSimGroundTruth));
-    operator_ = need(dds::Writer<avp_msg::OperatorRequest>::create(participant, dds::topics::kOperator));
-    commands_ = need(dds::Reader<avp_msg::VehicleCommand>::create(
-        participant, dds::topics::kSimVehicleCommand,
-        {.on_sample = dds::validated<avp_msg::VehicleCommand>(
-             dds::topics::kSimVehicleCommand.name, inbox_.rejected, &context_,
-             [this](const VehicleCommand& c, const dds::SampleMeta&) {
-               {
-                 std::lock_guard lock(inbox_.mutex);
-                 inbox_.commands[c.car_id] = {c, ++inbox_.received};
-               }
-               inbox_.changed.notify_all();
-             })}));
-    acks_ = need(dds::Reader<avp_msg::TickAck>::create(
-        participant, dds::topics::kSimTickAck,
-        {.on_sample = dds::validated<avp_msg::TickAck>(dds::topics::kSimTickAck.name, inbox_.rejected, &context_,
-                                                       [this](const TickAck& a, const dds::SampleMeta&) {
-                                                         {
-                                                           std::lock_guard lock(inbox_.mutex);
-                                                           inbox_.acks.push_back(a);
-                                                         }
-                                                         inbox_.changed.notify_all();
-                                                       })}));
-    assignments_ = watch<avp_msg::Assignment>(participant, dds::topics::kAssignment, &Inbox::assignments);
-    statuses_ = watch<avp_msg::CarStatus>(participant, dds::topics::kCarStatus, &Inbox::statuses);
-    diagnostics_ = watch<avp_msg::Diagnostics>(participant, dds::topics::kDiagnostics, &Inbox::diagnostics);
-    if (o.record) recorder_.emplace(need(Recorder::open(*o.record)));
+      : o_(o), world_(world), barrier_(o.ack_timeout), context_(std::make_shared<const Premises>(premises)),
+        referee_(premises) {
+    scans_ = valueOrThrow(dds::Writer<avp_msg::LaserScan>::create(participant, dds::topics::kSimLaserScan));
+    odometry_ = valueOrThrow(dds::Writer<avp_msg::Odometry>::create(participant, dds::topics::kSimOdometry));
+    detections_ = valueOrThrow(dds::Writer<avp_msg::Detections>::create(participant, dds::topics::kSimDetections));
+    collisions_ = valueOrThrow(dds::Writer<avp_msg::CollisionEvent>::create(participant, dds::topics::kSimCollision));
+    clock_ = valueOrThrow(dds::Writer<avp_msg::ClockTick>::create(participant, dds::topics::kSimClock));
+    truth_ = valueOrThrow(dds::Writer<avp_msg::GroundTruth>::create(participant, dds::topics::kSimGroundTruth));
+    operator_ = valueOrThrow(dds::Writer<avp_msg::OperatorRequest>::create(participant, dds::topics::kOperator));
+    commands_ = subscribe<avp_msg::VehicleCommand>(participant, dds::topics::kSimVehicleCommand);
+    acks_ = subscribe<avp_msg::TickAck>(participant, dds::topics::kSimTickAck);
+    assignments_ = subscribe<avp_msg::Assignment>(participant, dds::topics::kAssignment);
+    statuses_ = subscribe<avp_msg::CarStatus>(participant, dds::topics::kCarStatus);
+    diagnostics_ = subscribe<avp_msg::Diagnostics>(participant, dds::topics::kDiagnostics);
+    if (o.record) recorder_.emplace(valueOrThrow(Recorder::open(*o.record)));
   }
 
   int run() {
@@ -158,35 +121,25 @@ class WorldNode {
     return 0;
   }
 
-  template <typename Idl, typename T>
-  std::unique_ptr<dds::Reader<Idl>> watch(dds::Participant& participant, const dds::TopicSpec& topic,
-                                          std::vector<T> Inbox::*queue) {
-    return need(dds::Reader<Idl>::create(
-        participant, topic,
-        {.on_sample = dds::validated<Idl>(topic.name, inbox_.rejected, &context_,
-                                          [this, queue](const T& value, const dds::SampleMeta&) {
-                                            std::lock_guard lock(inbox_.mutex);
-                                            (inbox_.*queue).push_back(value);
-                                          })}));
+  template <typename Idl>
+  std::unique_ptr<dds::Reader<Idl>> subscribe(dds::Participant& participant, const dds::TopicSpec& topic) {
+    return valueOrThrow(dds::subscribe<Idl>(participant, topic, inbox_, rejected_, context_));
   }
 
   // Hands what the other processes said to the referee, on this thread.
   void referee() {
-    {
-      std::lock_guard lock(inbox_.mutex);
-      for (const Assignment& a : inbox_.assignments) referee_.assignment(a, world_);
-      for (const CarStatus& s : inbox_.statuses) referee_.carStatus(s);
-      for (const Diagnostics& d : inbox_.diagnostics) referee_.diagnostics(d);
-      inbox_.assignments.clear();
-      inbox_.statuses.clear();
-      inbox_.diagnostics.clear();
+    for (const Message& m : for_referee_) {
+      if (const auto* a = std::get_if<Assignment>(&m)) referee_.assignment(*a, world_);
+      if (const auto* s = std::get_if<CarStatus>(&m)) referee_.carStatus(*s);
+      if (const auto* d = std::get_if<Diagnostics>(&m)) referee_.diagnostics(*d);
     }
+    for_referee_.clear();
     referee_.observe(world_);
   }
 
   int finish(double wall_s) {
     printSummary(wall_s);
-    RunSummary summary = summariseRun(world_, referee_, inbox_.rejected.total(), wall_s);
+    RunSummary summary = summariseRun(world_, referee_, rejected_.total(), wall_s);
     summary.recording = o_.record;
     summary.picture = o_.picture;
     if (o_.picture) {
@@ -246,34 +199,27 @@ class WorldNode {
   }
 
   void publishTick() {
-    ClockTick tick{world_.now(), tick_, world_.now(), o_.tick};
+    const ClockTick tick{.stamp = world_.now(), .tick = tick_, .sim_time = world_.now(), .step = o_.tick};
     barrier_.opened(tick_, std::chrono::steady_clock::now());
     clock_->write(dds::toIdl(tick));
   }
 
+  // Woken by a command as much as by an acknowledgement: either may be the
+  // last the tick waits for.
   void drainInbox(std::chrono::milliseconds wait) {
-    std::unique_lock lock(inbox_.mutex);
-    // Woken by a command as much as by an acknowledgement: either may be the
-    // last the tick waits for, and waiting on acknowledgements alone slept
-    // out the whole `wait` whenever a command came after its car's
-    // acknowledgement.
-    inbox_.changed.wait_for(lock, wait, [&] { return !inbox_.acks.empty() || inbox_.received != drained_commands_; });
-    drained_commands_ = inbox_.received;
-    for (const TickAck& a : inbox_.acks) {
-      // (A retired car's agent acknowledges until it ends: ignored, not news.)
-      if (!barrier_.knows(a.process_id) && !barrier_.retired(a.process_id)) {
-        spdlog::info("process '{}' registered at tick {}", a.process_id, a.tick);
+    for (Message& m : inbox_.take(wait)) {
+      if (const auto* a = std::get_if<TickAck>(&m)) {
+        // (A retired car's agent acknowledges until it ends: ignored, not news.)
+        if (!barrier_.knows(a->process_id) && !barrier_.retired(a->process_id)) {
+          spdlog::info("process '{}' registered at tick {}", a->process_id, a->tick);
+        }
+        barrier_.acknowledge(a->process_id, a->tick);
+      } else if (const auto* c = std::get_if<VehicleCommand>(&m)) {
+        barrier_.commandReceived(c->car_id, c->tick);
+        latest_commands_[c->car_id] = {*c, ++received_commands_};
+      } else {
+        for_referee_.push_back(std::move(m));
       }
-      barrier_.acknowledge(a.process_id, a.tick);
-    }
-    inbox_.acks.clear();
-    // Each command once: the inbox keeps a car's last command, and fed again
-    // it brought a car whose agent had ended back into the wait every tick
-    // (2 s a tick, for good).
-    for (const auto& [car, r] : inbox_.commands) {
-      if (fed_[car] >= r.sequence) continue;
-      fed_[car] = r.sequence;
-      barrier_.commandReceived(car, r.command.tick);
     }
   }
 
@@ -288,9 +234,9 @@ class WorldNode {
   }
 
   void applyCommands() {
-    std::lock_guard lock(inbox_.mutex);
+    drainInbox(0ms);  // what came since the last drain (in real time, the only one)
     // Each command once: a car whose agent went silent must meet its watchdog.
-    for (const auto& [car, r] : inbox_.commands) {
+    for (const auto& [car, r] : latest_commands_) {
       if (applied_[car] >= r.sequence) continue;
       if (world_.command(car, r.command.control)) applied_[car] = r.sequence;
     }
@@ -355,18 +301,25 @@ class WorldNode {
                s.sim_time_s, wall_s, s.cars_arrived, s.cars_parked, s.retrievals_requested, s.collisions,
                s.passive_collisions,
                std::isfinite(s.min_pedestrian_distance_m) ? fmt::format("{:.2f} m", s.min_pedestrian_distance_m) : "n/a",
-               s.pedestrians_arrived, inbox_.rejected.total());
+               s.pedestrians_arrived, rejected_.total());
     std::fflush(stdout);
   }
 
   const Options& o_;
   World& world_;
   TickBarrier barrier_;
-  dds::ValidationContext context_;
-  Inbox inbox_;
+  dds::SharedValidationContext context_;
+  RejectionCounters rejected_;
+  dds::Inbox<Message> inbox_;
   DemoReferee referee_;
-  std::map<std::string, std::uint64_t> applied_;
-  std::map<std::string, std::uint64_t> fed_;  // the last command sequence given to the barrier, per car
+  std::vector<Message> for_referee_;
+  struct ReceivedCommand {
+    VehicleCommand command;
+    std::uint64_t sequence;  // order of arrival, to apply each command once
+  };
+  std::map<std::string, ReceivedCommand> latest_commands_;  // per car
+  std::uint64_t received_commands_ = 0;
+  std::map<std::string, std::uint64_t> applied_;  // the last command sequence applied, per car
   std::uint64_t tick_ = 0;
   std::optional<Recorder> recorder_;
   std::unique_ptr<dds::Writer<avp_msg::LaserScan>> scans_;
@@ -377,7 +330,6 @@ class WorldNode {
   std::unique_ptr<dds::Writer<avp_msg::GroundTruth>> truth_;
   std::unique_ptr<dds::Writer<avp_msg::OperatorRequest>> operator_;
   std::unique_ptr<dds::Reader<avp_msg::VehicleCommand>> commands_;
-  std::uint64_t drained_commands_ = 0;  // inbox_.received when the inbox was last drained
   std::unique_ptr<dds::Reader<avp_msg::TickAck>> acks_;
   std::unique_ptr<dds::Reader<avp_msg::Assignment>> assignments_;
   std::unique_ptr<dds::Reader<avp_msg::CarStatus>> statuses_;
@@ -393,38 +345,38 @@ Options parseOptions(const CommandLine& cli) {
   o.picture = cli.value("picture");
   o.until_done = cli.flag("until-done");
   o.strict = cli.flag("strict");
-  o.clock = need(parseClockMode(*cli.value("clock")));
-  o.speed = need(cli.number("speed"));
+  o.clock = valueOrThrow<std::invalid_argument>(parseClockMode(*cli.value("clock")));
+  o.speed = valueOrThrow<std::invalid_argument>(cli.number("speed"));
   if (!(o.speed > 0)) throw std::invalid_argument("--speed must be > 0");
-  const double tick_ms = need(cli.number("tick-ms"));
+  const double tick_ms = valueOrThrow<std::invalid_argument>(cli.number("tick-ms"));
   if (!(tick_ms >= 10 && tick_ms <= 1000)) throw std::invalid_argument("--tick-ms must be in 10..1000");
   o.tick = fromSeconds(tick_ms / 1000.0);
-  o.expect = static_cast<int>(need(cli.integer("expect")));
-  o.ack_timeout = std::chrono::milliseconds(static_cast<long>(1000 * need(cli.number("ack-timeout"))));
-  o.startup_timeout = std::chrono::milliseconds(static_cast<long>(1000 * need(cli.number("startup-timeout"))));
-  o.duration_s = need(cli.number("duration"));
-  o.progress_s = need(cli.number("progress"));
+  o.expect = static_cast<int>(valueOrThrow<std::invalid_argument>(cli.integer("expect")));
+  o.ack_timeout = std::chrono::milliseconds(static_cast<long>(1000 * valueOrThrow<std::invalid_argument>(cli.number("ack-timeout"))));
+  o.startup_timeout = std::chrono::milliseconds(static_cast<long>(1000 * valueOrThrow<std::invalid_argument>(cli.number("startup-timeout"))));
+  o.duration_s = valueOrThrow<std::invalid_argument>(cli.number("duration"));
+  o.progress_s = valueOrThrow<std::invalid_argument>(cli.number("progress"));
   WorldConfig& w = o.world;
-  w.seed = static_cast<std::uint64_t>(need(cli.integer("seed")));
-  const long long cars = need(cli.integer("cars"));
+  w.seed = static_cast<std::uint64_t>(valueOrThrow<std::invalid_argument>(cli.integer("seed")));
+  const long long cars = valueOrThrow<std::invalid_argument>(cli.integer("cars"));
   if (cars < 0 || cars > 200) throw std::invalid_argument("--cars must be in 0..200");
   for (long long i = 1; i <= cars; ++i) w.car_ids.push_back(fmt::format("{}{}", *cli.value("car-prefix"), i));
-  w.first_arrival_s = need(cli.number("first-arrival"));
-  w.arrival_interval_s = need(cli.number("arrival-interval"));
-  const double retrieve = need(cli.number("retrieve-after"));
+  w.first_arrival_s = valueOrThrow<std::invalid_argument>(cli.number("first-arrival"));
+  w.arrival_interval_s = valueOrThrow<std::invalid_argument>(cli.number("arrival-interval"));
+  const double retrieve = valueOrThrow<std::invalid_argument>(cli.number("retrieve-after"));
   if (retrieve >= 0) w.retrieve_after_s = retrieve;
-  const double collect = need(cli.number("collect-after"));
+  const double collect = valueOrThrow<std::invalid_argument>(cli.number("collect-after"));
   if (collect >= 0) w.collect_after_s = collect;
-  w.occupied_places = static_cast<int>(need(cli.integer("occupied-places")));
-  w.pedestrians.count = static_cast<int>(need(cli.integer("pedestrians")));
+  w.occupied_places = static_cast<int>(valueOrThrow<std::invalid_argument>(cli.integer("occupied-places")));
+  w.pedestrians.count = static_cast<int>(valueOrThrow<std::invalid_argument>(cli.integer("pedestrians")));
   w.pedestrians.yield_to_cars = cli.flag("pedestrians-yield");
-  w.watchdog_timeout = fromSeconds(need(cli.number("command-timeout")));
-  const double lost = need(cli.number("agent-lost-after"));
+  w.watchdog_timeout = fromSeconds(valueOrThrow<std::invalid_argument>(cli.number("command-timeout")));
+  const double lost = valueOrThrow<std::invalid_argument>(cli.number("agent-lost-after"));
   if (!(lost > 0 && std::isfinite(lost))) throw std::invalid_argument("--agent-lost-after must be a number > 0");
   w.agent_lost_after = fromSeconds(lost);
-  w.laser.range_sigma = need(cli.number("laser-sigma"));
-  w.laser.dropout_probability = need(cli.number("laser-dropout"));
-  w.odometry.speed_scale_bias = need(cli.number("odometry-bias"));
+  w.laser.range_sigma = valueOrThrow<std::invalid_argument>(cli.number("laser-sigma"));
+  w.laser.dropout_probability = valueOrThrow<std::invalid_argument>(cli.number("laser-dropout"));
+  w.odometry.speed_scale_bias = valueOrThrow<std::invalid_argument>(cli.number("odometry-bias"));
   w.infrastructure_sensors = !cli.flag("no-infrastructure");
   if (w.laser.range_sigma < 0 || w.laser.dropout_probability < 0 || w.laser.dropout_probability > 1) {
     throw std::invalid_argument("--laser-sigma must be >= 0 and --laser-dropout in [0, 1]");
@@ -467,7 +419,7 @@ int run(int argc, char** argv) {
                             "agent lost (--agent-lost-after)");
   cli.addOption("agent-lost-after", "S",
                 "a car whose agent sent no command for S simulated seconds after its first has lost it", "60");
-  cli.addOption("summary-json", "FILE", "at the end, write the run's summary as one JSON object (README: Demo)");
+  cli.addOption("summary-json", "FILE", "at the end, write the run's summary as one JSON object (simulator/README.md)");
   cli.addOption("picture", "FILE", "at the end, draw the car park with everyone's paths (SVG)");
   cli.addFlag("strict", "exit 3 when a collision happened, a place was given twice or a car did not complete");
   cli.addOption("record", "FILE", "write ground truth, scans, detections and collisions (length-delimited protobuf)");
@@ -495,7 +447,7 @@ int run(int argc, char** argv) {
       }
       scenario = std::move(*loaded);
     }
-    auto participant = need(dds::Participant::create(need(dds::participantOptionsFrom(cli, "avp_world"))));
+    auto participant = valueOrThrow(dds::Participant::create(valueOrThrow<std::invalid_argument>(dds::participantOptionsFrom(cli, "avp_world"))));
     World world(*premises, o.world, std::move(scenario));
     WorldNode node(o, *premises, world, *participant);
     return node.run();

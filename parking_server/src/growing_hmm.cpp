@@ -110,7 +110,7 @@ std::vector<std::uint32_t> GrowingHmm::stateSequence(std::uint32_t goal, const s
   std::unordered_map<std::uint32_t, double> sigma;
   // The states near the trajectory, bucketed in viterbi_radius squares:
   // each observation looks at the 3 x 3 around its own (walking every node
-  // of the network for each was a fifth of learning).
+  // of the network for each would be a fifth of learning).
   const double r = config_.viterbi_radius, r2 = r * r;
   Eigen::AlignedBox2d box;
   for (const Vec2& z : trajectory) box.extend(z);

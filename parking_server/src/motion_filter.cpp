@@ -106,8 +106,7 @@ Vec2 MotionFilter::direction() const {
 double MotionFilter::agreement(std::uint32_t goal, std::uint32_t state, const Vec2& direction) const {
   if (direction.squaredNorm() == 0.0) return 1.0;
   // The goal's walkers' heading there, not its journey's: the few walkers
-  // of a journey made it too sharp (motion_eval 2026-12-20, plaza seed 4:
-  // ADE 5 s 0.709 m with it, 0.696 without).
+  // of a journey make it too sharp (a higher 5 s ADE in bench/motion_eval).
   const Vec2& flow = model_->flow[goal * model_->states() + state];
   const double c = flow.squaredNorm() > 0.0 ? flow.dot(direction) : config_.unlearnt_cos;
   return std::exp(config_.direction_kappa * (c - 1.0));
@@ -116,7 +115,7 @@ double MotionFilter::agreement(std::uint32_t goal, std::uint32_t state, const Ve
 double MotionFilter::likelihood(std::uint32_t goal, std::uint32_t state, const Vec2& z, const Vec2& direction) const {
   const double l = model_->emission(state, z) * agreement(goal, state, direction);
   if (config_.likelihood_power == 1.0) return l;
-  if (config_.likelihood_power == 0.5) return std::sqrt(l);  // the default: pow was a fifth of a filter's time
+  if (config_.likelihood_power == 0.5) return std::sqrt(l);  // the default: pow would be a fifth of a filter's time
   return std::pow(l, config_.likelihood_power);
 }
 

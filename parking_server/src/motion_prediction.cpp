@@ -106,10 +106,10 @@ std::optional<Route> onwardRoute(const MotionModel& m, const MotionFilter::Hypot
 // onward shares propagated from the state (self-loops left out: the model
 // says where, not when), moved onto the object (its offset from the state's
 // centroid is carried along). Where the walkers split (round both sides of
-// a pillar, across a wide aisle) the mean keeps to the middle instead of
-// taking one branch and zigzagging from one side to the other with it, as
-// the chain of strongest successors did. The route ends where fewer than
-// kMinOnward of the walkers went on.
+// a pillar, across a wide aisle) the mean keeps to the middle, where the
+// chain of strongest successors would take one branch and zigzag from one
+// side to the other with it. The route ends where fewer than kMinOnward of
+// the walkers went on.
 Route chainRoute(const MotionModel& m, const MotionFilter::Hypothesis& h, const Vec2& z, const Vec2& direction,
                  double needed, const MotionPredictionConfig& config) {
   constexpr double kMinOnward = 0.05;
@@ -157,13 +157,12 @@ Route chainRoute(const MotionModel& m, const MotionFilter::Hypothesis& h, const 
   r.first_metre = raw.pointAt(1.0) - z;
   const auto& smoothed = r.line.points();
   // Where the walkers stopped, at the goal: the object stops there too.
-  // (Going on straight instead scores better in motion_eval, whose walks
-  // pass through other walkers' goals and are scored only while they walk
-  // on: plaza ADE 3 / 5 s 0.445 / 0.747 m against 0.462 / 0.770. But a
-  // walker who stops at its goal, a car door or the pick-up zone, would be
-  // predicted walking on for seconds after, until its speed over the last
-  // 4 s fell, and the cars take the car park's predictions over what their
-  // own laser makes of a tracked walker.)
+  // (Going on straight instead scores better in bench/motion_eval, whose
+  // walks pass through other walkers' goals and are scored only while they
+  // walk on. But a walker who stops at its goal, a car door or the pick-up
+  // zone, would be predicted walking on for seconds after, and the cars take
+  // the car park's predictions over what their own laser makes of a tracked
+  // walker.)
   if (ended && (smoothed.back() - m.goal_centre[h.goal]).norm() <= config.goal_reach_m) return r;
   // Not at its goal and nothing learnt beyond: straight on.
   r.open_end = true;

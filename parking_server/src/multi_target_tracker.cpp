@@ -20,7 +20,7 @@ ObjectClass Track::objectClass() const {
   return best;
 }
 
-MultiTargetTracker::MultiTargetTracker(TrackerConfig config, Eigen::AlignedBox2d premises, Coverage covers)
+MultiTargetTracker::MultiTargetTracker(MultiTargetTrackerConfig config, Eigen::AlignedBox2d premises, Coverage covers)
     : config_(config), premises_(premises), covers_(std::move(covers)) {}
 
 void MultiTargetTracker::predict(Track& track, TimeNs t) const {

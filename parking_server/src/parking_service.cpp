@@ -329,7 +329,8 @@ std::optional<std::string> ParkingService::manoeuvringNear(const std::string& ca
   for (const auto& [other, info] : cars_) {
     if (other == car_id || info.mission != MissionState::kManoeuvring || !info.position) continue;
     // One that has fallen silent manoeuvres no more (it stands on its
-    // command timeout): waiting for it held a summon 180 s in a system run.
+    // command timeout): waiting for it would hold a summon for summon_hold_max_s.
+    // Pinned by ParkingService.ASummonDoesNotWaitForASilentCarNearItsPlace.
     if (unresponsive_.contains(other)) continue;
     if ((*info.position - at).norm() <= config_.summon_hold_radius_m) return other;
   }
@@ -352,9 +353,9 @@ void ParkingService::releaseHeldDrives(TimeNs now, Effects& fx) {
     if (!h.park_request && stillParking(car)) continue;  // not overdue however long it takes
     // A summon does not go while another car manoeuvres near its place, for
     // up to summon_hold_max_s from when that was first seen, even once the
-    // traffic control's wait is over: sent after 180 s of traffic control
-    // into the aisle where a car was swinging into the place across from
-    // it, the two stood in each other's way for 90 s (a system run).
+    // traffic control's wait is over: a car leaving into the aisle where
+    // another swings into the place across from it walls both in. Pinned by
+    // ParkingService.ASummonHeldTooLongStillWaitsForAManoeuvreNearItsPlace.
     bool overdue = false;
     if (!h.park_request && manoeuvringNear(car)) {
       HeldDrive& held = held_.at(car);

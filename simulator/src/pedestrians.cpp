@@ -89,8 +89,9 @@ void PedestrianCrowd::walk(Pedestrian& p, double dt, const std::vector<SceneBox>
   }
   // Walkers do not yield to moving cars (unless configured), but nobody walks
   // into a car: they wait, then walk round it, and give up after a while.
-  // (Walking into a car's flank as it crept at 6 cm/s counted as the car's
-  // collision.) A car that drives into a walker still does.
+  // (A walker stepping into a creeping car's flank would count as the car's
+  // collision.) A car that drives into a walker still does. Pinned by
+  // Pedestrians.NobodyStepsIntoACarEvenACreepingOne.
   for (const SceneBox& car : cars) {
     if (stepsInto(car, start, p.position)) {
       p.position = start;
@@ -118,9 +119,9 @@ bool PedestrianCrowd::walkRound(Pedestrian& p, double dt, const SceneBox& blocke
   // As people do round a car that stands in their way: along its sides
   // (its axes: along a side the gap to it stays the same), toward the
   // nearer end of the side they stand at and never back the way they came;
-  // never nearer any car than they may come, and in free space. (Waiting at
-  // its bumper until they gave up, a stream of walkers, each in its cover,
-  // held a car at the drop-off's exit for 100 s.)
+  // never nearer any car than they may come, and in free space. (Walkers who
+  // only wait at its bumper until they give up, one after another, can hold
+  // a car for minutes.) Pinned by Pedestrians.WalkRoundACarStandingInTheirWay.
   if (p.next >= p.path.size()) return false;
   const Vec2 to_next = p.path[p.next] - p.position;
   if (to_next.norm() < 1e-9) return false;

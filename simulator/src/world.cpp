@@ -106,10 +106,10 @@ void World::arrivals() {
   if (now_ < due) return;
   const Zone& zone = premises_.drop_off;
   // The zone is taken, or a car stands just past it: wait. A driver stops
-  // some way behind the car ahead — and a car that appeared 0.85 m behind
-  // one held it for good: the car agents' disc covers reach 0.56 m past a
-  // car's bumpers, margins come on top, and the car ahead found itself in
-  // collision with its model of the one behind.
+  // some way behind the car ahead: the car agents' disc covers reach 0.56 m
+  // past a car's bumpers, margins come on top, and a car that appears nearer
+  // puts the one ahead in collision with its model of it, for good. Pinned
+  // by World.ACarArrivesOnlyWhenNoCarStandsJustPastTheZone.
   const OrientedBox taken = zone.area.shrunk(-kArrivalHeadroom);
   for (const SimCar& c : cars_) {
     if (c.footprint().intersects(taken)) return;

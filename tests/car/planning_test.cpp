@@ -270,7 +270,7 @@ TEST(PmpDriver, OffTrackIsJudgedAtTheBodysCorners) {
   PmpConfig config;
   config.max_nodes = 50;
   config.max_wall_s = 0.0;
-  TrackerConfig tracker;
+  TrajectoryTrackerConfig tracker;
   tracker.off_track_m = 0.15;
   const PlanGoal goal{Pose2(10, 10, 0)};
   struct Case {

@@ -73,7 +73,7 @@ TEST(CarFixes, NoHeadingWhereTheTrackDisagreesWithTheCarOrThereIsNoStatus) {
 }
 
 TEST(CarFixes, EachCarGetsTheNearestVehicleTrackToItsMiddle) {
-  MultiTargetTracker tracker(TrackerConfig{}, Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)));
+  MultiTargetTracker tracker(MultiTargetTrackerConfig{}, Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40)));
   // Three frames of two vehicles confirm two tracks.
   const VehicleParams params;
   const CarStatus s = statusOf(0.0, 0.0);
@@ -103,7 +103,7 @@ TEST(CarFixes, EachCarGetsTheNearestVehicleTrackToItsMiddle) {
 // 6 s of frames at 10 Hz: a parked car at `parked`, and a car driving east
 // at 1 m/s that is at `driving_end` at the last frame; the tracks' ids.
 struct TwoCars {
-  MultiTargetTracker tracker{TrackerConfig{}, Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40))};
+  MultiTargetTracker tracker{MultiTargetTrackerConfig{}, Eigen::AlignedBox2d(Vec2(0, 0), Vec2(60, 40))};
   std::uint32_t parked_id = 0, driving_id = 0;
   TimeNs end = fromSeconds(6.0);
   TwoCars(const Vec2& parked, const Vec2& driving_end) {

@@ -10,6 +10,15 @@
 namespace avp::parking {
 namespace {
 
+// Most properties here are of one car's requests, or of several cars' at
+// once: without the traffic control (max_moving_cars 0), which has tests of
+// its own.
+ServerConfig withoutTrafficControl() {
+  ServerConfig config;
+  config.max_moving_cars = 0;
+  return config;
+}
+
 const Premises& loadMap(const std::string& name) {
   static std::map<std::string, Premises> maps;
   auto it = maps.find(name);
@@ -61,7 +70,7 @@ CarStatus manoeuvringNear(const Premises& premises, const std::string& car, cons
 TEST(ParkingService, AssignsTheNearestFittingPlaceWithARouteAndRetriesGetTheSameAnswer) {
   const Premises& map = loadMap("default.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   const Effects first = service.onRequest(request("car-1", 1), 10);
   ASSERT_EQ(first.assignments.size(), 1u);
   const Assignment& a = first.assignments[0];
@@ -108,7 +117,7 @@ TEST(ParkingService, SuccessiveArrivalsParkApartUntilTheFirstHasParked) {
     return ids;
   };
   const auto centre = [&](const std::string& id) { return approachOf(map, id); };
-  ServerConfig spaced;  // 30 s per reserved place within 8 m
+  ServerConfig spaced = withoutTrafficControl();  // 30 s per reserved place within 8 m
   const auto apart = places(spaced, false);
   for (std::size_t a = 0; a < apart.size(); ++a) {
     for (std::size_t b = a + 1; b < apart.size(); ++b) {
@@ -116,7 +125,7 @@ TEST(ParkingService, SuccessiveArrivalsParkApartUntilTheFirstHasParked) {
     }
   }
   // Without the penalty the three nearest places go, side by side or face to face.
-  ServerConfig unspaced;
+  ServerConfig unspaced = withoutTrafficControl();
   unspaced.spacing.penalty_s = 0.0;
   const auto packed = places(unspaced, false);
   EXPECT_LT((centre(packed[0]) - centre(packed[1])).norm(), spaced.spacing.radius_m);
@@ -142,7 +151,7 @@ TEST(ParkingService, APlaceBesideATakenOneCostsMore) {
   const Premises& map = loadMap("default.textproto");
   const auto given = [&](double penalty_s) {
     MemoryJournal journal;
-    ServerConfig config;
+    ServerConfig config = withoutTrafficControl();
     config.spacing.neighbour_penalty_s = penalty_s;
     ParkingService service(map, config, journal);
     service.onOperator({1, "desk", 1, OperatorAction::kPlaceOutOfService, "A02", "", ""}, 1);
@@ -156,7 +165,7 @@ TEST(ParkingService, APlaceJustLeftIsNotGivenWhileItsCarIsStillInFrontOfIt) {
   const Premises& map = loadMap("default.textproto");
   const auto secondPlace = [&](bool gone) {
     MemoryJournal journal;
-    ParkingService service(map, {}, journal);
+    ParkingService service(map, withoutTrafficControl(), journal);
     const std::string first = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
     service.onCarStatus(parkedAt(map, "car-1", first), 2);
     service.onOperator({3, "desk", 1, OperatorAction::kSummon, "", "car-1", ""}, 3);
@@ -183,7 +192,7 @@ TEST(ParkingService, APlaceJustLeftIsNotGivenWhileItsCarIsStillInFrontOfIt) {
 TEST(ParkingService, FullCarParkIsRefusedWithFull) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   std::set<std::string> places;
   for (int i = 1; i <= 4; ++i) {
     const Effects fx = service.onRequest(request(fmt::format("car-{}", i), 1), i);
@@ -199,7 +208,7 @@ TEST(ParkingService, FullCarParkIsRefusedWithFull) {
 TEST(ParkingService, TooLargeAVehicleIsUnsuitableNotFull) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   ParkingRequest van = request("van", 1);
   van.vehicle.width = 2.3;  // needs 2.7 m, the places are 2.5 m
   const Effects fx = service.onRequest(van, 1);
@@ -209,7 +218,7 @@ TEST(ParkingService, TooLargeAVehicleIsUnsuitableNotFull) {
 TEST(ParkingService, RetrievalFreesThePlaceOnceTheCarHasLeft) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   const std::string place = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
   service.onCarStatus(parkedAt(map, "car-1", place), 2);
   EXPECT_EQ(service.state().place(place)->state, PlaceState::kOccupied);
@@ -247,7 +256,7 @@ TEST(ParkingService, ASummonWaitsWhileAnotherCarManoeuvresNearTheCarsPlace) {
   const Premises& map = loadMap("default.textproto");
   const auto run = [&](bool second_parks) {
     MemoryJournal journal;
-    ParkingService service(map, {}, journal);
+    ParkingService service(map, withoutTrafficControl(), journal);
     const std::string place = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
     service.onCarStatus(parkedAt(map, "car-1", place), 2);
     const std::string other = service.onRequest(request("car-2", 1), 3).assignments.at(0).place_id;
@@ -276,7 +285,7 @@ TEST(ParkingService, ASummonWaitsWhileAnotherCarManoeuvresNearTheCarsPlace) {
 TEST(ParkingService, ASummonDoesNotWaitForASilentCarNearItsPlace) {
   const Premises& map = loadMap("default.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   const std::string place = service.onRequest(request("car-1", 1), 1).assignments.at(0).place_id;
   service.onCarStatus(parkedAt(map, "car-1", place), 2);
   service.onRequest(request("car-2", 1), 3);
@@ -300,7 +309,7 @@ CarStatus withMission(CarStatus s, MissionState m) {
 TEST(ParkingService, ASummonOfACarStillParkingWaitsUntilItHasParked) {
   const Premises& map = loadMap("default.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   const std::string place = service.onRequest(request("car-1", 1), fromSeconds(1)).assignments.at(0).place_id;
   CarStatus manoeuvring = withMission(parkedAt(map, "car-1", place), MissionState::kManoeuvring);
   manoeuvring.place_id.clear();
@@ -328,7 +337,7 @@ TEST(ParkingService, ASummonOfACarStillParkingWaitsUntilItHasParked) {
 TEST(ParkingService, WithOneCarMovingAtATimeTheNextDriveWaitsForTheFirstToPark) {
   const Premises& map = loadMap("default.textproto");
   MemoryJournal journal;
-  ServerConfig config;
+  ServerConfig config = withoutTrafficControl();
   config.max_moving_cars = 1;
   ParkingService service(map, config, journal);
   const Effects first = service.onRequest(request("car-1", 1), fromSeconds(1));
@@ -381,7 +390,7 @@ TEST(ParkingService, AHeldDriveGoesWhenTheDriverFallsSilentOrWhenItHasWaitedTooL
   const Premises& map = loadMap("default.textproto");
   for (const bool silent : {true, false}) {
     MemoryJournal journal;
-    ServerConfig config;
+    ServerConfig config = withoutTrafficControl();
     config.max_moving_cars = 1;
     ParkingService service(map, config, journal);
     const std::string place_1 = service.onRequest(request("car-1", 1), fromSeconds(1)).assignments.at(0).place_id;
@@ -403,7 +412,7 @@ TEST(ParkingService, ASummonHeldTooLongStillWaitsForAManoeuvreNearItsPlace) {
   const Premises& map = loadMap("default.textproto");
   for (const bool second_parks : {true, false}) {
     MemoryJournal journal;
-    ServerConfig config;
+    ServerConfig config = withoutTrafficControl();
     config.max_moving_cars = 1;
     ParkingService service(map, config, journal);
     const std::string place_1 = service.onRequest(request("car-1", 1), fromSeconds(1)).assignments.at(0).place_id;
@@ -432,7 +441,7 @@ TEST(ParkingService, ASummonHeldTooLongStillWaitsForAManoeuvreNearItsPlace) {
 TEST(ParkingService, WithoutALimitOnMovingCarsEveryRequestIsAnsweredAtOnce) {
   const Premises& map = loadMap("default.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);  // max_moving_cars 0
+  ParkingService service(map, withoutTrafficControl(), journal);
   for (int i = 1; i <= 5; ++i) {
     EXPECT_EQ(service.onRequest(request(fmt::format("car-{}", i), 1), fromSeconds(i)).assignments.size(), 1u);
   }
@@ -442,7 +451,7 @@ TEST(ParkingService, WithoutALimitOnMovingCarsEveryRequestIsAnsweredAtOnce) {
 TEST(ParkingService, OperationStopAndResumeCommandEveryCar) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   const Effects stop = service.onOperator({1, "desk", 1, OperatorAction::kOperationStop, "", "", "fire alarm"}, 1);
   ASSERT_EQ(stop.commands.size(), 1u);
   EXPECT_EQ(stop.commands[0].car_id, kAllCars);
@@ -456,7 +465,7 @@ TEST(ParkingService, OperationStopAndResumeCommandEveryCar) {
 TEST(ParkingService, AnUnknownVehicleInAReservedPlaceMovesTheCarElsewhere) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;
-  ServerConfig config;
+  ServerConfig config = withoutTrafficControl();
   config.standing_vehicle_s = 5.0;
   ParkingService service(map, config, journal);
   const std::string place = service.onRequest(request("car-1", 1), 0).assignments.at(0).place_id;
@@ -474,7 +483,7 @@ TEST(ParkingService, AnUnknownVehicleInAReservedPlaceMovesTheCarElsewhere) {
 TEST(ParkingService, SilentCarsAreFlaggedOnTheirPlaceAndInvalidRequestsRefusedOnlyWithoutAnAnswer) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   service.onRequest(request("car-1", 1), 1);
   const Effects silent = service.onCarSilent("car-1", 2);
   ASSERT_EQ(silent.places.size(), 1u);
@@ -494,7 +503,7 @@ TEST(ParkingService, SilentCarsAreFlaggedOnTheirPlaceAndInvalidRequestsRefusedOn
 TEST(ParkingService, ACarInTheWrongPlaceTakesItAndTheCarItWasForGetsAnother) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   const std::string a = service.onRequest(request("car-a", 1), 1).assignments.at(0).place_id;
   const std::string b = service.onRequest(request("car-b", 1), 2).assignments.at(0).place_id;
   ASSERT_NE(a, b);
@@ -512,7 +521,7 @@ TEST(ParkingService, ACarInTheWrongPlaceTakesItAndTheCarItWasForGetsAnother) {
 TEST(ParkingService, IllegalTransitionsAreRejected) {
   const Premises& map = loadMap("small.textproto");
   MemoryJournal journal;
-  ParkingService service(map, {}, journal);
+  ParkingService service(map, withoutTrafficControl(), journal);
   service.onRequest(request("car-1", 1), 1);
   const std::string place = *service.state().placeOf("car-1");
   // Out of service while reserved: refused, nothing written.
@@ -535,7 +544,7 @@ TEST(ParkingService, RandomStepsKeepTheInvariants) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     std::mt19937_64 rng(seed);
     MemoryJournal journal;
-    auto service = std::make_unique<ParkingService>(map, ServerConfig{}, journal);
+    auto service = std::make_unique<ParkingService>(map, withoutTrafficControl(), journal);
     std::map<std::string, std::uint64_t> next_id;
     std::map<std::string, Assignment> answers;  // last answer per car
     const auto pick = [&](int n) { return static_cast<int>(rng() % n); };
@@ -588,7 +597,7 @@ TEST(ParkingService, RandomStepsKeepTheInvariants) {
         const auto places_before = service->state().places();
         RestoredState restored;
         restored.entries = journal.durable;
-        service = std::make_unique<ParkingService>(map, ServerConfig{}, journal, restored);
+        service = std::make_unique<ParkingService>(map, withoutTrafficControl(), journal, restored);
         ASSERT_EQ(service->state().places().size(), places_before.size());
         for (const auto& [id, hold] : places_before) {
           ASSERT_EQ(service->state().place(id)->state, hold.state) << id;

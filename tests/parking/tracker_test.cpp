@@ -175,7 +175,7 @@ TEST(Tracker, TheClassIsKeptByVote) {
 }
 
 TEST(Tracker, EndsTrajectoriesWhenStoppedAndWhenLeaving) {
-  TrackerConfig c;
+  MultiTargetTrackerConfig c;
   c.stopped_s = 3.0;
   MultiTargetTracker tracker(c, kPremises);
   TimeNs t = 0;

@@ -43,7 +43,8 @@ fdds::DataWriterQos writerQos(const TopicQos& spec) {
   apply(spec, qos);
   // A lost datagram is repaired after the reader's NACK, which waits for a
   // heartbeat: Fast DDS's default period of 3 s puts 3 s into the tail of a
-  // burst (measured: assignment p99 2.9 s with 50 simultaneous requests).
+  // burst (bench/parking_bench: assignment p99 2.9 s with 50 simultaneous
+  // requests).
   qos.reliable_writer_qos().times.heartbeatPeriod = kHeartbeatPeriod;
   return qos;
 }

@@ -18,7 +18,7 @@ class Premises;
 // One problem found in a map file.
 struct MapDiagnostic {
   SourceLocation location;  // line 0 when the problem has no single place in the file
-  std::string object;       // e.g. "place 'A01'"
+  std::string object;       // e.g. "place 'P-12'"
   std::string message;
 };
 
@@ -31,7 +31,7 @@ struct MapError {
   std::string format() const;
 };
 
-// Every semantic check of a parsed map (see README "Map format"): missing and
+// Every semantic check of a parsed map (see common/README.md): missing and
 // non-finite values, duplicate ids, unknown references, coordinates outside
 // the bounds, overlapping places and obstacles, unreachable places.
 std::vector<MapDiagnostic> validatePremises(const proto::Premises& map, const TextLocations& locations = {});

@@ -1,8 +1,8 @@
 #pragma once
 
-// The AVP protocol in domain types (DESIGN.md section 4): what libraries and
-// mains handle. common/dds converts them to and from the IDL types, and
-// validates what arrives. Units SI, time stamps avp::TimeNs.
+// The AVP protocol in domain types (docs/design.md, Protocol): what
+// libraries and mains handle. common/dds converts them to and from the IDL
+// types, and validates what arrives. Units SI, time stamps avp::TimeNs.
 
 #include <array>
 #include <cstdint>

@@ -10,7 +10,7 @@
 
 namespace avp {
 
-// Nanoseconds: every time stamp of the protocol (DESIGN.md section 5.6).
+// Nanoseconds: every time stamp of the protocol (docs/design.md, Time).
 using TimeNs = std::int64_t;
 
 constexpr double toSeconds(TimeNs t) { return static_cast<double>(t) * 1e-9; }

@@ -6,11 +6,13 @@
 
 namespace avp {
 
-// The value, or a std::runtime_error carrying the reason: for mains and
-// benchmarks, where a failed setup step ends the program with its message.
-template <typename T>
+// The value, or an `Error` (std::runtime_error unless told) carrying the
+// reason: for mains and benchmarks, where a failed setup step ends the
+// program with its message. Mains take a bad flag's value as
+// std::invalid_argument, which they answer with the usage exit status 64.
+template <typename Error = std::runtime_error, typename T>
 T valueOrThrow(std::expected<T, std::string> value) {
-  if (!value) throw std::runtime_error(value.error());
+  if (!value) throw Error(value.error());
   return std::move(*value);
 }
 

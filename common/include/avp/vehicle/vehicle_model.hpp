@@ -24,7 +24,7 @@ struct VehicleControl {
   double steering_rate = 0.0;
 };
 
-// The car-like model of DESIGN.md section 5.4:
+// The car-like model of docs/design.md, Partial Motion Planning:
 //   x' = v cos(theta), y' = v sin(theta), theta' = v tan(xi) / L, v' = a, xi' = gamma
 // with gamma in [-gamma_max, gamma_max], |xi| <= xi_max, v in [-v_reverse_max,
 // v_max], and a in [a_min, a_max] = [-|a_min|, a_max] when moving forward

@@ -45,7 +45,7 @@ struct GrowingHmmConfig {
   double origin_radius_m = 3.0;
 };
 
-// The learning half of the growing HMM of DESIGN.md section 5.3: a state
+// The learning half of the growing HMM (docs/design.md, Growing HMM): a state
 // GWR over the positions of finished trajectories and a goal GWR over their
 // end points; per goal, transition counts between states, sparse along the
 // state GWR's edges plus self-loops (and the links walkers were seen to take
@@ -59,10 +59,9 @@ struct GrowingHmmConfig {
 // is counted for its journey, (origin, goal), too: the filter steps an
 // object that came from a goal by its journey's transitions and predicts
 // along its journey's onward paths, where the goal's walkers from
-// everywhere would blur a split by origin into one mean way (motion_eval,
-// 2026-12-20: plaza ADE 5 s 0.02-0.03 m less on each of six seeds, the car
-// park's 0.01 m). Counts, not probabilities, are kept so that rows and columns come
-// and go with the GWRs' nodes. `model()` is the frozen copy that filtering
+// everywhere would blur a split by origin into one mean way (a lower 5 s
+// ADE in bench/motion_eval). Counts, not probabilities, are kept so that
+// rows and columns come and go with the GWRs' nodes. `model()` is the frozen copy that filtering
 // and prediction (motion_filter.hpp, motion_prediction.hpp) run on.
 class GrowingHmm {
  public:

@@ -27,44 +27,38 @@ struct MotionFilterConfig {
   // (goal, state) pair whose learnt flow points elsewhere is less likely by
   // exp(kappa (cos angle - 1)); a pair with no learnt flow counts as
   // `unlearnt_cos`. kappa 0: positions alone, as in the paper.
-  // 4 since the learnt flow is the walkers' heading in the state rather
-  // than the way to the next state (motion_eval 2026-12-20: plaza seeds
-  // 1 / 4 goal at half way 0.564 / 0.560 instead of 0.552 / 0.536, ADE 5 s
-  // 0.674 / 0.696 m instead of 0.678 / 0.717; the car park 0.264 instead
-  // of 0.270; with the way to the next state, 2 was no better than 1).
+  // 4 suits a learnt flow that is the walkers' heading in the state: better
+  // goal and 5 s predictions in bench/motion_eval (with the way to the next
+  // state as the flow, 2 is no better than 1).
   double direction_kappa = 4.0;
   double unlearnt_cos = 0.5;
   std::size_t direction_steps = 2;
   double direction_min_m = 0.2;
   // Each observation's likelihood is raised to this power (tempering):
   // successive observations are far from independent given the state, so
-  // the full product makes the belief over goals overconfident. motion_eval
-  // (2026-12-19, with onward paths) with 0.5 rather than 1: plaza ADE 3 / 5 s
-  // 0.415 / 0.704 m instead of 0.426 / 0.725, goal at half way 0.53 instead
-  // of 0.49; the car park's walks the same to 0.01. (Before onward paths, a
-  // young model's belief spread over states behind and ahead and its chained
-  // routes rounded a corner 2 m late: the turn tests failed with 0.5.)
+  // the full product makes the belief over goals overconfident. 0.5 rather
+  // than 1: better goal and position predictions in bench/motion_eval.
   double likelihood_power = 0.5;
   // Each transition's probability is raised to this power (the row
   // normalised again), for the same reason: a walker keeps to its lane, so
   // one learnt walker's successive steps are not independent evidence, and
   // a goal few walkers were learnt for, its rows peaked on their states,
-  // outweighed a frequent one that an object followed as well. motion_eval
-  // (2026-12-20, with journeys): plaza seeds 1 / 2 goal at half way 0.552
-  // / 0.562 instead of 0.530 / 0.528, ADE 5 s 0.680 / 0.698 m instead of
-  // 0.691 / 0.704; 0.3 and 0.7 were worse at 5 s.
+  // outweighed a frequent one that an object followed as well. 0.5 rather
+  // than 1: better goal and position predictions in bench/motion_eval (0.3
+  // and 0.7 are worse at 5 s).
   double transition_power = 0.5;
   // An object whose first observation is near a goal came from there
   // (MotionModel::originOf) and steps by the transitions of the walkers who
   // made the same journey, with this many steps' worth of the goal's own
-  // (MotionModel::journeyRow; 0.5-2 scored alike, 0 and 10 worse).
+  // (MotionModel::journeyRow; in bench/motion_eval 0.5-2 score alike, 0 and
+  // 10 worse).
   // Negative: origins are not used.
   double journey_backoff = 1.0;
 };
 
 // Where one tracked object is in the growing HMM and where it is going: the
 // belief over (goal, state) given its observations so far (one per model
-// step, DESIGN.md section 5.3), updated one observation at a time.
+// step, docs/design.md, Growing HMM), updated one observation at a time.
 class MotionFilter {
  public:
   struct Hypothesis {

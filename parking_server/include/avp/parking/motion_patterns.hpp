@@ -32,8 +32,8 @@ struct MotionForecast {
   std::vector<std::pair<std::uint32_t, double>> goals;   // goal id (of the object's class), probability; heaviest first
 };
 
-// The server's motion patterns (DESIGN.md section 5.3): one growing HMM per
-// object class (pedestrians; cars), learning the tracker's finished
+// The server's motion patterns (docs/design.md, Growing HMM): one growing
+// HMM per object class (pedestrians; cars), learning the tracker's finished
 // trajectories as they end, and one MotionFilter per confirmed track fed at
 // the model's step from the track's estimate; learn and predict at once,
 // each trajectory predicted with what was learnt before it.

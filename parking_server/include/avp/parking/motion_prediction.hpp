@@ -13,9 +13,9 @@ struct MotionPredictionConfig {
   double speed_window_s = 4.0;  // the object's speed: mean of its 1 s chords over this much of the past
   // ...leaving out the chords slower than this (m/s) while its last one is
   // at least as fast: a walker who paused walks on at their own pace, not
-  // at its mean with the pause (motion_eval 2026-12-20: plaza seeds 1 / 4 /
-  // 5 ADE 5 s 0.654 / 0.679 / 0.678 m instead of 0.674 / 0.696 / 0.700; the
-  // car park's walkers, who never pause, the same at 0.6 and worse at 0.9).
+  // at its mean with the pause (a lower 5 s ADE on bench/motion_eval's
+  // plaza walks; the car park's walkers, who never pause, the same at 0.6
+  // and worse at 0.9).
   double walking_speed_mps = 0.6;
   int position_average = 3;     // the object is where the mean of its last observations says (noise)
   double mass = 0.99;           // hypotheses taken, heaviest first, until this share of the belief
@@ -24,9 +24,8 @@ struct MotionPredictionConfig {
   double smoothing_spacing_m = 0.5;
   double goal_reach_m = 3.0;    // a route that ends this near its goal ends there (the object stops)
   // A route heading off the object's motion by angle counts exp(kappa (cos
-  // - 1)). 2 rather than 4 since journeys (motion_eval 2026-12-20: ADE 5 s
-  // plaza seeds 1 / 2 0.678 / 0.691 m instead of 0.680 / 0.698, car park
-  // 0.270 instead of 0.275; 1 and 8 worse).
+  // - 1)). 2 rather than 4 with journeys: a lower 5 s ADE in
+  // bench/motion_eval (1 and 8 worse).
   double direction_kappa = 2.0;
   double spread_growth = 0.1;   // m per s of doubt on top of the mixture's scatter
 };

@@ -13,7 +13,7 @@
 
 namespace avp::parking {
 
-struct TrackerConfig {
+struct MultiTargetTrackerConfig {
   double acceleration_sigma = 1.0;  // m/s^2: the constant-velocity model's white acceleration
   double initial_speed_sigma = 2.0; // m/s: a new track's velocity is unknown
   double gate = 9.21;               // squared Mahalanobis distance: chi^2, 2 dof, 99 %
@@ -56,7 +56,7 @@ struct FinishedTrajectory {
   std::vector<TimedPoint> points;
 };
 
-// The server's tracker of moving objects (DESIGN.md section 5.5): a
+// The server's tracker of moving objects (docs/design.md, Tracking): a
 // constant-velocity Kalman filter per track, Mahalanobis gating, the global
 // nearest-neighbour association (the optimal assignment of each frame's
 // detections to tracks), confirmation after M of N chances, coasting through
@@ -67,7 +67,7 @@ class MultiTargetTracker {
   // `covers(sensor, position)`: whether a sensor sees a position (a track out
   // of a frame's coverage has no chance in it). Default: every sensor sees all.
   using Coverage = std::function<bool(const std::string&, const Vec2&)>;
-  MultiTargetTracker(TrackerConfig config, Eigen::AlignedBox2d premises, Coverage covers = {});
+  MultiTargetTracker(MultiTargetTrackerConfig config, Eigen::AlignedBox2d premises, Coverage covers = {});
 
   // One sensor's frame; frames older than a track's state update it from
   // where it is (they are late by a latency, not by seconds).
@@ -87,7 +87,7 @@ class MultiTargetTracker {
   void chance(Track& track, bool detected) const;
   void finish(Track& track, TrajectoryEnd end);
 
-  TrackerConfig config_;
+  MultiTargetTrackerConfig config_;
   Eigen::AlignedBox2d premises_;
   Coverage covers_;
   std::vector<Track> tracks_;

@@ -26,11 +26,10 @@ struct ServerConfig {
   // Traffic control: a drive (a park request's answer, a summon) starts only
   // while fewer than this many other cars drive; the others wait where they
   // stand (at the drop-off, in their places), first come first served, for
-  // at most drive_hold_max_s. 0: no limit. (Cars that meet in an aisle,
-  // one manoeuvring, can wall each other in: DESIGN.md's planner avoids
-  // collisions, not deadlocks.) The parking_server's --max-moving-cars
-  // sets 1.
-  int max_moving_cars = 0;
+  // at most drive_hold_max_s. 0: no limit. Cars share only their committed
+  // trajectories, and two that meet where one manoeuvres can wall each other
+  // in: the planner avoids collisions, not deadlocks.
+  int max_moving_cars = 1;
   double drive_hold_max_s = 180.0;
   double standing_vehicle_s = 5.0;     // infrastructure: a vehicle this long in a place occupies it
   double detection_gap_s = 1.0;        // ...seen again within this counts as still there

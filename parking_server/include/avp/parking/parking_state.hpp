@@ -11,8 +11,8 @@
 
 namespace avp::parking {
 
-// The state events of a place (DESIGN.md section 4). Only these change a
-// place's state, and only along the documented transitions:
+// The state events of a place (docs/design.md, Protocol). Only these change
+// a place's state, and only along the documented transitions:
 //   FREE --reserve(car)--> RESERVED(car) --occupy(car)--> OCCUPIED(car) --release--> FREE
 //   RESERVED(car) --release--> FREE (re-allocation, refusal)
 //   FREE / RESERVED / OCCUPIED --occupy("unknown")--> OCCUPIED(unknown)   (a vehicle seen there)

@@ -30,20 +30,23 @@ struct Allocation {
 };
 
 // Cars that park near each other at the same time manoeuvre in the same
-// stretch of aisle and wall each other in (A01 and B01 face each other
-// across it): with the route-cost policy, a free place whose approach node
-// is within `radius_m` of that of a place reserved for a car still on its
-// way costs `penalty_s` more per such place, so that successive arrivals
-// spread along the aisles. The same for each car leaving its place for the
-// pick-up within `radius_m` of the approach node: a place its car has just
-// left is in front of it (a car given it swung in while the other backed
-// out).
+// stretch of aisle and wall each other in (places facing each other across
+// an aisle share it): with the route-cost policy, a free place whose
+// approach node is within `radius_m` of that of a place reserved for a car
+// still on its way costs `penalty_s` more per such place, so that
+// successive arrivals spread along the aisles. The same for each car
+// leaving its place for the pick-up within `radius_m` of the approach node:
+// a place its car has just left is in front of it (a car given it would
+// swing in while the other backs out). Pinned by
+// ParkingService.SuccessiveArrivalsParkApartUntilTheFirstHasParked and
+// ParkingService.APlaceJustLeftIsNotGivenWhileItsCarIsStillInFrontOfIt.
 //
 // A place beside a taken one (same row, side by side: OCCUPIED, RESERVED
 // or out of service) costs `neighbour_penalty_s` more per such neighbour:
 // the forward swing into it sweeps the neighbour's car, so the car backs in
 // from a start in front of that car, where its driver walks to and from
-// the door (in the demo a car stood there among walkers for minutes).
+// the door, and walkers there can hold the car up for minutes. Pinned by
+// ParkingService.APlaceBesideATakenOneCostsMore.
 struct AllocationSpacing {
   double radius_m = 8.0;
   double penalty_s = 30.0;

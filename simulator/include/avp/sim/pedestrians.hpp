@@ -25,9 +25,9 @@ struct PedestrianConfig {
   double give_up_s = 10.0;     // a walker blocked by a car this long goes away
   // A walker blocked this long by a car standing in the way walks round it.
   double walk_round_after_s = 1.0;
-  // Nobody appears (starts at a goal) nearer a car than this: a walker that
-  // appeared at the pick-up's waiting spot as a car drove into the zone was
-  // walked into by it before anyone could have seen it. Those due wait.
+  // Nobody appears (starts at a goal) nearer a car than this: a walker who
+  // appears in front of a moving car is hit before anyone could have seen
+  // it. Those due wait. Pinned by Pedestrians.NobodyAppearsNearACar.
   double spawn_clearance = 4.0; // m
 };
 

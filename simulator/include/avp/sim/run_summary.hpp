@@ -35,7 +35,7 @@ struct RunSummary {
 
 RunSummary summariseRun(const World& world, const DemoReferee& referee, std::uint64_t world_rejected, double wall_s);
 
-// One JSON object (README "Demo summary" lists the fields).
+// One JSON object (simulator/README.md lists the fields).
 std::string toJson(const RunSummary& summary);
 // A few lines for the terminal.
 std::string toText(const RunSummary& summary);

@@ -8,7 +8,7 @@
 
 namespace avp::sim {
 
-// The lockstep rendezvous of DESIGN.md section 5.6. A process registers by
+// The lockstep rendezvous (docs/design.md, Time). A process registers by
 // acknowledging any tick; the world advances past tick k only when every
 // registered process has acknowledged k and every car that has ever been
 // commanded has its command for k (an acknowledgement and a command travel
@@ -32,7 +32,8 @@ class TickBarrier {
   // A car that has left the world (retrieved and driven away), and the
   // process of the same id: no longer waited for, and what they still send
   // is ignored (the agent acknowledges a tick or two before it ends, which
-  // brought it back into the wait and cost 2 s a tick twice).
+  // would bring it back into the wait and cost a timeout each). Pinned by
+  // TickBarrier.ARetiredCarAndItsAgentAreNotWaitedFor.
   void retire(const std::string& id);
 
   std::size_t registeredProcesses() const { return processes_.size(); }

@@ -82,7 +82,8 @@ struct CarTimeline {
   double arrived_s = 0.0;
   // Where it stood parked longest, and when it began to count as parked
   // there: a car that stands 2 s in a neighbour's place mid-manoeuvre has
-  // not parked in it (the first such stand was reported as its place).
+  // not parked in it. Pinned by
+  // World.ACarIsReportedParkedWhereItStoodParkedLongest.
   std::optional<double> parked_s;
   std::optional<std::string> place;
   std::optional<double> summoned_s;

@@ -32,7 +32,8 @@ std::expected<TransportProfile, std::string> parseTransportProfile(std::string_v
 std::string_view toString(TransportProfile profile);
 
 // DDS Security (PKI-DH authentication, access control, AES-GCM-GMAC). Paths
-// are absolute; see DESIGN.md section 6 for the certificate subject rule.
+// are absolute. The permissions' subject_name must match the certificate's
+// RFC 2253 subject exactly, or the participant cannot be created.
 struct SecurityOptions {
   std::string identity_ca;      // CA certificate that signed the identities
   std::string identity_cert;    // this participant's certificate

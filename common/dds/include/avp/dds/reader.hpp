@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -13,8 +14,10 @@
 #include <spdlog/spdlog.h>
 
 #include "avp/dds/conversion.hpp"
+#include "avp/dds/inbox.hpp"
 #include "avp/dds/participant.hpp"
 #include "avp/dds/qos.hpp"
+#include "avp/dds/shared_validation_context.hpp"
 #include "avp/dds/type_support.hpp"
 
 namespace avp::dds {
@@ -38,10 +41,16 @@ struct ReaderCallbacks {
   std::function<void(const LivelinessChange&)> on_liveliness_changed{};
 };
 
+// What a process keeps to hold readers of any type alive.
+class AnyReader {
+ public:
+  virtual ~AnyReader() = default;
+};
+
 // A typed DataReader on one topic, with the topic's QoS profile. Callbacks
 // run on a Fast DDS thread, one sample at a time.
 template <typename Idl>
-class Reader {
+class Reader final : public AnyReader {
  public:
   static std::expected<std::unique_ptr<Reader>, std::string> create(Participant& participant, const TopicSpec& spec,
                                                                     ReaderCallbacks<Idl> callbacks) {
@@ -55,7 +64,7 @@ class Reader {
     return reader;
   }
 
-  ~Reader() {
+  ~Reader() override {
     if (reader_ != nullptr) {
       reader_->set_listener(nullptr);
       participant_.subscriber(spec_.qos.partition)->delete_datareader(reader_);
@@ -113,7 +122,8 @@ class Reader {
 // Wraps a callback on domain values: each sample goes through fromIdl(); a
 // rejected one is counted by reason and logged (then handed to `on_rejected`,
 // if given, e.g. to tell its sender), and never reaches `on_valid`.
-// `context` is read at each sample, so it may gain the premises later.
+// `context` (none: no premises) is read at each sample, so it may gain the
+// premises later.
 struct IgnoreRejection {
   template <typename Idl>
   void operator()(const Idl&, const Rejection&) const {}
@@ -121,11 +131,12 @@ struct IgnoreRejection {
 
 template <typename Idl, typename OnValid, typename OnRejected = IgnoreRejection>
 std::function<void(const Idl&, const SampleMeta&)> validated(std::string_view topic, RejectionCounters& counters,
-                                                             const ValidationContext* context, OnValid on_valid,
+                                                             const SharedValidationContext* context, OnValid on_valid,
                                                              OnRejected on_rejected = {}) {
   return [topic = std::string(topic), &counters, context, on_valid = std::move(on_valid),
           on_rejected = std::move(on_rejected)](const Idl& sample, const SampleMeta& meta) {
-    auto value = fromIdl(sample, context != nullptr ? *context : ValidationContext{});
+    const std::shared_ptr<const Premises> premises = context != nullptr ? context->premises() : nullptr;
+    auto value = fromIdl(sample, ValidationContext{premises.get()});
     if (!value) {
       counters.count(value.error().reason);
       spdlog::warn("rejected a sample on {}: {}", topic, value.error().describe());
@@ -134,6 +145,31 @@ std::function<void(const Idl&, const SampleMeta&)> validated(std::string_view to
     }
     on_valid(*value, meta);
   };
+}
+
+// The domain type that fromIdl() makes of an IDL type.
+template <typename Idl>
+using DomainOf = typename decltype(fromIdl(std::declval<const Idl&>(), ValidationContext{}))::value_type;
+
+// A reader of `spec` whose valid samples are pushed into `inbox` (those for
+// which `keep` holds), validated against `context`: what every process's
+// main does with most topics. Rejections are counted in `counters`.
+template <typename Idl, typename Message, typename Keep>
+std::expected<std::unique_ptr<Reader<Idl>>, std::string> subscribe(Participant& participant, const TopicSpec& spec,
+                                                                  Inbox<Message>& inbox, RejectionCounters& counters,
+                                                                  const SharedValidationContext& context, Keep keep) {
+  return Reader<Idl>::create(participant, spec,
+                             {.on_sample = validated<Idl>(spec.name, counters, &context,
+                                                          [&inbox, keep = std::move(keep)](const DomainOf<Idl>& m,
+                                                                                           const SampleMeta&) {
+                                                            if (keep(m)) inbox.push(m);
+                                                          })});
+}
+template <typename Idl, typename Message>
+std::expected<std::unique_ptr<Reader<Idl>>, std::string> subscribe(Participant& participant, const TopicSpec& spec,
+                                                                  Inbox<Message>& inbox, RejectionCounters& counters,
+                                                                  const SharedValidationContext& context) {
+  return subscribe<Idl>(participant, spec, inbox, counters, context, [](const DomainOf<Idl>&) { return true; });
 }
 
 }  // namespace avp::dds

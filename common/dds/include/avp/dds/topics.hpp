@@ -1,8 +1,8 @@
 #pragma once
 
-// Every topic of the system with its QoS profile (DESIGN.md section 4). Each
-// reader and writer is made from one of these, so the two ends of a topic
-// cannot disagree. README.md "Protocol" lists them for people.
+// Every topic of the system with its QoS profile (docs/design.md, Protocol).
+// Each reader and writer is made from one of these, so the two ends of a
+// topic cannot disagree.
 
 #include <chrono>
 #include <cstdint>

@@ -9,7 +9,7 @@
 
 namespace avp::car {
 
-PmpDriver::PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config, TrackerConfig tracker)
+PmpDriver::PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config, TrajectoryTrackerConfig tracker)
     : model_(model), future_(future), planner_(model, future, config), tracker_(model, tracker) {}
 
 bool PmpDriver::stillFree(double from) const {
@@ -238,7 +238,7 @@ bool PmpDriver::commitPathPrefix(double t0, bool from_the_car) {
 
 bool PmpDriver::offTrack(const VehicleState& actual, double t) const {
   const VehicleState planned = stateAt(committed_, t, model_);
-  const TrackerConfig& c = tracker_.config();
+  const TrajectoryTrackerConfig& c = tracker_.config();
   if (std::abs(normalizeAngle(planned.heading - actual.heading)) > c.off_track_rad) return true;
   // The body's corners, not the rear axle: what was checked is the body, and
   // a heading error moves the front corners 3.6 m ahead of the axle (0.05

@@ -4,7 +4,7 @@
 
 namespace avp::car {
 
-struct TrackerConfig {
+struct TrajectoryTrackerConfig {
   double speed_gain = 1.5;     // 1/s: acceleration per m/s of speed error
   double along_gain = 0.8;     // 1/s^2: acceleration per m behind the reference
   double lateral_gain = 0.6;   // rad per m of lateral error
@@ -25,14 +25,14 @@ struct TrackerConfig {
 // term mirrored when reversing).
 class TrajectoryTracker {
  public:
-  TrajectoryTracker(const VehicleModel& model, TrackerConfig config = {});
+  TrajectoryTracker(const VehicleModel& model, TrajectoryTrackerConfig config = {});
 
   VehicleControl command(const Trajectory& plan, const VehicleState& actual, double t) const;
-  const TrackerConfig& config() const { return config_; }
+  const TrajectoryTrackerConfig& config() const { return config_; }
 
  private:
   const VehicleModel& model_;
-  TrackerConfig config_;
+  TrajectoryTrackerConfig config_;
 };
 
 }  // namespace avp::car

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "avp/car/future_model.hpp"
+#include "avp/car/predicted_obstacle.hpp"
 #include "avp/car/laser_marking.hpp"
 #include "avp/geometry/oriented_box.hpp"
 

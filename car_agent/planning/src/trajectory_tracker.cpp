@@ -5,7 +5,7 @@
 
 namespace avp::car {
 
-TrajectoryTracker::TrajectoryTracker(const VehicleModel& model, TrackerConfig config)
+TrajectoryTracker::TrajectoryTracker(const VehicleModel& model, TrajectoryTrackerConfig config)
     : model_(model), config_(config) {}
 
 VehicleControl TrajectoryTracker::command(const Trajectory& plan, const VehicleState& actual, double t) const {

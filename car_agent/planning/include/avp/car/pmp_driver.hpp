@@ -16,7 +16,7 @@ namespace avp::car {
 // is free: the predictions were wrong).
 class PmpDriver {
  public:
-  PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config = {}, TrackerConfig tracker = {});
+  PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config = {}, TrajectoryTrackerConfig tracker = {});
 
   // One planning cycle at time t (the car's state measured now).
   void cycle(const VehicleState& actual, double t, const PlanGoal& goal);

@@ -25,7 +25,7 @@ struct NavigatorConfig {
   double arrived_speed = 0.2;  // m/s: at the goal and slower than this is arrived
   // The driver's tracker, and how far off what was committed the car may
   // get before the driver starts again from where it is.
-  TrackerConfig tracker{};
+  TrajectoryTrackerConfig tracker{};
   // On the manoeuvre's part of the itinerary or within `retry_within_m` of
   // the place's goal, and no 0.1 m nearer it for `retry_after_s`: back out
   // to the manoeuvre's start and try again — when nothing moving is within

@@ -5,7 +5,7 @@
 
 #include "avp/car/bayesian_occupancy_filter.hpp"
 #include "avp/car/bof_outputs.hpp"
-#include "avp/car/future_model.hpp"
+#include "avp/car/predicted_obstacle.hpp"
 #include "avp/car/wavelet_occupancy_grid.hpp"
 #include "avp/protocol/messages.hpp"
 
