@@ -13,6 +13,15 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(AVP_BUILD_TESTS "Build the test suite" ON)
+# deploy/avp.sh sanitize builds a tree with AVP_SANITIZE=thread (docs/testing.md).
+set(AVP_SANITIZE "" CACHE STRING "Instrument every target with a sanitizer: thread, address or undefined (empty: none)")
+if(AVP_SANITIZE)
+  if(NOT AVP_SANITIZE MATCHES "^(thread|address|undefined)$")
+    message(FATAL_ERROR "AVP_SANITIZE must be thread, address or undefined, not '${AVP_SANITIZE}'")
+  endif()
+  add_compile_options(-fsanitize=${AVP_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${AVP_SANITIZE})
+endif()
 option(AVP_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
 # Debian's FCL is built with 16-byte Eigen alignment; every translation unit

@@ -8,9 +8,10 @@
 #   deploy/avp.sh system-test [MODE...]  only the end-to-end runs of the whole
 #                                  system, one by one, with their output:
 #                                  loopback netns kill-car kill-server (deploy/README.md)
+#   deploy/avp.sh sanitize         the DDS process tests built with ThreadSanitizer
+#                                  in build-tsan/ (docs/testing.md); fails on a report
 #   deploy/avp.sh build            install and build only
 #   deploy/avp.sh mapcheck FILE    check a premises map
-#
 # Environment: AVP_BUILD_DIR (default build/), AVP_JOBS (default: all cores),
 # AVP_SKIP_DEPS=1 to skip the package check.
 set -euo pipefail
@@ -20,7 +21,7 @@ BUILD_DIR=${AVP_BUILD_DIR:-$ROOT/build}
 JOBS=${AVP_JOBS:-$(nproc)}
 
 usage() {
-  sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
 }
 
 deps() {
@@ -129,6 +130,33 @@ run_demo() {
   return $rc
 }
 
+# The process tests (label `process`: processes over loopback DDS, the
+# readers' threads beside each main loop) built with -fsanitize=thread.
+# Every process, the test programs and the ones they start, writes its
+# reports to one directory; any report fails the run.
+run_sanitize() {
+  deps
+  local dir=${AVP_TSAN_BUILD_DIR:-$ROOT/build-tsan}
+  if [[ ! -f "$dir/CMakeCache.txt" ]]; then
+    cmake -S "$ROOT" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAVP_SANITIZE=thread \
+      -DAVP_BUILD_BENCHMARKS=OFF
+  fi
+  cmake --build "$dir" -j "$JOBS" --target avp_dds_process_tests avp_world_process_tests \
+    avp_parking_process_tests avp_car_process_tests
+  local reports="$dir/tsan-reports" status=0
+  rm -rf "$reports" && mkdir -p "$reports"
+  clean_shm
+  TSAN_OPTIONS="log_path=$reports/report second_deadlock_stack=1 suppressions=$ROOT/tests/sanitizers/tsan.supp" \
+    ctest --test-dir "$dir" --output-on-failure --no-tests=error -j "$JOBS" --timeout 900 -L process "$@" || status=$?
+  clean_shm
+  if compgen -G "$reports/report.*" >/dev/null; then
+    echo "sanitize: ThreadSanitizer reported in $(ls "$reports" | wc -l) process(es):" >&2
+    cat "$reports"/report.* >&2
+    status=1
+  fi
+  return "$status"
+}
+
 run_system_tests() {
   build
   local modes=("$@") status=0 domain=181
@@ -147,6 +175,7 @@ case "$cmd" in
   demo) run_demo "$@" ;;
   test) run_tests "$@" ;;
   system-test) run_system_tests "$@" ;;
+  sanitize) run_sanitize "$@" ;;
   build) build ;;
   mapcheck) build; "$BUILD_DIR/tools/mapcheck/avp_mapcheck" "$@" ;;
   deps) deps ;;

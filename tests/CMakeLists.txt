@@ -14,7 +14,7 @@ target_link_libraries(avp_common_tests PRIVATE avp::common avp_map_summary GTest
 target_compile_definitions(avp_common_tests PRIVATE
   AVP_TEST_DATA_DIR="${AVP_TEST_DATA_DIR}"
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
-  AVP_README="${AVP_SOURCE_ROOT}/README.md")
+  AVP_MAP_FORMAT_DOC="${AVP_SOURCE_ROOT}/docs/map-format.md")
 gtest_discover_tests(avp_common_tests DISCOVERY_TIMEOUT 60)
 
 # The map checker as a user runs it: exit codes and messages.
@@ -44,7 +44,7 @@ add_executable(avp_dds_unit_tests dds/conversion_test.cpp dds/topics_test.cpp)
 target_link_libraries(avp_dds_unit_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_dds_unit_tests PRIVATE
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
-  AVP_README="${AVP_SOURCE_ROOT}/README.md")
+  AVP_PROTOCOL_DOC="${AVP_SOURCE_ROOT}/docs/protocol.md")
 gtest_discover_tests(avp_dds_unit_tests DISCOVERY_TIMEOUT 60)
 
 # Over loopback DDS with a second process. Domain ids 110..139 belong to
@@ -54,7 +54,7 @@ target_link_libraries(avp_dds_process_tests PRIVATE avp::dds GTest::gtest_main a
 target_include_directories(avp_dds_process_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(avp_dds_process_tests PRIVATE AVP_DDS_TEST_PEER="$<TARGET_FILE:avp_dds_test_peer>")
 add_dependencies(avp_dds_process_tests avp_dds_test_peer)
-gtest_discover_tests(avp_dds_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS dds)
+gtest_discover_tests(avp_dds_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS process)
 
 # The benchmarks still run (not a timing test: only that they work and report).
 if(TARGET dds_latency)
@@ -73,7 +73,7 @@ target_link_libraries(avp_sim_tests PRIVATE avp::sim avp_recording_excerpt GTest
 target_compile_definitions(avp_sim_tests PRIVATE
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
   AVP_SCENARIO_DIR="${AVP_SOURCE_ROOT}/deploy/scenarios/pmp"
-  AVP_README="${AVP_SOURCE_ROOT}/README.md")
+  AVP_SIMULATOR_README="${AVP_SOURCE_ROOT}/simulator/README.md")
 gtest_discover_tests(avp_sim_tests DISCOVERY_TIMEOUT 60)
 
 # The recording printer as a user runs it.
@@ -93,7 +93,7 @@ target_compile_definitions(avp_world_process_tests PRIVATE
   AVP_WORLD="$<TARGET_FILE:avp_world>"
   AVP_BAD_MAP="${AVP_TEST_DATA_DIR}/maps/overlapping_places.textproto")
 add_dependencies(avp_world_process_tests avp_world)
-gtest_discover_tests(avp_world_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds)
+gtest_discover_tests(avp_world_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS process)
 if(TARGET world_bench)
   add_test(NAME bench.world_bench_reports COMMAND world_bench --json --runs 1 --sim-seconds 2 --cars 4 --pedestrians 10)
   set_tests_properties(bench.world_bench_reports PROPERTIES
@@ -115,7 +115,7 @@ target_compile_definitions(avp_parking_process_tests PRIVATE
   AVP_PARKING_SERVER="$<TARGET_FILE:parking_server>"
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
 add_dependencies(avp_parking_process_tests parking_server)
-gtest_discover_tests(avp_parking_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds)
+gtest_discover_tests(avp_parking_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS process)
 if(TARGET parking_bench)
   add_test(NAME bench.parking_bench_reports
     COMMAND parking_bench --json --rounds 2 --domain 165 --state-dir ${CMAKE_CURRENT_BINARY_DIR}/parking-bench-state)
@@ -127,8 +127,8 @@ endif()
 add_executable(avp_car_tests car/bof_test.cpp car/bof_outputs_test.cpp car/bof_reference.cpp car/wog_test.cpp
   car/planning_test.cpp car/planning_world.cpp car/localisation_filter_test.cpp car/mission_test.cpp
   car/navigator_test.cpp car/future_sources_test.cpp car/point_buckets_test.cpp car/parking_manoeuvre_test.cpp
-  car/place_entry_test.cpp)
-target_link_libraries(avp_car_tests PRIVATE avp::car avp::sim GTest::gtest_main avp::warnings)
+  car/place_entry_test.cpp car/car_agent_test.cpp)
+target_link_libraries(avp_car_tests PRIVATE avp::car avp::parking avp::sim GTest::gtest_main avp::warnings)
 target_include_directories(avp_car_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/car)
 target_compile_definitions(avp_car_tests PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto"
   AVP_SMALL_MAP="${AVP_SOURCE_ROOT}/deploy/maps/small.textproto")
@@ -142,7 +142,7 @@ target_compile_definitions(avp_car_process_tests PRIVATE
   AVP_PARKING_SERVER="$<TARGET_FILE:parking_server>"
   AVP_WORLD="$<TARGET_FILE:avp_world>")
 add_dependencies(avp_car_process_tests car_agent parking_server avp_world)
-gtest_discover_tests(avp_car_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds)
+gtest_discover_tests(avp_car_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS process)
 # A bad option is refused with what is wrong, before any DDS is set up.
 add_test(NAME car_agent.a_corridor_out_of_range_is_refused COMMAND car_agent --id car-1 --corridor -1)
 set_tests_properties(car_agent.a_corridor_out_of_range_is_refused PROPERTIES
@@ -211,3 +211,14 @@ foreach(mode loopback netns kill-car kill-server)
   set_tests_properties(system.${mode} PROPERTIES TIMEOUT 2400 SKIP_RETURN_CODE 77 LABELS "system;dds")
   math(EXPR AVP_SYSTEM_DOMAIN "${AVP_SYSTEM_DOMAIN} + 1")
 endforeach()
+
+# ---------------------------------------------------------------- docs
+# The docs stay true to the code: every part's parameter tables against its
+# config structs and --help, and no diary (dates, commit hashes) in sources
+# or docs. Both read the sources; the first also runs the built programs.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME docs.parameter_tables_match_the_code
+  COMMAND Python3::Interpreter ${AVP_SOURCE_ROOT}/tools/docs/check_parameter_tables.py
+    --source-root ${AVP_SOURCE_ROOT} --build-dir ${CMAKE_BINARY_DIR})
+add_test(NAME docs.no_dates_or_commit_hashes
+  COMMAND Python3::Interpreter ${AVP_SOURCE_ROOT}/tools/docs/check_no_diary.py --source-root ${AVP_SOURCE_ROOT})

@@ -270,7 +270,7 @@ TEST(FutureSources, ADrivingCarThatStoodStillFiveSecondsInAPillarsMarginGetsTheO
   const Pose2 self(20.0, 9.9, 0.0);
   const double overlap = -future.fieldClearance(self);
   ASSERT_GT(overlap, 0.0);
-  ASSERT_LE(overlap, kFieldSlackMaxM);
+  ASSERT_LE(overlap, FieldSlackConfig{}.max_overlap_m);
   EXPECT_EQ(updateFieldSlack(future, self, false, 4.9), 0.0) << "not yet";
   EXPECT_NEAR(updateFieldSlack(future, self, false, 5.0), overlap + 0.01, 1e-12);
   EXPECT_FALSE(future.collidesStatic(self));
@@ -281,10 +281,10 @@ TEST(FutureSources, ADrivingCarThatStoodStillFiveSecondsInAPillarsMarginGetsTheO
   ASSERT_LT(left, overlap);
   EXPECT_NEAR(updateFieldSlack(future, out, false, 0.0), left + 0.01, 1e-12) << "moving out";
   EXPECT_TRUE(future.collidesStatic(self)) << "back where it stood: less room than it had";
-  // Deeper than kFieldSlackMaxM: none, however long it stands.
+  // Deeper than FieldSlackConfig{}.max_overlap_m: none, however long it stands.
   future.setFieldSlack(0.0);
-  const Pose2 deep(20.0, 9.9 + kFieldSlackMaxM, 0.0);
-  ASSERT_GT(-future.fieldClearance(deep), kFieldSlackMaxM);
+  const Pose2 deep(20.0, 9.9 + FieldSlackConfig{}.max_overlap_m, 0.0);
+  ASSERT_GT(-future.fieldClearance(deep), FieldSlackConfig{}.max_overlap_m);
   EXPECT_EQ(updateFieldSlack(future, deep, false, 60.0), 0.0);
 }
 
@@ -293,7 +293,8 @@ TEST(FutureSources, ADrivingCarThatStoodStillFiveSecondsInAPillarsMarginGetsTheO
 // 1 cm/s never stands still 5 s, and one rocking on its brakes by a few
 // millimetres does.
 TEST(FutureSources, ACarCreepingACentimetreASecondNeverStandsStill) {
-  Standstill standing, rocking, creeping;
+  const double within = FieldSlackConfig{}.still_within_m;
+  Standstill standing(within), rocking(within), creeping(within);
   for (int k = 0; k <= 100; ++k) {
     const double t = 0.1 * k;
     standing.observe(3.0, t);

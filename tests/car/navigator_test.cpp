@@ -464,13 +464,13 @@ TEST(Navigator, DrivesOnFromAPillarsMarginItStoppedIn) {
     Loop loop(VehicleState{start.x(), start.y(), start.heading(), 0.0, 0.0});
     const double overlap = -loop.future->fieldClearance(start);
     ASSERT_GT(overlap, 0.0);
-    ASSERT_LT(overlap, kFieldSlackMaxM);
+    ASSERT_LT(overlap, FieldSlackConfig{}.max_overlap_m);
     std::vector<Pose2> itinerary;
     for (double s = 0.0; s <= 4.0; s += 0.5) itinerary.push_back(start * Pose2(s, 0.0, 0.0));
     PlanGoal goal;
     goal.pose = itinerary.back();
     loop.navigator->toPose(itinerary, goal);
-    Standstill still;
+    Standstill still(FieldSlackConfig{}.still_within_m);
     double odometer = 0.0, deepest = overlap;
     loop.watch = [&](const sim::SimCar& c) {
       const double now = toSeconds(loop.world.now());

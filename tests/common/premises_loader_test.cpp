@@ -76,16 +76,16 @@ TEST(SmallMap, LoadsWithDefaultsApplied) {
   EXPECT_EQ(premises->lane_graph.edges().size(), 11u);
 }
 
-TEST(ReadmeExample, IsAValidMap) {
-  // README.md's "small complete example" must stay a map that loads.
-  const std::string readme = readFile(AVP_README);
-  const auto intro = readme.find("A small complete example");
+TEST(MapFormatDoc, ExampleIsAValidMap) {
+  // docs/map-format.md's "small complete example" must stay a map that loads.
+  const std::string doc = readFile(AVP_MAP_FORMAT_DOC);
+  const auto intro = doc.find("A small complete example");
   ASSERT_NE(intro, std::string::npos);
-  const auto begin = readme.find("```\n", intro);
+  const auto begin = doc.find("```\n", intro);
   ASSERT_NE(begin, std::string::npos);
-  const auto end = readme.find("```", begin + 4);
+  const auto end = doc.find("```", begin + 4);
   ASSERT_NE(end, std::string::npos);
-  const auto premises = loadPremisesText(readme.substr(begin + 4, end - begin - 4), "README.md example");
+  const auto premises = loadPremisesText(doc.substr(begin + 4, end - begin - 4), "docs/map-format.md example");
   ASSERT_TRUE(premises.has_value()) << premises.error().format();
   EXPECT_EQ(premises->places.size(), 4u);
 }

@@ -56,18 +56,18 @@ TEST(Qos, CommandIsTransientLocalWithoutDeadline) {
   EXPECT_GE(readerQos(topics::kPlaces.qos).resource_limits().max_instances, 4096);
 }
 
-TEST(Topics, ReadmeListsEveryTopicWithItsQos) {
-  std::ifstream in(AVP_README);
+TEST(Topics, ProtocolDocListsEveryTopicWithItsQos) {
+  std::ifstream in(AVP_PROTOCOL_DOC);
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string readme = ss.str();
   for (const TopicSpec& t : topics::kAll) {
     const auto row = readme.find(fmt::format("| `{}` |", t.name));
-    ASSERT_NE(row, std::string::npos) << t.name << " is missing from README's Protocol table";
+    ASSERT_NE(row, std::string::npos) << t.name << " is missing from docs/protocol.md's topic table";
     const std::string line = readme.substr(row, readme.find('\n', row) - row);
     const std::string qos = fmt::format(
         "{}, {}", t.qos.durability == Durability::kTransientLocal ? "TRANSIENT_LOCAL" : "VOLATILE", t.qos.depth);
-    EXPECT_NE(line.find(qos), std::string::npos) << t.name << ": README says " << line << ", the code " << qos;
+    EXPECT_NE(line.find(qos), std::string::npos) << t.name << ": docs/protocol.md says " << line << ", the code " << qos;
   }
 }
 

@@ -428,8 +428,8 @@ TEST(World, ScriptedActorsFollowTheirPathsAndCanBeQueriedAhead) {
   EXPECT_NEAR(it->velocity.y(), 1.5, 1e-9);
 }
 
-TEST(Scenario, ReadmeExampleLoads) {
-  std::ifstream in(AVP_README);
+TEST(Scenario, SimulatorReadmeExampleLoads) {
+  std::ifstream in(AVP_SIMULATOR_README);
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string readme = ss.str();
@@ -438,7 +438,7 @@ TEST(Scenario, ReadmeExampleLoads) {
   const auto begin = readme.find("```\n", intro);
   const auto end = readme.find("```", begin + 4);
   ASSERT_NE(end, std::string::npos);
-  const auto scenario = loadScenarioText(readme.substr(begin + 4, end - begin - 4), "README.md", defaultMap());
+  const auto scenario = loadScenarioText(readme.substr(begin + 4, end - begin - 4), "simulator/README.md", defaultMap());
   ASSERT_TRUE(scenario.has_value()) << scenario.error();
   EXPECT_EQ(scenario->actors.size(), 2u);
   EXPECT_EQ(scenario->parked_places, std::vector<std::string>{"A03"});

@@ -180,7 +180,7 @@ void CarAgent::updateModelOfTheFuture(double t) {
   standstill_.observe(odometer_m_, t);
   updateFieldSlack(*future_, localisation_.pose(),
                    phase == NavPhase::kArrived || (phase == NavPhase::kLeaving && std::abs(speed_) < config_.moving_speed),
-                   standstill_.stoodFor(t));
+                   standstill_.stoodFor(t), config_.field_slack);
 }
 
 std::optional<VehicleCommand> CarAgent::drive(TimeNs now, double t, std::uint64_t tick, CarAgentOutputs& out) {

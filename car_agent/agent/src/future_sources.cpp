@@ -5,10 +5,6 @@
 #include <fmt/format.h>
 
 namespace avp::car {
-namespace {
-constexpr double kSlackGrowsWithin = 0.05;  // m
-}  // namespace
-
 std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, const std::string& self_id,
                               const VehicleParams& params, const Pose2& self, double t,
                               const std::map<std::string, CarStatus>& other_cars, const MovingObjects& tracked,
@@ -26,7 +22,7 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     if (std::abs(s.state.state.speed) > c.standing_speed_mps) cars.push_back(params.footprint(s.state.state.pose()));
     PredictedObstacle p;
     p.id = id;
-    p.body = carCover(params, 0.1);
+    p.body = carCover(params, c.other_car_cover_margin_m);
     p.since = t;
     p.spread = s.mission == MissionState::kManoeuvring ? c.manoeuvring_car_spread_m : c.other_car_spread_m;
     p.spread_rate = c.other_car_spread_rate;
@@ -45,9 +41,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     // A track that was a person a moment ago still is, whatever its vote or
     // name says now: a person beside a car takes in the car's detections,
     // and a person's track dropped as a car (ours, another's, or a standing
-    // one left to the WOG) went out of the model of the future at arm's
-    // length (kill-car run, 2026-12-19: a walker's track gone from the
-    // model for a cycle, an unstick reversed into the walker at 0.34 m/s).
+    // one left to the WOG) would leave the model of the future at arm's
+    // length, where a remedy may reverse into them.
     const bool was_person = memory != nullptr && memory->wasPerson(id, t);
     const bool voted_car = o.object_class == ObjectClass::kCar || o.object_class == ObjectClass::kAvpCar;
     const bool car = !was_person && voted_car;
@@ -62,7 +57,8 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
     if (car && o.velocity.norm() < c.standing_car_speed) continue;
     PredictedObstacle p;
     p.id = id;
-    p.body = car ? DiscCover::ofBox(params.length, params.width, 0.0, 0.9, 0.0) : DiscCover::ofDisc(0.35);
+    p.body = car ? DiscCover::ofBox(params.length, params.width, 0.0, c.tracked_car_end_inset_m, 0.0)
+                 : DiscCover::ofDisc(c.tracked_person_radius_m);
     p.since = toSeconds(tracked.stamp);
     p.spread = std::sqrt(std::max(0.0, o.covariance.topLeftCorner<2, 2>().trace()));
     p.spread_rate = c.track_spread_rate;
@@ -71,7 +67,9 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
       const double at = toSeconds(s.stamp);
       if (at > p.path.back().t + 1e-6) p.path.push_back({at, Pose2(s.position.x(), s.position.y(), o.pose.heading())});
     }
-    if (o.velocity.norm() > 0.3) movers.emplace_back(o.pose.translation(), car ? 2.8 : 0.8);
+    if (o.velocity.norm() > c.tracked_mover_speed) {
+      movers.emplace_back(o.pose.translation(), car ? c.tracked_car_reach_m : c.tracked_person_reach_m);
+    }
     if (!car) {  // a person, or what the car park cannot tell (near a car, a person's track may be voted so)
       people.push_back({p.id, o.pose.translation(), !voted_car, p.spread});
     } else {
@@ -82,7 +80,7 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   }
   const auto told_of = [&](const Vec2& q) {
     for (const OrientedBox& b : cars) {
-      if (b.shrunk(-0.5).contains(q)) return true;
+      if (b.shrunk(-c.other_car_body_margin_m).contains(q)) return true;
     }
     for (const auto& [at, r] : movers) {
       if ((q - at).norm() < r) return true;
@@ -117,32 +115,29 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   // itself be free. The slack grows only where the car has not moved 5 cm
   // since it was set (the model changed under it), never as it drives:
   // else the estimate's jitter would ratchet it in.
-  // (No room for the speed margin on top: with 4 cm of it, less than the
-  // 5 cm below, a car crept 1-2 cm/s deeper and deeper, the slack set
-  // again each time it stood, 0.16 to 0.56 m in a minute, into A02's car.)
+  // (No room for the speed margin on top: with a margin below the 5 cm, a
+  // car can creep deeper and deeper, the slack set again each time it
+  // stands, into what it stands beside.)
   const double overlap = -future.pointClearance(self);
   const double wanted = overlap > 0.0 ? overlap + 1e-6 : 0.0;
   const double before = future.staticSlack();
-  const bool moved_since = (self.translation() - future.staticSlackPose().translation()).norm() > kSlackGrowsWithin;
+  const bool moved_since =
+      (self.translation() - future.staticSlackPose().translation()).norm() > c.slack_grows_within_m;
   if (wanted <= before || before == 0.0 || !moved_since) future.setStaticSlack(wanted, self);
   return n;
 }
 
 void Standstill::observe(double odometer_m, double now) {
-  if (since_ && std::abs(odometer_m - at_) <= 0.02) return;
+  if (since_ && std::abs(odometer_m - at_) <= within_m_) return;
   at_ = odometer_m;
   since_ = now;
 }
 
-double updateFieldSlack(FutureModel& future, const Pose2& self, bool in_place, double stood_still_s) {
-  // 1 cm more than the overlap: the way out is checked with the speed's
-  // margin (0.08 m per m/s), 0.008 m at its least speed, which the first
-  // centimetres out would not make up.
+double updateFieldSlack(FutureModel& future, const Pose2& self, bool in_place, double stood_still_s,
+                        const FieldSlackConfig& c) {
   const double overlap = -future.fieldClearance(self);
-  const double wanted = overlap > 0.0 ? overlap + 0.01 : 0.0;
-  // Deeper than kFieldSlackMaxM, a driving car's estimate is off, or it
-  // touches: it had better stand.
-  const bool stuck = stood_still_s >= kFieldSlackAfterS && overlap <= kFieldSlackMaxM;
+  const double wanted = overlap > 0.0 ? overlap + c.extra_m : 0.0;
+  const bool stuck = stood_still_s >= c.after_s && overlap <= c.max_overlap_m;
   if (in_place || stuck || wanted < future.fieldSlack()) future.setFieldSlack(wanted);
   return future.fieldSlack();
 }

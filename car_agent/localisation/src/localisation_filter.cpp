@@ -76,8 +76,9 @@ bool LocalisationFilter::update(const PoseFix& fix, bool apply, double* d2, bool
     if (worst > 2.0 * cap) P *= 2.0 * cap / worst;
   }
   // The measured point depends on the heading: its Jacobian says so. (Moved
-  // to the state with our own heading instead, a fix's error went into the
-  // heading and back: a car at rest turned 1 rad on unbiased fixes.)
+  // to the state with our own heading instead, a fix's error goes into the
+  // heading and back, and a car at rest turns on unbiased fixes.) Pinned by
+  // LocalisationFilter.AtRestOnNoisyFixesOfItsMiddleTheHeadingHolds.
   const double a = fix.lever_m, c = std::cos(x_(2)), s = std::sin(x_(2));
   Eigen::Vector3d y(fix.pose.x() - (x_(0) + a * c), fix.pose.y() - (x_(1) + a * s),
                     normalizeAngle(fix.pose.heading() - x_(2)));

@@ -30,7 +30,8 @@ void CarPerception::onScan(const LaserObservation& scan, double t, const std::ve
     }
     wog_.update(standing);
   }
-  // The BOF's window follows the car (whole cells: DESIGN.md section 5.1).
+  // The BOF's window follows the car (whole cells: docs/design.md, Bayesian
+  // Occupancy Filter).
   const BofConfig& b = config_.bof;
   const Vec2 half(0.5 * b.cells_x * b.resolution, 0.5 * b.cells_y * b.resolution);
   const Vec2 origin = ((scan.sensor.translation() - half) / b.resolution).array().floor().matrix() * b.resolution;

@@ -31,7 +31,7 @@ void ProgressWatch::restart(double now) {
 }
 
 Navigator::Navigator(const VehicleModel& model, const FutureModel& future, PmpConfig pmp, NavigatorConfig config)
-    : model_(model), future_(future), config_(config), driver_(std::make_unique<PmpDriver>(model, future, pmp, config.tracker)) {}
+    : model_(model), future_(future), config_(config), driver_(std::make_unique<PmpDriver>(model, future, pmp, config.tracker, config.path_following)) {}
 
 ClearanceAt Navigator::standingClearance() const {
   // The manoeuvres' geometry against what stands, with the slack where the
@@ -108,7 +108,8 @@ bool Navigator::planExit() {
     // 0, within its own margins, planPlaceExit still takes only ways with
     // room > 0: such a car finds none; notes of 2026-12-18.)
     const ClearanceAt clearance = standingClearance();
-    const double min_room = std::min(config_.manoeuvre_min_room, clearance(leaving_->parked) - 0.01);
+    const double min_room =
+        std::min(config_.manoeuvre_min_room, clearance(leaving_->parked) - config_.exit_room_slack_m);
     exit_ = planPlaceExit(leaving_->place, leaving_->parked, itinerary_.front().heading(), model_.params(), clearance,
                           min_room);
   }
@@ -130,150 +131,154 @@ void Navigator::cycle(const VehicleState& ego, double now) {
     driver_->cycle(ego, now, final_);  // stands, and keeps checking what it stands in
     return;
   }
-  if (phase_ == NavPhase::kLeaving) {
-    bool again = false;
-    if (exit_committed_ && !driver_->followingPath() && !nearlyOut(ego)) {
-      // Cut short (an emergency stop, an off-track restart, a stop order):
-      // planned again from where the car stands. Left to the planner half
-      // way out of A01, facing south-west, a car drove off into the open
-      // floor beyond the row's end; the one Reeds-Shepp path from there to
-      // the first way out's end met what stood by it for 30 s.
-      leaving_->parked = ego.pose();
-      exit_committed_ = false;
-      again = true;
-    }
-    if (!exit_committed_) {
-      // The way out with the most room from where the car stands, planned
-      // every cycle until one is free to drive; the planner after
-      // `crowd_patience_s` without. (Where none kept the room, a car across
-      // the aisle still on its way into its place, the planner at once
-      // backed a car out of A01 and on, in reverse, 10 m up the west aisle.)
-      if (planExit()) {
-        // Slower where the way out has less room than the speed's margin
-        // (0.08 m per m/s): at 0.5 m/s a car 0.02 m from its neighbour's
-        // side was refused every path out after a few centimetres.
-        double speed = config_.manoeuvre_speed;
-        if (future_.speedMargin() > 0.0) {
-          speed = std::clamp(0.9 * exit_->room / future_.speedMargin(), 0.1, config_.manoeuvre_speed);
-        }
-        exit_committed_ = driver_->commitPath(exit_->manoeuvre.path, speed, ego, now, true);
-        if (again || leaving_->since >= 0.0) last_remedy_ = Remedy{now, "the way out, again", driver_->lastPathCheck()};
+  if (phase_ == NavPhase::kLeaving && !leave(ego, now)) return;
+  driveOn(ego, now);
+}
+
+bool Navigator::leave(const VehicleState& ego, double now) {
+  bool again = false;
+  if (exit_committed_ && !driver_->followingPath() && !nearlyOut(ego)) {
+    // Cut short (an emergency stop, an off-track restart, a stop order):
+    // planned again from where the car stands, not left to the planner,
+    // which takes a car half out of its place anywhere but along the aisle.
+    leaving_->parked = ego.pose();
+    exit_committed_ = false;
+    again = true;
+  }
+  if (!exit_committed_) {
+    // The way out with the most room from where the car stands, planned
+    // every cycle until one is free to drive; the planner after
+    // `crowd_patience_s` without.
+    if (planExit()) {
+      // Slower where the way out has less room than the speed's margin: a
+      // car parked close beside its neighbour is refused every path out at
+      // the manoeuvre speed.
+      double speed = config_.manoeuvre_speed;
+      if (future_.speedMargin() > 0.0) {
+        speed = std::clamp(config_.exit_room_share * exit_->room / future_.speedMargin(), config_.exit_min_speed,
+                           config_.manoeuvre_speed);
       }
-      if (exit_committed_) {
-        leaving_->since = -1.0;
-      } else {
-        if (leaving_->since < 0.0) leaving_->since = now;
-        if (now - leaving_->since < config_.crowd_patience_s) return;
-        phase_ = NavPhase::kDriving;
-      }
+      exit_committed_ = driver_->commitPath(exit_->manoeuvre.path, speed, ego, now, true);
+      if (again || leaving_->since >= 0.0) last_remedy_ = Remedy{now, "the way out, again", driver_->lastPathCheck()};
     }
-    if (phase_ == NavPhase::kLeaving) {
-      driver_->cycle(ego, now, exit_->final_goal);
-      if (driver_->followingPath() || !nearlyOut(ego)) return;
+    if (exit_committed_) {
+      leaving_->since = -1.0;
+    } else {
+      if (leaving_->since < 0.0) leaving_->since = now;
+      if (now - leaving_->since < config_.crowd_patience_s) return false;
       phase_ = NavPhase::kDriving;
+      return true;
     }
   }
+  driver_->cycle(ego, now, exit_->final_goal);
+  if (driver_->followingPath() || !nearlyOut(ego)) return false;
+  phase_ = NavPhase::kDriving;
+  return true;
+}
+
+void Navigator::driveOn(const VehicleState& ego, double now) {
   if (entry_ && !entry_refreshed_ && !driver_->followingPath() &&
       (ego.pose().translation() - final_.pose.translation()).norm() < config_.refresh_within_m) {
     refreshEntry(ego);
   }
   const PlanGoal goal = follower_->localGoal(ego, now);
-  // The recoveries below are not for a car that waits for someone: backing
-  // out or turning among people is no remedy.
+  // The recoveries are not for a car that waits for someone: backing out or
+  // turning among people is no remedy.
   const bool alone = future_.movingClearance(ego.pose(), now) > config_.retry_clear_m;
-  if (entry_ && !driver_->followingPath()) {
-    // Near the place (on the manoeuvre's part of the itinerary, or close)
-    // but no nearer it for a while (the car missed the manoeuvre's start,
-    // and the planner cannot correct it forward): back out to the start
-    // along a Reeds-Shepp path, and try again from there.
-    const double d = (ego.pose().translation() - final_.pose.translation()).norm();
-    to_place_.observe(d, now, 0.1);
-    const bool near_place = follower_->inPrecisePart() || d < config_.retry_within_m;
-    const double stalled = to_place_.stalledFor(now);
-    if (near_place && stalled > config_.retry_after_s && (alone || stalled > config_.crowd_patience_s)) {
-      if (squareUp(ego, now) || shunt(ego, now)) {
-        ++retries_;
-        phase_ = NavPhase::kManoeuvring;
-      } else if (tryRemedy("back to the manoeuvre's start",
-                           reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, 0.25).path, ego,
-                           now)) {
-        ++retries_;
-        retrying_ = true;
-        phase_ = NavPhase::kDriving;
-      } else {
-        // No way back to the start (it may lie ahead, out of reach): the
-        // manoeuvre from here, cusps and all.
-        const auto direct = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25);
-        if (tryRemedy("the manoeuvre from here", direct.path, ego, now)) {
-          ++retries_;
-          phase_ = NavPhase::kManoeuvring;
-        }
-      }
-      to_place_.restart(now);
-    }
-  }
-  if (!driver_->followingPath() && !(entry_ && follower_->inPrecisePart())) {
-    // Along the itinerary, no progress for a while with nobody about (the
-    // car faces the wrong way, or is wedged): a Reeds-Shepp path, cusps and
-    // all, to the local goal on the itinerary's heading (a three-point turn).
-    along_.observe(follower_->remaining(), now, 0.2);
-    const double stalled = along_.stalledFor(now);
-    if (stalled > config_.unstick_after_s && (alone || stalled > config_.crowd_patience_s)) {
-      const auto turn = reedsShepp(ego.pose(), goal.pose, 1.02 * model_.params().minTurningRadius(), 0.25);
-      if (tryRemedy("unstick", turn.path, ego, now)) ++unsticks_;
-      along_.restart(now);
-    }
-  }
-  if (entry_) {
-    // Near the start of the manoeuvre, its geometric path from where the car
-    // is gets committed as soon as the model of the future finds it free.
-    const ParkingManoeuvre& m = entry_->manoeuvre;
-    // After backing out (the car stands near the start, rarely on its
-    // heading), from wherever it stands.
-    const auto close_to = [&](const Pose2& p, double within_m, double within_rad) {
-      return (ego.pose().translation() - p.translation()).norm() < within_m &&
-             std::abs(normalizeAngle(ego.heading - p.heading())) < within_rad;
-    };
-    // Or anywhere along the manoeuvre's own path, nearly on its heading: the
-    // planner, steering toward local goals, took the car past the start;
-    // the rest of the way is driven as a path too, which the planner's
-    // goal tolerance would not be.
-    const bool on_manoeuvre_path =
-        follower_->inPrecisePart() &&
-        close_to(m.path[nearestPose(m.path, ego.pose().translation())], config_.join_within_m,
-                 config_.join_within_rad);
-    // Or near the start but off its line or heading (the planner's goal
-    // tolerance, a detour round someone): forward from here on a Dubins
-    // path. (Stood there, sideways by 0.6 m, a car waited for a join that
-    // only a Reeds-Shepp path with a cusp would make, for 30 s.)
-    const bool near_start = close_to(m.start, config_.join_start_within_m, config_.join_start_within_rad);
-    const bool near_manoeuvre = !driver_->followingPath() &&
-                                (retrying_ || close_to(m.start, 0.8, 0.15) || on_manoeuvre_path || near_start) &&
-                                (ego.pose().translation() - final_.pose.translation()).norm() > final_.tolerance_m;
-    if (near_manoeuvre) {
-      // Either join only where it keeps the manoeuvres' room from what
-      // stands: 2.7 m beside the start, a Dubins join into A01 turned so
-      // much tighter than the manoeuvre that it ended against A02's car (seed 7).
-      const auto join = [&](const ParkingManoeuvre& path, bool reverse_allowed) {
-        return path.length < 1.6 * m.length && roomyFor(path.path) == path.path.size() &&
-               driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, reverse_allowed);
-      };
-      // (In reverse where needed only after backing out, the cusp then in
-      // the aisle, or into a place entered tail first.)
-      bool committed = join(reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, 0.25),
-                            retrying_ || entry_->reverse_in);
-      if (!committed && !retrying_ && near_start && !entry_->reverse_in) {
-        committed = join(dubins(ego.pose(), final_.pose, entry_->turning_radius, 0.25), false);
-      }
-      if (committed) phase_ = NavPhase::kManoeuvring;
-      retrying_ = false;
-    }
-  }
+  if (entry_ && !driver_->followingPath()) retryEntry(ego, now, alone);
+  if (!driver_->followingPath() && !(entry_ && follower_->inPrecisePart())) unstick(ego, now, goal, alone);
+  if (entry_) joinManoeuvre(ego, now);
   if (entry_ && follower_->inPrecisePart() && !retrying_) phase_ = NavPhase::kManoeuvring;
   driver_->cycle(ego, now, goal);
   if (std::abs(ego.speed) < config_.arrived_speed && (goalSatisfied(final_, ego.pose()) || withinTheLines(ego))) {
     phase_ = NavPhase::kArrived;
   }
+}
+
+void Navigator::retryEntry(const VehicleState& ego, double now, bool alone) {
+  // Near the place (on the manoeuvre's part of the itinerary, or close) but
+  // no nearer it for a while (the car missed the manoeuvre's start, and the
+  // planner cannot correct it forward): square up, shunt, or back out to
+  // the start along a Reeds-Shepp path and try again from there.
+  const double d = (ego.pose().translation() - final_.pose.translation()).norm();
+  to_place_.observe(d, now, config_.retry_min_gain_m);
+  const bool near_place = follower_->inPrecisePart() || d < config_.retry_within_m;
+  const double stalled = to_place_.stalledFor(now);
+  if (!near_place || stalled <= config_.retry_after_s || (!alone && stalled <= config_.crowd_patience_s)) return;
+  if (squareUp(ego, now) || shunt(ego, now)) {
+    ++retries_;
+    phase_ = NavPhase::kManoeuvring;
+  } else if (tryRemedy("back to the manoeuvre's start",
+                       reedsShepp(ego.pose(), entry_->manoeuvre.start, entry_->turning_radius, config_.path_step_m).path,
+                       ego, now)) {
+    ++retries_;
+    retrying_ = true;
+    phase_ = NavPhase::kDriving;
+  } else {
+    // No way back to the start (it may lie ahead, out of reach): the
+    // manoeuvre from here, cusps and all.
+    const auto direct = reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, config_.path_step_m);
+    if (tryRemedy("the manoeuvre from here", direct.path, ego, now)) {
+      ++retries_;
+      phase_ = NavPhase::kManoeuvring;
+    }
+  }
+  to_place_.restart(now);
+}
+
+void Navigator::unstick(const VehicleState& ego, double now, const PlanGoal& goal, bool alone) {
+  // Along the itinerary, no progress for a while with nobody about (the car
+  // faces the wrong way, or is wedged): a Reeds-Shepp path, cusps and all,
+  // to the local goal on the itinerary's heading (a three-point turn).
+  along_.observe(follower_->remaining(), now, config_.unstick_min_gain_m);
+  const double stalled = along_.stalledFor(now);
+  if (stalled <= config_.unstick_after_s || (!alone && stalled <= config_.crowd_patience_s)) return;
+  const double radius = config_.unstick_radius_factor * model_.params().minTurningRadius();
+  if (tryRemedy("unstick", reedsShepp(ego.pose(), goal.pose, radius, config_.path_step_m).path, ego, now)) ++unsticks_;
+  along_.restart(now);
+}
+
+void Navigator::joinManoeuvre(const VehicleState& ego, double now) {
+  // Near the start of the manoeuvre, its geometric path from where the car
+  // is gets committed as soon as the model of the future finds it free.
+  const ParkingManoeuvre& m = entry_->manoeuvre;
+  const auto close_to = [&](const Pose2& p, double within_m, double within_rad) {
+    return (ego.pose().translation() - p.translation()).norm() < within_m &&
+           std::abs(normalizeAngle(ego.heading - p.heading())) < within_rad;
+  };
+  // Or anywhere along the manoeuvre's own path, nearly on its heading: the
+  // planner, steering toward local goals, took the car past the start; the
+  // rest of the way is driven as a path too, which the planner's goal
+  // tolerance would not be.
+  const bool on_manoeuvre_path =
+      follower_->inPrecisePart() &&
+      close_to(m.path[nearestPose(m.path, ego.pose().translation())], config_.join_within_m, config_.join_within_rad);
+  // Or near the start but off its line or heading (the planner's goal
+  // tolerance, a detour round someone): forward from here on a Dubins path,
+  // where only a Reeds-Shepp path with a cusp would join.
+  const bool near_start = close_to(m.start, config_.join_start_within_m, config_.join_start_within_rad);
+  // After backing out (retrying_) the car stands near the start, rarely on
+  // its heading: from wherever it stands.
+  const bool at_start = close_to(m.start, config_.at_start_m, config_.at_start_rad);
+  const bool near_manoeuvre = !driver_->followingPath() && (retrying_ || at_start || on_manoeuvre_path || near_start) &&
+                              (ego.pose().translation() - final_.pose.translation()).norm() > final_.tolerance_m;
+  if (!near_manoeuvre) return;
+  // Either join only where it keeps the manoeuvres' room from what stands,
+  // and is not much longer than the manoeuvre: a join from beside the start
+  // turns tighter than the manoeuvre and ends against the neighbour's car.
+  const auto join = [&](const ParkingManoeuvre& path, bool reverse_allowed) {
+    return path.length < config_.join_max_length_factor * m.length && roomyFor(path.path) == path.path.size() &&
+           driver_->commitPath(path.path, config_.manoeuvre_speed, ego, now, reverse_allowed);
+  };
+  // (In reverse where needed only after backing out, the cusp then in the
+  // aisle, or into a place entered tail first.)
+  bool committed = join(reedsShepp(ego.pose(), final_.pose, entry_->turning_radius, config_.path_step_m),
+                        retrying_ || entry_->reverse_in);
+  if (!committed && !retrying_ && near_start && !entry_->reverse_in) {
+    committed = join(dubins(ego.pose(), final_.pose, entry_->turning_radius, config_.path_step_m), false);
+  }
+  if (committed) phase_ = NavPhase::kManoeuvring;
+  retrying_ = false;
 }
 
 bool Navigator::squareUp(const VehicleState& ego, double now) {
@@ -291,8 +296,8 @@ bool Navigator::squareUp(const VehicleState& ego, double now) {
   const double outward = entry_->reverse_in ? 1.0 : -1.0;
   for (double out : config_.square_up_back_m) {
     const Pose2 on_line = final_.pose * Pose2(outward * out, 0.0, 0.0);
-    auto path = reedsShepp(ego.pose(), on_line, entry_->turning_radius, 0.25).path;
-    const auto in = reedsShepp(on_line, final_.pose, entry_->turning_radius, 0.25).path;
+    auto path = reedsShepp(ego.pose(), on_line, entry_->turning_radius, config_.path_step_m).path;
+    const auto in = reedsShepp(on_line, final_.pose, entry_->turning_radius, config_.path_step_m).path;
     path.insert(path.end(), in.begin() + 1, in.end());
     if (tryRemedy("square up", path, ego, now)) return true;
   }
@@ -323,19 +328,19 @@ bool Navigator::shunt(const VehicleState& ego, double now) {
   // Wider than the least turn: the steering's lag needs room to catch up.
   // (Dubins paths go forward only: no shunt into a place entered tail first.)
   if (entry_->reverse_in) return false;
-  const double radius = 1.2 * model_.params().minTurningRadius();
+  const double radius = config_.shunt_radius_factor * model_.params().minTurningRadius();
   for (const double back : config_.shunt_back_m) {
     for (const double curvature : {0.0, 1.0 / radius, -1.0 / radius}) {
       std::vector<Pose2> path{ego.pose()};
-      for (double d = 0.25; d < back + 1e-9; d += 0.25) {
+      for (double d = config_.path_step_m; d < back + 1e-9; d += config_.path_step_m) {
         // Along the arc of `curvature` in reverse, in the car's frame.
         const double a = -d * curvature;
         const Pose2 step = std::abs(curvature) < 1e-9 ? Pose2(-d, 0.0, 0.0)
                                                        : Pose2(std::sin(a) / curvature, (1.0 - std::cos(a)) / curvature, a);
         path.push_back(ego.pose() * step);
       }
-      const auto in = dubins(path.back(), final_.pose, radius, 0.25);
-      if (in.length > 1.6 * entry_->manoeuvre.length) continue;
+      const auto in = dubins(path.back(), final_.pose, radius, config_.path_step_m);
+      if (in.length > config_.join_max_length_factor * entry_->manoeuvre.length) continue;
       path.insert(path.end(), in.path.begin() + 1, in.path.end());
       if (tryRemedy("shunt", path, ego, now)) return true;
     }
@@ -366,8 +371,9 @@ bool Navigator::nearlyOut(const VehicleState& ego) const {
   // Twice the way out's tolerances: what is left the planner does (a path
   // of a few centimetres is no path to commit).
   const PlanGoal& out = exit_->final_goal;
-  return (ego.pose().translation() - out.pose.translation()).norm() <= 2.0 * out.tolerance_m &&
-         std::abs(normalizeAngle(ego.heading - out.pose.heading())) <= 2.0 * out.tolerance_rad;
+  const double f = config_.nearly_out_factor;
+  return (ego.pose().translation() - out.pose.translation()).norm() <= f * out.tolerance_m &&
+         std::abs(normalizeAngle(ego.heading - out.pose.heading())) <= f * out.tolerance_rad;
 }
 
 bool Navigator::withinTheLines(const VehicleState& ego) const {

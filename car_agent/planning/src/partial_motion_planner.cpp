@@ -99,8 +99,8 @@ class CarPropagator : public oc::StatePropagator {
 
 // The speed one plan allows (m/s, either way), read by whichever sampler
 // OMPL holds: its RRT drops the sampler at clear() and allocates another in
-// solve(), so a limit set on the sampler itself before a solve was lost (it
-// went to one already freed).
+// solve(), so a limit set on the sampler itself before a solve would be
+// lost (it would go to one already freed).
 struct SamplerLimits {
   double speed = 2.0;
   const Polyline* corridor = nullptr;  // the goal's, when it has one
@@ -118,9 +118,9 @@ struct SamplerStats {
   double ics_us = 0.0;
 };
 
-// The directed control sampler of DESIGN.md section 5.4: the nine constant
-// controls, sorted by how close one edge of each ends to the target, checked
-// lazily, the first valid one kept.
+// The directed control sampler (docs/design.md, Partial Motion Planning):
+// the nine constant controls, sorted by how close one edge of each ends to
+// the target, checked lazily, the first valid one kept.
 class NineControlSampler : public oc::DirectedControlSampler {
  public:
   NineControlSampler(const oc::SpaceInformation* si, const VehicleModel& model, const FutureModel& future,

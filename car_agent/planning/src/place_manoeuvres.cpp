@@ -37,11 +37,12 @@ struct Best {
 // The car's middle on the place's centre would bring its cover (0.58 m past
 // the bumper) beyond the place's far end: the middle stops 0.35 m short of
 // the centre, within the 0.4 m that counts as parked. That leaves the cover
-// 0.07 m from a wall behind the place (the A row's), which the laser's
-// points of the wall bring under the least room a manoeuvre keeps (the
-// quarter circle then parks the car, with less). Tail first, the middle
-// stops 0.5 m short of the centre (the cover 0.19 m from that wall): that
-// entry must keep the room, and at 0.35 m it would barely (0.043 m).
+// 0.07 m from a wall behind the place, which the laser's points of the wall
+// bring under the least room a manoeuvre keeps (the quarter circle then
+// parks the car, with less). Tail first, the middle stops 0.5 m short of
+// the centre (the cover 0.19 m from that wall): that entry must keep the
+// room, and at 0.35 m it would barely (0.043 m). Pinned by
+// PlaceEntry.BacksIntoAPlaceNoForwardSwingReachesWithRoom.
 PlanGoal stopIn(const Place& place, const VehicleParams& params, bool tail_first) {
   PlanGoal goal;
   const Pose2 facing = tail_first ? place.pose * Pose2(0.0, 0.0, M_PI) : place.pose;
@@ -83,10 +84,10 @@ PlaceEntry planPlaceEntry(const Place& place, double aisle_heading, const Vehicl
   // Where even that would hit, tail first: past the place, in the aisle's
   // middle to over its near side (the far side is where a place across
   // would be taken), heading on. The widest turn of equal room: in reverse
-  // the steering's lag swings the tail wide of a tight turn. (Taken
-  // whenever no forward entry kept the room, it sent the car to wait among
-  // the people walking to the doors of the cars parked past A01 in the demo:
-  // parked at 356 s where the quarter circle parked it at 186 s.)
+  // the steering's lag swings the tail wide of a tight turn. (Only after
+  // the quarter circle: tail first takes the car past the place, among the
+  // people walking to the doors of the cars parked beyond it, and it waits
+  // for them there far longer than the quarter circle takes to park.)
   const PlanGoal tail_first = stopIn(place, params, true);
   for (double out : {3.2, 2.7, 3.7, 2.2}) {
     for (double ahead : {3.0, 4.0, 5.0, 6.0}) {

@@ -9,8 +9,9 @@
 
 namespace avp::car {
 
-PmpDriver::PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config, TrajectoryTrackerConfig tracker)
-    : model_(model), future_(future), planner_(model, future, config), tracker_(model, tracker) {}
+PmpDriver::PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config,
+                     TrajectoryTrackerConfig tracker, PathFollowingConfig path)
+    : model_(model), future_(future), planner_(model, future, config), tracker_(model, tracker), path_config_(path) {}
 
 bool PmpDriver::stillFree(double from) const {
   for (std::size_t i = 0; i < committed_.size(); ++i) {
@@ -113,7 +114,7 @@ bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const V
   // steering cannot; the same circle through the target serves forward and
   // in reverse), the speed eased to `speed` and down to a stop at the end of
   // each stretch. What is checked is then what is driven.
-  const double dt = 0.05, lookahead = 1.5;
+  const PathFollowingConfig& c = path_config_;
   Trajectory out;
   VehicleState s = actual;
   double time = t;
@@ -125,10 +126,10 @@ bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const V
     const auto point = [&](std::size_t k) { return path[st.first + k].translation(); };
     const std::size_t n = arc.size();
     std::size_t seg = 0;
-    for (int step = 0; step < 4000; ++step) {
+    for (int step = 0; step < c.max_steps; ++step) {
       // The projection on the stretch, never going back.
       double best = std::numeric_limits<double>::infinity(), along = arc[seg];
-      for (std::size_t i = seg; i + 1 < n && arc[i] < along + 3.0; ++i) {
+      for (std::size_t i = seg; i + 1 < n && arc[i] < along + c.projection_window_m; ++i) {
         const Vec2 a = point(i), ab = point(i + 1) - a;
         const double u = std::clamp((s.pose().translation() - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
         const double d = (a + u * ab - s.pose().translation()).norm();
@@ -139,34 +140,32 @@ bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const V
         }
       }
       const double left = arc.back() - along;
-      if (left < 0.05 && std::abs(s.speed) < 0.05) break;
-      const double target_arc = std::min(arc.back(), along + lookahead);
+      if (left < c.end_tolerance_m && std::abs(s.speed) < c.end_tolerance_m) break;
+      const double target_arc = std::min(arc.back(), along + c.lookahead_m);
       std::size_t j = seg;
       while (j + 1 < n && arc[j + 1] < target_arc) ++j;
       const double u = j + 1 < n ? (target_arc - arc[j]) / std::max(1e-9, arc[j + 1] - arc[j]) : 1.0;
       const Vec2 target = j + 1 < n ? Vec2(point(j) + u * (point(j + 1) - point(j))) : point(n - 1);
       const Vec2 local = s.pose().inverseTransformPoint(target);
-      const double ld2 = std::max(0.25, local.squaredNorm());
+      const double ld2 = std::max(c.min_lookahead_m * c.min_lookahead_m, local.squaredNorm());
       const double steer =
           std::clamp(std::atan(2.0 * p.wheelbase * local.y() / ld2), -p.max_steering_angle, p.max_steering_angle);
-      const double gamma = std::clamp(4.0 * (steer - s.steering), -p.max_steering_rate, p.max_steering_rate);
+      const double gamma =
+          std::clamp(c.steering_gain * (steer - s.steering), -p.max_steering_rate, p.max_steering_rate);
       // Ease to `speed`, and brake so as to stop where the stretch ends.
-      const double stop_speed = std::sqrt(std::max(0.0, 2.0 * 0.5 * p.max_deceleration * left));
-      // Off from rest, the wheels are turned first, as a driver does: moving
-      // off straight into a full-lock arc, the car lagged 0.3 m outside it
-      // (at 1.02 times the least radius, for good) and the manoeuvre into
-      // A01 ended against A02's car.
-      const bool steer_first = std::abs(s.speed) < 0.02 && std::abs(steer - s.steering) > 0.05 && along < 0.3;
+      const double stop_speed = std::sqrt(std::max(0.0, 2.0 * c.deceleration_share * p.max_deceleration * left));
+      const bool steer_first = std::abs(s.speed) < c.steer_first_speed &&
+                               std::abs(steer - s.steering) > c.steer_first_gap_rad && along < c.steer_first_within_m;
       const double v_target =
           steer_first ? 0.0
                       : st.direction * std::min(st.direction > 0 ? speed : std::min(speed, p.max_reverse_speed), stop_speed);
-      const double a = std::clamp(2.0 * (v_target - s.speed), -p.max_deceleration, p.max_acceleration);
+      const double a = std::clamp(c.speed_gain * (v_target - s.speed), -p.max_deceleration, p.max_acceleration);
       const VehicleControl u_cmd{a, gamma};
       out.push_back({time, s, u_cmd});
-      s = model_.stepMidpoint(s, u_cmd, dt);
+      s = model_.stepMidpoint(s, u_cmd, c.step_s);
       // Easing, never through standstill the wrong way.
       s.speed = st.direction > 0 ? std::max(0.0, s.speed) : std::min(0.0, s.speed);
-      time += dt;
+      time += c.step_s;
     }
     s.speed = 0.0;
   }

@@ -14,11 +14,12 @@ VehicleControl TrajectoryTracker::command(const Trajectory& plan, const VehicleS
   const VehicleState ref = stateAt(plan, t, model_);
   // The control that holds from now on: a sample due within a microsecond
   // counts as now. Sample times are sums of steps (9.900000000000002 for
-  // 9.9), and at a command due on the step the one before it was taken for
-  // the whole command period: where the plan swung the steering from one
-  // bound to the other, the car then lagged 0.06 rad behind for seconds
-  // (the feedback has nothing left at the bound) and met the perimeter it
-  // was planned to pass at 0.04 m.
+  // 9.9); taken strictly, a command due on the step would get the sample
+  // before it for the whole command period, and where the plan swings the
+  // steering from one bound to the other the car would lag behind for
+  // seconds (the feedback has nothing left at the bound), off the path that
+  // was checked. Pinned by
+  // TrajectoryTracker.ASampleDueNowGivesTheControlFromNow.
   const double now = t + 1e-6;
   auto it = std::upper_bound(plan.begin(), plan.end(), now, [](double v, const TimedState& s) { return v < s.t; });
   const VehicleControl feedforward = it == plan.begin() || it == plan.end() ? VehicleControl{} : (it - 1)->control;

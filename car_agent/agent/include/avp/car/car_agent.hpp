@@ -67,6 +67,7 @@ struct CarAgentConfig {
   double trace_period_s = 2.0;  // the debug trace's period (and at every setting off)
   NavigatorConfig navigator;
   FutureSourcesConfig future_sources;
+  FieldSlackConfig field_slack;
 };
 
 // What the car agent publishes after a cycle.
@@ -163,7 +164,7 @@ class CarAgent {
   std::optional<TimeNs> last_scan_;
   std::optional<LaserObservation> scan_seen_;  // the latest scan, in the world frame
   BlindSpotMemory blind_spot_;
-  Standstill standstill_;
+  Standstill standstill_{config_.field_slack.still_within_m};
   double odometer_m_ = 0.0;  // signed: forward less backward
   double speed_ = 0.0, steering_ = 0.0;
   bool in_world_ = false;

@@ -62,7 +62,7 @@ struct SourceHealth {
   std::uint64_t rejected = 0;
 };
 
-// The localisation EKF of DESIGN.md section 5.5 over (x, y, heading):
+// The localisation EKF of docs/design.md, Localisation, over (x, y, heading):
 // odometry predicts, the car park's fixes correct. A fix measured in the
 // past (it travelled over the network) is fused where it belongs: the filter
 // keeps its recent history, rewinds to the fix's time, corrects, and replays

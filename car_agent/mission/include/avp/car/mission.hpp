@@ -20,7 +20,7 @@ enum class Drive {
   kToPickup,   // leave the place and follow the retrieval itinerary
 };
 
-// The car's side of the protocol (DESIGN.md section 4), without DDS:
+// The car's side of the protocol (docs/protocol.md), without DDS:
 // requests with ids, retried until answered; assignments (a new revision or
 // place while driving replaces the old one), refusals; the commanded state
 // (RUN, STOP with a reason, RETRIEVE) — the latest command for this car or

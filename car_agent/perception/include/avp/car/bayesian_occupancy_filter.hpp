@@ -17,8 +17,9 @@ struct BofConfig {
   int slices_y = 11;
   double velocity_resolution = 0.4; // m/s per slice
   // 1/s: rate at which objects change velocity. Walkers keep theirs for
-  // seconds; 0.3 keeps a pedestrian hidden for 1.5 s in memory (0.5 did not:
-  // see the occlusion test) while a new velocity still emerges in 10 frames.
+  // seconds; 0.3 keeps a pedestrian hidden for 1.5 s in memory (0.5 does
+  // not) while a new velocity still emerges in 10 frames. The memory is
+  // pinned by Bof.KeepsAHiddenPedestrianInMemory (at 0.2).
   double epsilon = 0.3;
   double decay_rate = 0.02;         // 1/s: occupancy drift toward the prior
   double prior_occupied = 0.1;      // P(occupied) of a cell nothing is known about (and entering the grid)
@@ -34,9 +35,9 @@ struct BofConfig {
   int threads = 1;
 };
 
-// The Bayesian Occupancy Filter of DESIGN.md section 5.1, in the joint
-// formulation: per position the probability of being occupied with each
-// velocity, P(O = occ, V = v), and of being empty, summing to one.
+// The Bayesian Occupancy Filter (docs/design.md, Bayesian Occupancy Filter),
+// in the joint formulation: per position the probability of being occupied
+// with each velocity, P(O = occ, V = v), and of being empty, summing to one.
 //
 // Layout: velocity-major — each velocity slice is a contiguous row-major
 // image of the positions, so prediction is a shift of whole images.
@@ -45,7 +46,8 @@ struct BofConfig {
 // the world frame). The grid follows the car by whole-cell scrolls.
 //
 // Speed: masses are floats (half the memory traffic of doubles; the
-// double-precision reference in the tests agrees to 1e-4). Every per-cell
+// double-precision reference agrees to 1e-4, pinned by
+// Bof.MatchesTheScalarReferenceOnRandomGridsAndScans). Every per-cell
 // correction (the decay, each sensor's likelihood) is the same factor for
 // all slices of a cell, so they are multiplied into one pending factor per
 // cell and applied to the elements in the next pass that touches them all

@@ -35,14 +35,15 @@ struct BlindSpotMemoryConfig {
   double person_memory_s = 10.0;
   // A track whose position is this doubtful (m: the root of its
   // covariance's trace) is coasting, not seen: the car park's tracker
-  // carries a walker it lost on at their last velocity, and one who
-  // stopped beside the car, hidden by it, drifted away in the track for 2 s
-  // before it was dropped 3 m off (two collisions in one CI run,
-  // 2026-12-20: the car set off into them). With the default map's cameras
-  // (10 Hz, 0.15 m) a tracked walker's spread is 0.15-0.20 m, 0.27 m after
-  // two missed frames, 0.36 m after three and 0.55 m after five: the place
-  // where they were last seen is then at most 0.3 m behind where a walker
-  // who stopped is guessed on.
+  // carries a walker it lost on at their last velocity, so one who stops
+  // beside the car, hidden by it, drifts away in the track and is dropped
+  // metres off: taken for a sighting, that guess lets the car set off
+  // into them.
+  // With the default map's cameras (10 Hz, 0.15 m) a tracked walker's
+  // spread is 0.15-0.20 m, 0.27 m after two missed frames, 0.36 m after
+  // three and 0.55 m after five: the place where they were last seen is
+  // then at most 0.3 m behind where a walker who stopped is guessed on.
+  // Pinned by BlindSpotMemory.APersonWhoseTrackCoastsAwayStaysWhereLastSeen.
   double seen_spread_m = 0.35;
 };
 
@@ -50,11 +51,12 @@ struct BlindSpotMemoryConfig {
 // cone behind its mount, hidden from the car park's sensors by the car
 // itself — is still there, and so is one whose track goes on only as a
 // coasting guess (seen_spread_m). Forgotten, a person standing at the rear
-// bumper went out of the model of the future, and the car reversed into
-// three people at once (demo seed 7, 0.34 m/s). They are kept as standing
-// obstacles where they were last seen until someone is seen there again
-// (or their own track, where they could have walked to), a laser beam
-// passes through the place, or `hold_s` has gone by.
+// bumper goes out of the model of the future, and the car reverses into
+// them. They are kept as standing obstacles where they were last seen
+// until someone is seen there again (or their own track, where they could
+// have walked to), a laser beam passes through the place, or `hold_s` has
+// gone by. Pinned by
+// BlindSpotMemory.TheModelOfTheFutureKeepsTheRememberedPersonBehindTheCar.
 class BlindSpotMemory {
  public:
   explicit BlindSpotMemory(BlindSpotMemoryConfig config = {}) : config_(config) {}

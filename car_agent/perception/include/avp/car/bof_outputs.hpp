@@ -7,10 +7,10 @@
 
 namespace avp::car {
 
-// Danger (DESIGN.md section 5.1): per cell, the probability that its mass,
-// moving at its velocity relative to the car, enters the car's footprint
-// within the horizon, summed over the velocity distribution; and the
-// earliest such entry (time to collision).
+// Danger (docs/design.md, Bayesian Occupancy Filter): per cell, the
+// probability that its mass, moving at its velocity relative to the car,
+// enters the car's footprint within the horizon, summed over the velocity
+// distribution; and the earliest such entry (time to collision).
 struct DangerMap {
   std::vector<double> probability;  // per cell, row-major like the grid
   std::vector<double> time_to_collision;  // s; infinity where none

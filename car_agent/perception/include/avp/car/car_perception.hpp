@@ -29,17 +29,19 @@ struct PerceptionConfig {
   double moving_min_confidence = 0.6;
   double moving_min_speed = 0.5;
   // A laser hit this near a person the car park tracks is not marked in
-  // the WOG (the BOF has it): a person who stood by the car and walked off
-  // left cells there that the laser, blind behind its mount, never cleared,
-  // and the car stood in collision with its own model.
+  // the WOG (the BOF has it): a person who stands by the car and walks off
+  // leaves cells there that the laser, blind behind its mount, never
+  // clears, and the car stands in collision with its own model. Pinned by
+  // FutureSources.APersonTheCarParkTracksLeavesNothingInTheWog.
   double wog_person_clearance_m = 0.6;
 };
 
-// What the car's own laser says of the world (DESIGN.md sections 5.1 and
-// 5.2): the wavelet occupancy grid holds what stands still (the planner's
-// static obstacles besides the map's), the Bayesian occupancy filter around
-// the car holds what moves (short-horizon predictions), and is also told of
-// the car park's tracked objects.
+// What the car's own laser says of the world (docs/design.md, Bayesian
+// Occupancy Filter and Wavelet Occupancy Grid): the wavelet occupancy grid
+// holds what stands still (the planner's static obstacles besides the
+// map's), the Bayesian occupancy filter around the car holds what moves
+// (short-horizon predictions), and is also told of the car park's tracked
+// objects.
 class CarPerception {
  public:
   explicit CarPerception(PerceptionConfig config = {});

@@ -9,11 +9,12 @@
 namespace avp::car {
 
 // How one scan changes a cell's log-odds L = log(p(occ) / p(emp)), shared by
-// the plain grid and the wavelet grid (DESIGN.md section 5.2). The defaults
-// are OctoMap's: a hit adds log(0.7 / 0.3), a beam through adds
-// log(0.4 / 0.6), and L stays within [log(0.12 / 0.88), log(0.97 / 0.03)],
-// so that a wall seen 500 times still gives way when it moves, and a cell
-// seen free for minutes still turns occupied after a few hits.
+// the plain grid and the wavelet grid (docs/design.md, Wavelet Occupancy
+// Grid). The defaults are OctoMap's: a hit adds log(0.7 / 0.3), a beam
+// through adds log(0.4 / 0.6), and L stays within [log(0.12 / 0.88),
+// log(0.97 / 0.03)], so that a wall seen 500 times still gives way when it
+// moves, and a cell seen free for minutes still turns occupied after a few
+// hits.
 struct LogOddsUpdate {
   double hit = 0.847;           // log-odds added by a hit
   double free = -0.405;         // log-odds added by a beam passing through

@@ -26,11 +26,12 @@ struct WogConfig {
   LogOddsUpdate update;
 };
 
-// A log-odds occupancy map held in Haar wavelet space (DESIGN.md section
-// 5.2): the world is cut into square tiles of 2^(scales-1) cells, each tile
-// holds its orthonormal 2-D Haar transform — one approximation (the tile's
-// scaling coefficient) and the detail coefficients above the threshold,
-// sparse. An unobserved tile is not stored (L = 0: unknown).
+// A log-odds occupancy map held in Haar wavelet space (docs/design.md,
+// Wavelet Occupancy Grid): the world is cut into square tiles of
+// 2^(scales-1) cells, each tile holds its orthonormal 2-D Haar transform —
+// one approximation (the tile's scaling coefficient) and the detail
+// coefficients above the threshold, sparse. An unobserved tile is not
+// stored (L = 0: unknown).
 //
 // Update: the Haar transform is linear, W(L + Obs) = W(L) + W(Obs); the
 // bound on the map is not, so a touched tile is reconstructed, each marked

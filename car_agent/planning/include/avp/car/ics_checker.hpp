@@ -11,13 +11,13 @@ struct IcsConfig {
   double step_s = 0.05;  // samples of a braking trajectory
 };
 
-// The conservative Inevitable Collision State check of DESIGN.md section
-// 5.4: a state is treated as an ICS when every braking trajectory from it —
-// decelerating at |a_min| toward standstill (forward or in reverse), with
-// steering rate 0, gamma_max or gamma_min, then standing until the horizon —
-// touches a static or moving obstacle. The set so found contains the true
-// ICS set; a state with one free braking trajectory is safe, and that
-// trajectory is its way out.
+// The conservative Inevitable Collision State check (docs/design.md,
+// Inevitable Collision States): a state is treated as an ICS when every
+// braking trajectory from it — decelerating at |a_min| toward standstill
+// (forward or in reverse), with steering rate 0, gamma_max or gamma_min,
+// then standing until the horizon — touches a static or moving obstacle.
+// The set so found contains the true ICS set; a state with one free braking
+// trajectory is safe, and that trajectory is its way out.
 class IcsChecker {
  public:
   IcsChecker(const VehicleModel& model, const FutureModel& future, IcsConfig config = {});

@@ -7,12 +7,13 @@
 
 namespace avp::car {
 
-// Picks the planner's local goal along an itinerary (DESIGN.md section 5.4):
-// the point `lookahead_m` ahead of the car's projection on the itinerary,
-// and the final goal once that is within reach. Progress along the
-// itinerary never goes back, so a loop in it is followed in order. From
-// waypoint `precise_from` on (a parking manoeuvre), the lookahead shrinks to
-// `precise_lookahead_m` and the local goals carry the path's heading.
+// Picks the planner's local goal along an itinerary (docs/design.md, PMP
+// driver and trajectory tracker): the point `lookahead_m` ahead of the
+// car's projection on the itinerary, and the final goal once that is within
+// reach. Progress along the itinerary never goes back, so a loop in it is
+// followed in order. From waypoint `precise_from` on (a parking manoeuvre),
+// the lookahead shrinks to `precise_lookahead_m` and the local goals carry
+// the path's heading.
 class ItineraryFollower {
  public:
   ItineraryFollower(std::vector<Pose2> itinerary, PlanGoal final_goal, double lookahead_m = 8.0,

@@ -15,8 +15,7 @@ struct NavigatorConfig {
   double lookahead_m = 8.0;
   // Along the aisle the car's rear axle keeps within this of the itinerary
   // (or comes no farther from it): not through a row of empty places. 0:
-  // off (the default: with 2.5 m, three 3-car demo runs did no better than
-  // without; see the notes of 2026-12-17).
+  // off, the default until a width is shown to help.
   double corridor_half_width_m = 0.0;
   // A Reeds-Shepp manoeuvre changes curvature at once; the steering cannot: slowly.
   double manoeuvre_speed = 0.5;
@@ -26,6 +25,21 @@ struct NavigatorConfig {
   // The driver's tracker, and how far off what was committed the car may
   // get before the driver starts again from where it is.
   TrajectoryTrackerConfig tracker{};
+  // How manoeuvres and remedies, geometric paths, are turned into trajectories.
+  PathFollowingConfig path_following{};
+  // Reeds-Shepp and Dubins paths (manoeuvres, joins, remedies) are sampled
+  // every this many metres.
+  double path_step_m = 0.25;
+  // The way out of a place keeps no less room than where the car stands,
+  // less this (sliding along a neighbour), and is driven slower where it has
+  // less room than the speed's margin: at `exit_room_share` of the speed
+  // whose margin is its room, and no slower than `exit_min_speed`.
+  double exit_room_slack_m = 0.01;
+  double exit_room_share = 0.9;
+  double exit_min_speed = 0.1;  // m/s
+  // Within this factor of the way out's tolerances the car is out: the rest
+  // is the planner's (a path of a few centimetres is no path to commit).
+  double nearly_out_factor = 2.0;
   // On the manoeuvre's part of the itinerary or within `retry_within_m` of
   // the place's goal, and no 0.1 m nearer it for `retry_after_s`: back out
   // to the manoeuvre's start and try again — when nothing moving is within
@@ -33,6 +47,7 @@ struct NavigatorConfig {
   double retry_within_m = 5.0;
   double retry_after_s = 5.0;
   double retry_clear_m = 4.0;
+  double retry_min_gain_m = 0.1;
   // Stalled within `square_up_within_m` of the place's goal, within
   // `square_up_within_rad` of its heading and `square_up_beside_m` or more
   // beside its line: first back out straight along the place onto its
@@ -45,9 +60,14 @@ struct NavigatorConfig {
   // Then (or where that does not apply) back up each of these distances,
   // straight or on full lock either way, and go in forward from there.
   std::vector<double> shunt_back_m{1.0, 1.5, 2.0, 2.5, 3.0, 3.5};
+  // ...on paths of this factor of the least turning radius: wider than the
+  // least turn, so that the steering's lag has room to catch up.
+  double shunt_radius_factor = 1.2;
   // Along the itinerary, no 0.2 m of progress for this long with nothing
   // moving near: a Reeds-Shepp path (cusps allowed) to the local goal.
   double unstick_after_s = 8.0;
+  double unstick_min_gain_m = 0.2;
+  double unstick_radius_factor = 1.02;  // of the least turning radius
   // Stalled this long along the itinerary with people about, the Reeds-Shepp
   // remedy goes ahead all the same: near a crowd's path (the drop-off's
   // door) someone is always within `retry_clear_m`, and waiting got the car
@@ -67,6 +87,13 @@ struct NavigatorConfig {
   // path without a cusp will do.
   double join_start_within_m = 3.0;
   double join_start_within_rad = 0.6;
+  // A car this near the manoeuvre's start and on its heading (or backing
+  // out to it) joins the manoeuvre from where it stands.
+  double at_start_m = 0.8;
+  double at_start_rad = 0.15;
+  // A join (and a shunt's way in) at most this factor of the manoeuvre's
+  // length: a longer one turns tighter and ends against a neighbour.
+  double join_max_length_factor = 1.6;
   // At rest with the whole footprint within the place's markings grown by
   // this (the lines' width) and square to them is parked too.
   double lines_margin_m = 0.1;
@@ -146,6 +173,13 @@ class Navigator {
   bool planExit();
   ClearanceAt standingClearance() const;
   void refreshEntry(const VehicleState& ego);
+  // One cycle's phases: out of the place (true once out, to drive on in the
+  // same cycle), along the itinerary and into the place with the remedies.
+  bool leave(const VehicleState& ego, double now);
+  void driveOn(const VehicleState& ego, double now);
+  void retryEntry(const VehicleState& ego, double now, bool alone);
+  void unstick(const VehicleState& ego, double now, const PlanGoal& goal, bool alone);
+  void joinManoeuvre(const VehicleState& ego, double now);
 
   const VehicleModel& model_;
   const FutureModel& future_;

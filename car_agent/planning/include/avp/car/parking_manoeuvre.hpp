@@ -6,10 +6,11 @@
 
 namespace avp::car {
 
-// The geometric manoeuvre into a place (DESIGN.md section 5.5): where to
-// stand in the aisle to start it, and the shortest Reeds-Shepp path (OMPL's
-// state space, forward and reverse, turning radius `radius`) from there to
-// the final pose, sampled every `spacing` m with the heading of the car.
+// The geometric manoeuvre into a place (docs/design.md, Navigator): where
+// to stand in the aisle to start it, and the shortest Reeds-Shepp path
+// (OMPL's state space, forward and reverse, turning radius `radius`) from
+// there to the final pose, sampled every `spacing` m with the heading of
+// the car.
 struct ParkingManoeuvre {
   Pose2 start;              // rear axle, in the aisle
   std::vector<Pose2> path;  // from start to the final pose, inclusive

@@ -31,8 +31,9 @@ struct PmpConfig {
   // The search out of a state the ICS check condemns (PartialPlan::
   // out_of_ics) may add this many times max_nodes: it is what stands
   // between the car and a collision, and it ends at its first way out. (A
-  // car boxed in between a van and a waiting car found none in 150 nodes a
-  // cycle, and was hit when that car went on.)
+  // boxed-in car may find none within a cycle's nodes, and is hit when what
+  // boxes it in moves on.) Pinned by
+  // Pmp.FromAStateTheCheckCondemnsItFindsAWayOutWhenThereIsOne.
   long escape_node_factor = 8;
   std::uint32_t seed = 1;      // OMPL's RNG, seeded once per process
   // Off only for evaluations: nodes are then checked for collision along
@@ -53,9 +54,10 @@ struct PlanGoal {
   // Along the aisle: the car's rear axle stays within `corridor_half_width_m`
   // of this line (the itinerary), or gets no farther from it than it is
   // (so that a car outside it can always come back). Empty: anywhere. The
-  // empty places beside an aisle are free space, and cars held up in it had
-  // driven on through a row of places, and stood in the mouth of the one
-  // another car was swinging into.
+  // empty places beside an aisle are free space: a car held up in the aisle
+  // would drive on through a row of places, and stand in the mouth of one
+  // another car is swinging into. Pinned by
+  // Pmp.ACorridorHoldsTheCarNearTheItinerary.
   Polyline corridor{};
   double corridor_half_width_m = 0.0;
 };
@@ -77,13 +79,14 @@ struct PartialPlan {
   double wall_s = 0.0;
 };
 
-// Partial Motion Planning (DESIGN.md section 5.4) on OMPL's control-based
-// planning: the state is (x, y, theta) x (v, xi) x (t), time weighing
-// nothing in the metric; RRT grows the tree with a directed control sampler
-// that tries the nine constant controls {a_max, 0, a_min} x {gamma_max, 0,
-// gamma_min} for one edge, closest end first, and keeps the first whose
-// motion is collision-free and whose end state is ICS-free. Negative speeds
-// (reverse gear) come from the same controls: braking through standstill.
+// Partial Motion Planning (docs/design.md, Partial Motion Planning) on
+// OMPL's control-based planning: the state is (x, y, theta) x (v, xi) x
+// (t), time weighing nothing in the metric; RRT grows the tree with a
+// directed control sampler that tries the nine constant controls {a_max, 0,
+// a_min} x {gamma_max, 0, gamma_min} for one edge, closest end first, and
+// keeps the first whose motion is collision-free and whose end state is
+// ICS-free. Negative speeds (reverse gear) come from the same controls:
+// braking through standstill.
 class PartialMotionPlanner {
  public:
   PartialMotionPlanner(const VehicleModel& model, const FutureModel& future, PmpConfig config = {});

@@ -5,6 +5,29 @@
 
 namespace avp::car {
 
+// How a geometric path becomes the trajectory the car will drive
+// (PmpDriver::commitPath): the vehicle model from the car's state, steered
+// by pure pursuit along each stretch of one direction, the speed eased to
+// the path's speed and down to a stop at each stretch's end.
+struct PathFollowingConfig {
+  double step_s = 0.05;         // of the rollout
+  double lookahead_m = 1.5;     // pure pursuit's target ahead along the stretch
+  double min_lookahead_m = 0.5; // the circle through the target no tighter than this far
+  double projection_window_m = 3.0;  // the car's projection on the stretch moves on at most this far a step
+  double steering_gain = 4.0;   // 1/s: steering rate toward the pursuit's steering angle
+  double speed_gain = 2.0;      // 1/s: acceleration toward the target speed
+  double deceleration_share = 0.5;  // of |a_min|: the stop at each stretch's end
+  double end_tolerance_m = 0.05;  // a stretch ends this near its end, at rest
+  // Off from rest the wheels are turned first, as a driver does (moving off
+  // straight into a full-lock arc, the car lags outside it for good): while
+  // slower than this, within the stretch's first metres, and the steering
+  // this far from the pursuit's.
+  double steer_first_speed = 0.02;
+  double steer_first_within_m = 0.3;
+  double steer_first_gap_rad = 0.05;
+  int max_steps = 4000;  // per stretch
+};
+
 // The PMP cycle around the planner (DESIGN.md section 5.4): the car always
 // follows a committed trajectory — a partial motion and its braking escape.
 // Every cycle re-checks it against the new model of the future, plans from
@@ -16,7 +39,8 @@ namespace avp::car {
 // is free: the predictions were wrong).
 class PmpDriver {
  public:
-  PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config = {}, TrajectoryTrackerConfig tracker = {});
+  PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config = {},
+            TrajectoryTrackerConfig tracker = {}, PathFollowingConfig path = {});
 
   // One planning cycle at time t (the car's state measured now).
   void cycle(const VehicleState& actual, double t, const PlanGoal& goal);
@@ -78,6 +102,7 @@ class PmpDriver {
   const FutureModel& future_;
   PartialMotionPlanner planner_;
   TrajectoryTracker tracker_;
+  PathFollowingConfig path_config_;
   Trajectory committed_;
   double partial_end_ = 0.0;
   bool following_path_ = false;
