@@ -25,7 +25,7 @@ endif()
 option(AVP_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
 # Debian's FCL is built with 16-byte Eigen alignment; every translation unit
-# that sees an Eigen or FCL type must agree on it (DESIGN.md section 6).
+# that sees an Eigen or FCL type must agree on it (docs/design.md, Platform facts).
 add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
 
 # Warnings apply to our own targets only (see avp_warnings); generated code is

@@ -117,7 +117,7 @@ struct Fleet {
     o.name = fmt::format("bench_fleet_{}", index);
     p = valueOrThrow(dds::Participant::create(o));
     writer = valueOrThrow(dds::Writer<avp_msg::ParkingRequest>::create(*p, dds::topics::kRequest));
-    // Every fleet receives every car's answer (no content filter: see bench/README.md).
+    // Every fleet receives every car's answer (no content filter: docs/decisions/0007-no-dds-content-filters.md).
     reader = valueOrThrow(dds::Reader<avp_msg::Assignment>::create(
         *p, dds::topics::kAssignment, {.on_sample = [this](const avp_msg::Assignment& a, const dds::SampleMeta&) {
           const auto now = std::chrono::steady_clock::now();

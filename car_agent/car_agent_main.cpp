@@ -32,7 +32,8 @@ constexpr auto kOdometryWait = 50ms;
 
 class CarNode {
  public:
-  CarNode(CarAgent& agent, dds::Participant& participant) : agent_(agent), id_(agent.id()) {
+  CarNode(CarAgent& agent, dds::Participant& participant, ClockMode clock)
+      : agent_(agent), id_(agent.id()), clock_(clock) {
     status_ = valueOrThrow(dds::Writer<avp_msg::CarStatus>::create(participant, dds::topics::kCarStatus));
     requests_ = valueOrThrow(dds::Writer<avp_msg::ParkingRequest>::create(participant, dds::topics::kRequest));
     vehicle_ = valueOrThrow(dds::Writer<avp_msg::VehicleCommand>::create(participant, dds::topics::kSimVehicleCommand));
@@ -48,14 +49,16 @@ class CarNode {
     readers_.push_back(subscribe<avp_msg::CarStatus>(participant, dds::topics::kCarStatus));
     readers_.push_back(subscribe<avp_msg::Odometry>(participant, dds::topics::kSimOdometry));
     readers_.push_back(subscribe<avp_msg::LaserScan>(participant, dds::topics::kSimLaserScan));
-    ticks_reader_ = valueOrThrow(dds::subscribe<avp_msg::ClockTick>(participant, dds::topics::kSimClock, ticks_,
-                                                                    rejected_, context_));
+    if (clock == ClockMode::kLockstep) {
+      ticks_reader_ = valueOrThrow(dds::subscribe<avp_msg::ClockTick>(participant, dds::topics::kSimClock, ticks_,
+                                                                      rejected_, context_));
+    }
   }
 
-  int run(ClockMode clock) {
-    spdlog::info("{}: waiting for the premises and for the car to be in the world ({} clock)", id_, toString(clock));
+  int run() {
+    spdlog::info("{}: waiting for the premises and for the car to be in the world ({} clock)", id_, toString(clock_));
     while (!dds::ShutdownSignal::requested() && !agent_.handedOver()) {
-      if (clock == ClockMode::kLockstep) {
+      if (clock_ == ClockMode::kLockstep) {
         for (const ClockTick& tick : ticks_.take(100ms)) answer(tick);
       } else {
         const auto next = std::chrono::steady_clock::now() + kRealTimeCommandPeriod;
@@ -119,6 +122,7 @@ class CarNode {
 
   CarAgent& agent_;
   std::string id_;
+  ClockMode clock_;
   dds::SharedValidationContext context_;
   RejectionCounters rejected_;
   dds::Inbox<CarAgent::Input> inputs_;
@@ -188,13 +192,16 @@ int run(int argc, char** argv) {
     CarAgent agent(*id, c);
     if (const auto map = cli.value("map")) {
       auto loaded = loadPremisesFile(*map);
-      if (!loaded) throw Usage(loaded.error().format());
+      if (!loaded) {
+        fmt::print(stderr, "{}\n", loaded.error().format());
+        return 2;  // as every program answers a bad map
+      }
       agent.usePremises(std::move(*loaded));
     }
     auto participant =
         valueOrThrow(dds::Participant::create(valueOrThrow<Usage>(dds::participantOptionsFrom(cli, *id))));
-    CarNode node(agent, *participant);
-    return node.run(c.clock);
+    CarNode node(agent, *participant, c.clock);
+    return node.run();
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "car_agent: {}\n", e.what());
     return 64;

@@ -147,6 +147,12 @@ gtest_discover_tests(avp_car_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEO
 add_test(NAME car_agent.a_corridor_out_of_range_is_refused COMMAND car_agent --id car-1 --corridor -1)
 set_tests_properties(car_agent.a_corridor_out_of_range_is_refused PROPERTIES
   PASS_REGULAR_EXPRESSION "--corridor must be in 0\\.\\.20 m")
+# A bad map exits 2, naming the object and the line, as every program's does.
+add_test(NAME car_agent.a_bad_map_exits_2
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:car_agent>
+          "-DARGS=--id;car-1;--map;${AVP_TEST_DATA_DIR}/maps/overlapping_places.textproto" -DEXPECT_CODE=2
+          -DEXPECT_OUTPUT=overlapping_places.textproto:[0-9]+:\ error:\ place
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 if(TARGET bof_bench)
   add_test(NAME bench.bof_bench_runs COMMAND bof_bench --benchmark_min_time=0.01 --benchmark_filter=/66000)
   set_tests_properties(bench.bof_bench_runs PROPERTIES PASS_REGULAR_EXPRESSION "ns_per_cell")

@@ -162,11 +162,15 @@ proto::CommandRecord toRecord(const CarCommand& c) {
 }
 
 CarCommand fromRecord(const proto::CommandRecord& r) {
-  return {r.stamp(), r.car_id(), r.command_id(), static_cast<CommandKind>(r.kind()), r.reason()};
+  return {.stamp = r.stamp(),
+          .car_id = r.car_id(),
+          .command_id = r.command_id(),
+          .kind = static_cast<CommandKind>(r.kind()),
+          .reason = r.reason()};
 }
 
 PlaceStatus toStatus(const std::string& place_id, const PlaceHold& hold, TimeNs stamp) {
-  return {stamp, place_id, hold.state, hold.car_id};
+  return {.stamp = stamp, .place_id = place_id, .state = hold.state, .car_id = hold.car_id};
 }
 
 }  // namespace avp::parking

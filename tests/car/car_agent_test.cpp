@@ -30,6 +30,12 @@ Odometry odometry(const std::string& car, TimeNs stamp) {
   return od;
 }
 
+// The service's durability is not what these tests are about.
+struct NullJournal final : parking::Journal {
+  void append(const proto::JournalEntry&) override {}
+  void sync() override {}
+};
+
 Diagnostics serverAlive() {
   Diagnostics d;
   d.process_id = "parking_server";
@@ -85,10 +91,7 @@ TEST(CarAgent, TakesOnlyTheAssignmentsAddressedToItsCar) {
 // The car has asked for a place at t = 0 and been given one by the parking
 // service: its mission is under way.
 struct AssignedCar {
-  struct : parking::Journal {
-    void append(const proto::JournalEntry&) override {}
-    void sync() override {}
-  } journal;
+  NullJournal journal;
   parking::ParkingService service{defaultMap(), {}, journal};
   CarAgent agent{"car-1"};
   AssignedCar() {
@@ -146,10 +149,7 @@ TEST(CarAgent, ParksAndIsRetrievedAmongPedestriansWithoutACollisionInProcess) {
   wc.pedestrians.yield_to_cars = true;
   sim::World world(map, wc);
 
-  struct : parking::Journal {
-    void append(const proto::JournalEntry&) override {}
-    void sync() override {}
-  } journal;
+  NullJournal journal;
   parking::ParkingService service(map, {}, journal);
   parking::MotionPatterns motion;
   parking::CarParkTracking tracking(map, motion);

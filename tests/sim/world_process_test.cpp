@@ -64,16 +64,18 @@ struct TestAgent {
         })}));
   }
 
-  std::unique_ptr<dds::Participant> p;
+  // What the callbacks touch outlives the readers (destroyed first, in
+  // reverse order of declaration), and the participant outlives them all.
   RejectionCounters rejected;
+  std::atomic<int> ticks{0}, scans{0}, beams{0};
+  std::mutex mutex;
+  std::vector<double> car_x;
+  std::unique_ptr<dds::Participant> p;
   std::unique_ptr<dds::Writer<avp_msg::VehicleCommand>> commands;
   std::unique_ptr<dds::Writer<avp_msg::TickAck>> acks;
   std::unique_ptr<dds::Reader<avp_msg::ClockTick>> clock;
   std::unique_ptr<dds::Reader<avp_msg::LaserScan>> laser;
   std::unique_ptr<dds::Reader<avp_msg::GroundTruth>> truth;
-  std::atomic<int> ticks{0}, scans{0}, beams{0};
-  std::mutex mutex;
-  std::vector<double> car_x;
 };
 
 std::vector<std::string> worldArgs(int domain, const std::string& recording, const std::string& seed = "1") {

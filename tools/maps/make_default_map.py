@@ -72,7 +72,7 @@ def main():
     w = out.append
     w("# The default car park of the AVP demo: one level, 60 x 40 m, 60 places.\n")
     w("# Drawn by tools/maps/make_default_map.py (its docstring explains the layout).\n")
-    w("# Format: common/proto/premises.proto; README.md \"Map format\".\n\n")
+    w("# Format: common/proto/premises.proto; docs/map-format.md.\n\n")
     w('id: "inria-like-p1"\nname: "Default car park, level 1"\n')
     w("bounds { min_x: 0 min_y: 0 max_x: 60 max_y: 40 }\n\n")
 

@@ -37,9 +37,8 @@ ClearanceAt Navigator::standingClearance() const {
   // The manoeuvres' geometry against what stands, with the slack where the
   // car stands overlapped (someone at its bumper, seen as points); what
   // moves is met in time, when a path is committed. (Against everything at
-  // t = 0 and without the slack, no way out of B01 was left with a walker
-  // at the car's front, and the car drove on through the place's end:
-  // 200 s.)
+  // t = 0 and without the slack, a walker at the car's front leaves it no
+  // way out.)
   return [this](const Pose2& p) { return future_.staticClearanceWithSlack(p); };
 }
 
@@ -103,10 +102,10 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
 bool Navigator::planExit() {
   if (leaving_) {
     // No less room than the manoeuvres keep, nor (by more than a centimetre,
-    // sliding along it) than where the car stands: parked 0.02-0.04 m from
-    // what the laser saw beside it, a car found no way out at all. (Below
-    // 0, within its own margins, planPlaceExit still takes only ways with
-    // room > 0: such a car finds none; notes of 2026-12-18.)
+    // sliding along it) than where the car stands: a car parked a few
+    // centimetres from what the laser saw beside it would find no way out at
+    // all. (Below 0, within its own margins, planPlaceExit still takes only
+    // ways with room > 0: such a car finds none.)
     const ClearanceAt clearance = standingClearance();
     const double min_room =
         std::min(config_.manoeuvre_min_room, clearance(leaving_->parked) - config_.exit_room_slack_m);
@@ -284,9 +283,9 @@ void Navigator::joinManoeuvre(const VehicleState& ego, double now) {
 bool Navigator::squareUp(const VehicleState& ego, double now) {
   // Nearly in, square to the place but beside its line (the tracking cut
   // the turn's corner, or the car kept off a neighbour it saw): back out
-  // along the place onto its middle line, and in again straight. Going
-  // back to the manoeuvre's start instead, the car drove the same turn
-  // and ended 0.6-0.8 m off again, five times in a row (seed 7, A01).
+  // along the place onto its middle line, and in again straight: going
+  // back to the manoeuvre's start instead, the car drives the same turn
+  // and ends as far off again.
   // (Short of the goal on its line, it would only drive in to the same stop.)
   const Vec2 off = final_.pose.inverseTransformPoint(ego.pose().translation());
   const bool square = std::abs(normalizeAngle(ego.heading - final_.pose.heading())) < config_.square_up_within_rad;
@@ -322,9 +321,9 @@ std::size_t Navigator::roomyFor(const std::vector<Pose2>& path) const {
 bool Navigator::shunt(const VehicleState& ego, double now) {
   // Turned in too late (or wide), the car's front against the neighbour's
   // corner: back up a little, straight or on full lock either way, and go
-  // in forward from there, as a driver would. The Reeds-Shepp path from
-  // where it stands went forward first, into the corner, and backing out to
-  // the manoeuvre's start led to the same place again: seed 7, A01, 600 s.
+  // in forward from there, as a driver would: the Reeds-Shepp path from
+  // where it stands goes forward first, into the corner, and backing out to
+  // the manoeuvre's start leads to the same place again.
   // Wider than the least turn: the steering's lag needs room to catch up.
   // (Dubins paths go forward only: no shunt into a place entered tail first.)
   if (entry_->reverse_in) return false;
@@ -351,8 +350,8 @@ bool Navigator::shunt(const VehicleState& ego, double now) {
 bool Navigator::tryRemedy(const char* what, const std::vector<Pose2>& path, const VehicleState& ego, double now) {
   // The driver commits the prefix that is free now; a remedy must also be
   // free of what stands all along (no worse anywhere than where the car
-  // stands), or it drives the car into the next dead end: the first shunt
-  // out of A01's corner went forward into it again.
+  // stands), or it drives the car into the next dead end (a shunt out of a
+  // corner that goes forward into it again).
   if (const std::size_t free = roomyFor(path); free < path.size()) {
     PmpDriver::PathCheck blocked;
     blocked.samples = path.size();

@@ -28,7 +28,8 @@ struct Best {
     const double least = roomAlong(m.path, clearance);
     if (least > min_room && least > room) {
       room = least;
-      entry = PlaceEntry{goal, m, radius, least, reverse_in};
+      entry = PlaceEntry{
+          .final_goal = goal, .manoeuvre = m, .turning_radius = radius, .room = least, .reverse_in = reverse_in};
     }
   }
 };

@@ -286,15 +286,21 @@ Validated<Premises> fromIdl(const avp_msg::Premises& m, const ValidationContext&
   out.name = m.name();
   out.bounds = Eigen::AlignedBox2d(fromIdl(m.bounds_min()), fromIdl(m.bounds_max()));
   for (const auto& p : m.places()) {
-    out.places.push_back({p.id(), fromIdl(p.pose()), p.length(), p.width(), enumCast<PlaceKind>(p.kind()),
-                          p.approach_node(), false});
+    out.places.push_back({.id = p.id(),
+                          .pose = fromIdl(p.pose()),
+                          .length = p.length(),
+                          .width = p.width(),
+                          .kind = enumCast<PlaceKind>(p.kind()),
+                          .approach_node = p.approach_node(),
+                          .out_of_service = false});
   }
   std::vector<LaneGraph::Node> nodes;
   for (const auto& n : m.lane_nodes()) nodes.push_back({n.id(), fromIdl(n.position())});
   std::vector<LaneGraph::Edge> edges;
   for (const auto& e : m.lane_edges()) {
     const double length = (nodes[e.to_node()].position - nodes[e.from_node()].position).norm();
-    edges.push_back({e.from_node(), e.to_node(), e.speed_limit(), e.width(), length});
+    edges.push_back(
+        {.from = e.from_node(), .to = e.to_node(), .speed_limit_mps = e.speed_limit(), .width = e.width(), .length = length});
   }
   std::vector<LaneGraph::TurnRestriction> restrictions;
   for (const auto& r : m.turn_restrictions()) restrictions.push_back({r.from_node(), r.via_node(), r.to_node()});

@@ -59,8 +59,11 @@ LaneGraph toLaneGraph(const proto::Premises& map) {
     const std::size_t from = index.at(e.from());
     const std::size_t to = index.at(e.to());
     const double length = (nodes[to].position - nodes[from].position).norm();
-    edges.push_back({from, to, e.speed_limit_mps(), e.width(), length});
-    if (e.bidirectional()) edges.push_back({to, from, e.speed_limit_mps(), e.width(), length});
+    const LaneGraph::Edge edge{
+        .from = from, .to = to, .speed_limit_mps = e.speed_limit_mps(), .width = e.width(), .length = length};
+    edges.push_back(edge);
+    if (e.bidirectional()) edges.push_back({.from = to, .to = from, .speed_limit_mps = edge.speed_limit_mps,
+                                            .width = edge.width, .length = length});
   }
   std::vector<LaneGraph::TurnRestriction> restrictions;
   for (const auto& r : map.turn_restriction()) {

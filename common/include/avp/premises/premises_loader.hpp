@@ -31,7 +31,7 @@ struct MapError {
   std::string format() const;
 };
 
-// Every semantic check of a parsed map (see common/README.md): missing and
+// Every semantic check of a parsed map (docs/map-format.md): missing and
 // non-finite values, duplicate ids, unknown references, coordinates outside
 // the bounds, overlapping places and obstacles, unreachable places.
 std::vector<MapDiagnostic> validatePremises(const proto::Premises& map, const TextLocations& locations = {});

@@ -89,8 +89,9 @@ struct CarAgentOutputs {
 class CarAgent {
  public:
   // Everything a car agent hears; messages about other cars are used (other
-  // cars' statuses, any message from the server counts as its being alive)
-  // or ignored here.
+  // cars' statuses; the premises, assignments, fixes, moving objects and
+  // diagnostics from the server, for any car, count as its being alive) or
+  // ignored here.
   using Input = std::variant<Premises, Odometry, LaserScan, LocalisationFix, MovingObjects, CarStatus, Assignment,
                              CarCommand, Diagnostics>;
 

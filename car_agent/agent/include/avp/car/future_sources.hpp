@@ -73,7 +73,7 @@ struct FutureSourcesConfig {
   double slack_grows_within_m = 0.05;
 };
 
-// What the model of the future learns each cycle (DESIGN.md section 5.4):
+// What the model of the future learns each cycle (docs/design.md, Sources):
 // the other cars' committed trajectories (from their status), the car
 // park's tracked objects with their predictions (not this car: named by the
 // server, or a vehicle at this car's middle — a person beside the car is

@@ -10,7 +10,7 @@
 
 namespace avp::car {
 
-// The model of the future of DESIGN.md section 5.4: static obstacles and
+// The model of the future (docs/design.md, Model of the future): static obstacles and
 // moving ones with their predictions. One question, asked by the ICS checker
 // and the planner alike: does the car (its disc cover) at this pose at this
 // time touch anything?
@@ -37,8 +37,8 @@ class FutureModel {
   // this much (m, 0 by default): where the car stands among them, it may
   // move but not deeper in (updateFutureModel). Not the map's walls and
   // pillars: those are where the map says, and a car in them in its model
-  // is off in its localisation (with slack there, one crept along a pillar
-  // and touched it at 1–4 cm/s).
+  // is off in its localisation (with slack there, a car can creep along a
+  // pillar into it).
   void setStaticSlack(double m, const Pose2& at = Pose2()) {
     static_slack_ = std::max(0.0, m);
     slack_pose_ = at;
@@ -46,12 +46,12 @@ class FutureModel {
   double staticSlack() const { return static_slack_; }
   const Pose2& staticSlackPose() const { return slack_pose_; }  // where the car was when it was set
   // The same for the map's walls and pillars, for a car that stands in its
-  // place (parked, or leaving it): there the cover reaches 0.07 m from the
-  // A row's wall, and the estimate of a car at rest wanders by 0.1 m; in
-  // its model it then stood in the wall's margin and every way out was
-  // refused (for 700 s in one system run); and for a car that has stood
-  // still 5 s there on its way (an emergency brake's stop). Set only so
-  // (updateFieldSlack, future_sources.hpp).
+  // place (parked, or leaving it), where the stop may leave the cover a few
+  // centimetres from a wall's margin and the estimate of a car at rest
+  // wanders by 0.1 m, so that in its model it would stand in the margin
+  // with every way out refused; and for a car that has stood still on its
+  // way (an emergency brake's stop). Set only so (updateFieldSlack,
+  // future_sources.hpp).
   void setFieldSlack(double m) { field_slack_ = std::max(0.0, m); }
   double fieldSlack() const { return field_slack_; }
   // The gap between the cover and the map's walls and pillars only (no slack).

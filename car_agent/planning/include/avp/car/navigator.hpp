@@ -118,7 +118,7 @@ class ProgressWatch {
 // Where the car is in a drive.
 enum class NavPhase { kIdle, kLeaving, kDriving, kManoeuvring, kArrived };
 
-// A drive to a destination, in PMP cycles (DESIGN.md section 5.4): out of
+// A drive to a destination, in PMP cycles (docs/design.md, Navigator): out of
 // the place the car stands in (a Reeds-Shepp path, reversing), along an
 // itinerary (the planner toward local goals), and into a place (the
 // planner to the start of a Reeds-Shepp manoeuvre, which is then driven as

@@ -28,7 +28,7 @@ struct PathFollowingConfig {
   int max_steps = 4000;  // per stretch
 };
 
-// The PMP cycle around the planner (DESIGN.md section 5.4): the car always
+// The PMP cycle around the planner (docs/design.md, PMP driver): the car always
 // follows a committed trajectory — a partial motion and its braking escape.
 // Every cycle re-checks it against the new model of the future, plans from
 // the state it will be in one cycle ahead, and commits the new partial

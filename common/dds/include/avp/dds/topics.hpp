@@ -45,7 +45,12 @@ constexpr Durability TL = Durability::kTransientLocal;
 constexpr TopicQos qos(Reliability reliability, Durability durability, std::int32_t depth,
                        std::chrono::nanoseconds deadline = 0ns, std::chrono::nanoseconds lease = 0ns,
                        std::string_view partition = {}) {
-  return {reliability, durability, depth, deadline, lease, partition};
+  return {.reliability = reliability,
+          .durability = durability,
+          .depth = depth,
+          .deadline = deadline,
+          .liveliness_lease = lease,
+          .partition = partition};
 }
 
 inline constexpr TopicSpec kPremises{"avp/premises", "avp_msg::Premises", qos(R, TL, 1)};
