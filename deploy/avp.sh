@@ -4,7 +4,7 @@
 #
 #   deploy/avp.sh demo [ARGS...]   the valet parking demo (see deploy/README.md)
 #   deploy/avp.sh test [CTEST ARGS...]  the whole test suite (ctest), the
-#                                  system tests (label `system`) last
+#                                  system tests (label `system`), then `sanitize`
 #   deploy/avp.sh system-test [MODE...]  only the end-to-end runs of the whole
 #                                  system, one by one, with their output:
 #                                  loopback netns kill-car kill-server (deploy/README.md)
@@ -55,6 +55,8 @@ run_tests() {
   # bit-reproducible, and a rare slow run should not fail the suite alone.
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -L system --repeat until-pass:2 "$@" || status=$?
   clean_shm
+  # Last, the process tests again under ThreadSanitizer, in their own tree.
+  run_sanitize || status=$?
   return "$status"
 }
 
@@ -133,7 +135,10 @@ run_demo() {
 # The process tests (label `process`: processes over loopback DDS, the
 # readers' threads beside each main loop) built with -fsanitize=thread.
 # Every process, the test programs and the ones they start, writes its
-# reports to one directory; any report fails the run.
+# reports to one directory; any report fails the run. The two whole-mission
+# car tests are left out: instrumented, the agent plans about ten times
+# slower and the world runs at half real time, past their wall-clock
+# limits; the car agent's threads are those of the stop test, which runs.
 run_sanitize() {
   deps
   local dir=${AVP_TSAN_BUILD_DIR:-$ROOT/build-tsan}
@@ -147,7 +152,8 @@ run_sanitize() {
   rm -rf "$reports" && mkdir -p "$reports"
   clean_shm
   TSAN_OPTIONS="log_path=$reports/report second_deadlock_stack=1 suppressions=$ROOT/tests/sanitizers/tsan.supp" \
-    ctest --test-dir "$dir" --output-on-failure --no-tests=error -j "$JOBS" --timeout 900 -L process "$@" || status=$?
+    ctest --test-dir "$dir" --output-on-failure --no-tests=error -j "$JOBS" --timeout 900 -L process \
+      -E 'CarAgentProcess\.(ParksAndIsRetrieved|BiasedFixes)' "$@" || status=$?
   clean_shm
   if compgen -G "$reports/report.*" >/dev/null; then
     echo "sanitize: ThreadSanitizer reported in $(ls "$reports" | wc -l) process(es):" >&2

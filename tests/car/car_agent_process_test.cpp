@@ -92,6 +92,11 @@ struct Observer {
                                                            })}));
   }
 
+  // Set under the mutex: the truth's reader calls it on its own thread.
+  void onTruth(std::function<void(const TruthObject&, TimeNs)> f) {
+    std::lock_guard lock(mutex);
+    on_truth = std::move(f);
+  }
   bool saw(MissionState m) {
     std::lock_guard lock(mutex);
     return missions.contains(m);
@@ -153,7 +158,7 @@ TEST(CarAgentProcess, BiasedFixesAreFlaggedUnreliableAndTheCarStillParks) {
   auto fixes = made(dds::Writer<avp_msg::LocalisationFix>::create(*watch.p, dds::topics::kLocalisationFix));
   TimeNs last_fix = 0;
   int sent = 0;
-  watch.on_truth = [&](const TruthObject& car, TimeNs stamp) {
+  watch.onTruth([&](const TruthObject& car, TimeNs stamp) {
     if (stamp - last_fix < fromSeconds(0.2)) return;
     last_fix = stamp;
     LocalisationFix f;
@@ -169,13 +174,13 @@ TEST(CarAgentProcess, BiasedFixesAreFlaggedUnreliableAndTheCarStillParks) {
       f.pose = Pose2(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
       fixes->write(dds::toIdl(f));
     }
-  };
+  });
   // 300 simulated s: the first swing into A01 often ends in A02, and the
   // retry (out to the manoeuvre's start and in again) takes a minute; in 1
   // of 12 runs of 150 s the car had not parked yet.
   Processes run(kDomain, "biased", {"--pedestrians", "0", "--occupied-places", "8", "--seed", "5", "--duration", "300"});
   EXPECT_EQ(run.world->wait(240s), 0);
-  watch.on_truth = nullptr;
+  watch.onTruth(nullptr);
   EXPECT_TRUE(watch.saw(MissionState::kParked));
   EXPECT_EQ(watch.collisionCount(), 0u) << watch.describeCollisions();
   std::lock_guard lock(watch.mutex);

@@ -18,7 +18,10 @@ namespace {
 
 // The element loops, compiled for AVX2 as well as the baseline and picked at
 // load time: the binaries stay portable and use the wide units where there.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// Not in a sanitizer build: the choice is made by an instrumented resolver
+// during relocation, before the sanitizer's runtime is up.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__) && \
+    !defined(__SANITIZE_ADDRESS__)
 #define AVP_VECTOR_CLONES [[gnu::target_clones("avx2", "default")]]
 #else
 #define AVP_VECTOR_CLONES

@@ -27,6 +27,12 @@ void apply(const TopicQos& spec, Qos& qos) {
   qos.resource_limits().max_instances = kMaxInstances;
   qos.resource_limits().max_samples_per_instance = spec.depth;
   qos.resource_limits().max_samples = 0;  // unlimited: bounded by instances x depth
+  // Payloads as large as each sample, kept for reuse. Fast DDS's default
+  // preallocates 100 payloads of the type's largest size per endpoint, and
+  // the IDL's bounds make a Premises tens of megabytes at most: gigabytes of
+  // zeroed memory per process, all of it resident where the allocator
+  // touches what it zeroes (the ThreadSanitizer build, docs/testing.md).
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   qos.deadline().period = toDuration(spec.deadline);
   qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   qos.liveliness().lease_duration = toDuration(spec.liveliness_lease);
