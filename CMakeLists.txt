@@ -13,6 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(AVP_BUILD_TESTS "Build the test suite" ON)
+set(AVP_TEST_TIME_SCALE 1 CACHE STRING "Factor on the process tests' wall-clock limits (an integer; a sanitizer build sets more)")
 # deploy/avp.sh sanitize builds a tree with AVP_SANITIZE=thread (docs/testing.md).
 set(AVP_SANITIZE "" CACHE STRING "Instrument every target with a sanitizer: thread, address or undefined (empty: none)")
 if(AVP_SANITIZE)

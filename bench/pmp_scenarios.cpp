@@ -28,6 +28,7 @@
 #include <fmt/format.h>
 
 #include "percentile.hpp"
+#include "avp/car/car_agent.hpp"
 #include "avp/car/navigator.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/world.hpp"
@@ -57,15 +58,16 @@ struct Result {
   double ics_us = 0.0;
 };
 
-// The cover's safety margin and the obstacle field's cells: slim enough to
-// drive into a place between two parked cars (see bench/README.md).
 bool g_trace = false;  // --trace: the closed loop's progress on stderr
 
-constexpr double kCarMargin = 0.04;
-constexpr double kSpeedMargin = 0.08;  // m per m/s
-// A Reeds-Shepp path changes curvature at once; the steering cannot: slowly.
-constexpr double kManoeuvreSpeed = 0.5;
-constexpr double kFieldResolution = 0.025;
+// The car agent's own cover margin, speed margin and obstacle field (its
+// defaults: the evaluation drives what the agent drives), and its
+// navigator's manoeuvre speed.
+const CarAgentConfig kAgent;
+const double kCarMargin = kAgent.cover_margin_m;
+const double kSpeedMargin = kAgent.speed_margin_s;  // m per m/s
+const double kManoeuvreSpeed = kAgent.navigator.manoeuvre_speed;
+const double kFieldResolution = kAgent.map_field_resolution_m;
 // Around what moves, room for the car's own tracking error: in stop-and-go
 // the car runs up to 0.1 m ahead of its plan, and a plan may pass a walker
 // by a few centimetres. (It also reaches more goals, without collision

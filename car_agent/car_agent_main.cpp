@@ -59,7 +59,10 @@ class CarNode {
     spdlog::info("{}: waiting for the premises and for the car to be in the world ({} clock)", id_, toString(clock_));
     while (!dds::ShutdownSignal::requested() && !agent_.handedOver()) {
       if (clock_ == ClockMode::kLockstep) {
-        for (const ClockTick& tick : ticks_.take(100ms)) answer(tick);
+        for (const ClockTick& tick : ticks_.take(100ms)) {
+          if (dds::ShutdownSignal::requested() || agent_.handedOver()) break;
+          answer(tick);
+        }
       } else {
         const auto next = std::chrono::steady_clock::now() + kRealTimeCommandPeriod;
         feed(inputs_.take(0ns));

@@ -138,21 +138,23 @@ run_demo() {
 # reports to one directory; any report fails the run. The two whole-mission
 # car tests are left out: instrumented, the agent plans about ten times
 # slower and the world runs at half real time, past their wall-clock
-# limits; the car agent's threads are those of the stop test, which runs.
+# limits even four times over; the car agent's threads are those of the stop
+# test, which runs with its wall-clock limits four times as long
+# (AVP_TEST_TIME_SCALE).
 run_sanitize() {
   deps
   local dir=${AVP_TSAN_BUILD_DIR:-$ROOT/build-tsan}
-  if [[ ! -f "$dir/CMakeCache.txt" ]]; then
-    cmake -S "$ROOT" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAVP_SANITIZE=thread \
-      -DAVP_BUILD_BENCHMARKS=OFF
-  fi
+  # (Called in an `||` list by run_tests, where `set -e` does not hold: each
+  # step says when it fails.)
+  cmake -S "$ROOT" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAVP_SANITIZE=thread \
+    -DAVP_TEST_TIME_SCALE=4 -DAVP_BUILD_BENCHMARKS=OFF >/dev/null || return $?
   cmake --build "$dir" -j "$JOBS" --target avp_dds_process_tests avp_world_process_tests \
-    avp_parking_process_tests avp_car_process_tests
+    avp_parking_process_tests avp_car_process_tests || return $?
   local reports="$dir/tsan-reports" status=0
-  rm -rf "$reports" && mkdir -p "$reports"
+  rm -rf "$reports" && mkdir -p "$reports" || return $?
   clean_shm
   TSAN_OPTIONS="log_path=$reports/report second_deadlock_stack=1 suppressions=$ROOT/tests/sanitizers/tsan.supp" \
-    ctest --test-dir "$dir" --output-on-failure --no-tests=error -j "$JOBS" --timeout 900 -L process \
+    ctest --test-dir "$dir" --output-on-failure --no-tests=error -j "$JOBS" -L process \
       -E 'CarAgentProcess\.(ParksAndIsRetrieved|BiasedFixes)' "$@" || status=$?
   clean_shm
   if compgen -G "$reports/report.*" >/dev/null; then

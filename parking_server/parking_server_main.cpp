@@ -227,23 +227,37 @@ class ServerNode {
 
 }  // namespace
 
+// A default for --help, from the config struct that holds it: one home.
+namespace {
+std::string text(double v) { return fmt::format("{}", v); }
+}  // namespace
+
 int run(int argc, char** argv) {
+  const ServerConfig defaults;
   CommandLine cli("parking_server", "The car park's system: places, routes, monitoring and the AVP protocol over DDS.");
   cli.addOption("map", "FILE", "premises map", AVP_DEFAULT_MAP);
   cli.addOption("state-dir", "DIR", "journal and snapshots (durable state; keep it across restarts)", "avp-state");
-  cli.addOption("policy", "NAME", "route-cost (nearest by driving time) or nearest-exit", "route-cost");
-  cli.addOption("traffic-penalty", "S", "extra cost per car already routed over a lane segment", "4");
+  cli.addOption("policy", "NAME", "route-cost (nearest by driving time) or nearest-exit",
+                std::string(toString(defaults.policy)));
+  cli.addOption("traffic-penalty", "S", "extra cost per car already routed over a lane segment",
+                text(defaults.traffic_penalty_s));
   cli.addOption("spacing-penalty", "S",
-                "extra cost of a place within --spacing-radius of one reserved for a car on its way (0: none)", "30");
-  cli.addOption("spacing-radius", "M", "see --spacing-penalty", "8");
+                "extra cost of a place within --spacing-radius of one reserved for a car on its way (0: none)",
+                text(defaults.spacing.penalty_s));
+  cli.addOption("spacing-radius", "M", "see --spacing-penalty", text(defaults.spacing.radius_m));
   cli.addOption("neighbour-penalty", "S",
-                "extra cost of a place for each taken place side by side with it (route-cost policy; 0: none)", "20");
+                "extra cost of a place for each taken place side by side with it (route-cost policy; 0: none)",
+                text(defaults.spacing.neighbour_penalty_s));
   cli.addOption("summon-hold-radius", "M",
-                "a summoned car waits (90 s at most) while another manoeuvres this near its place (0: never)", "12");
+                fmt::format("a summoned car waits ({} s at most) while another manoeuvres this near its place (0: never)",
+                            defaults.summon_hold_max_s),
+                text(defaults.summon_hold_radius_m));
   cli.addOption("max-moving-cars", "N",
-                "traffic control: a car starts a drive (to its place, to the pick-up) only while fewer than N others "
-                "drive; the rest wait where they stand, first come first served, 180 s at most (0: no limit)",
-                "1");
+                fmt::format("traffic control: a car starts a drive (to its place, to the pick-up) only while fewer than "
+                            "N others drive; the rest wait where they stand, first come first served, {} s at most (0: "
+                            "no limit)",
+                            defaults.drive_hold_max_s),
+                text(defaults.max_moving_cars));
   cli.addOption("snapshot-every", "N", "write a compacted snapshot after N changes", "1000");
   cli.addOption("clock", "MODE", "real, or lockstep (acknowledge the simulator's ticks)", "real");
   cli.addOption("motion-patterns", "FILE",
@@ -251,7 +265,7 @@ int run(int argc, char** argv) {
                 "<state-dir>/motion_patterns.pb");
   cli.addOption("motion-min-learnt", "N",
                 "trajectories a class must have learnt before its predictions follow the model (constant velocity until then)",
-                "20");
+                text(static_cast<double>(MotionPatternsConfig{}.min_learnt)));
   cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
   dds::addParticipantOptions(cli);
   if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
@@ -267,26 +281,26 @@ int run(int argc, char** argv) {
       return 2;
     }
     ServerConfig config;
-    config.policy = valueOrThrow(parseAllocationPolicy(*cli.value("policy")));
-    config.traffic_penalty_s = valueOrThrow(cli.number("traffic-penalty"));
-    config.spacing.penalty_s = valueOrThrow(cli.number("spacing-penalty"));
-    config.spacing.radius_m = valueOrThrow(cli.number("spacing-radius"));
-    config.spacing.neighbour_penalty_s = valueOrThrow(cli.number("neighbour-penalty"));
-    config.summon_hold_radius_m = valueOrThrow(cli.number("summon-hold-radius"));
+    config.policy = valueOrThrow<std::invalid_argument>(parseAllocationPolicy(*cli.value("policy")));
+    config.traffic_penalty_s = valueOrThrow<std::invalid_argument>(cli.number("traffic-penalty"));
+    config.spacing.penalty_s = valueOrThrow<std::invalid_argument>(cli.number("spacing-penalty"));
+    config.spacing.radius_m = valueOrThrow<std::invalid_argument>(cli.number("spacing-radius"));
+    config.spacing.neighbour_penalty_s = valueOrThrow<std::invalid_argument>(cli.number("neighbour-penalty"));
+    config.summon_hold_radius_m = valueOrThrow<std::invalid_argument>(cli.number("summon-hold-radius"));
     for (const auto& [name, v] : {std::pair{"--traffic-penalty", config.traffic_penalty_s},
                                   std::pair{"--spacing-penalty", config.spacing.penalty_s},
                                   std::pair{"--spacing-radius", config.spacing.radius_m},
                                   std::pair{"--neighbour-penalty", config.spacing.neighbour_penalty_s},
                                   std::pair{"--summon-hold-radius", config.summon_hold_radius_m}}) {
-      if (!std::isfinite(v) || v < 0.0) throw std::runtime_error(fmt::format("{} must be a number >= 0, not {}", name, v));
+      if (!std::isfinite(v) || v < 0.0) throw std::invalid_argument(fmt::format("{} must be a number >= 0, not {}", name, v));
     }
-    const auto max_moving = valueOrThrow(cli.integer("max-moving-cars"));
+    const auto max_moving = valueOrThrow<std::invalid_argument>(cli.integer("max-moving-cars"));
     if (max_moving < 0 || max_moving > 1000) {
-      throw std::runtime_error(fmt::format("--max-moving-cars must be 0 (no limit) to 1000, not {}", max_moving));
+      throw std::invalid_argument(fmt::format("--max-moving-cars must be 0 (no limit) to 1000, not {}", max_moving));
     }
     config.max_moving_cars = static_cast<int>(max_moving);
-    const auto snapshot_every = valueOrThrow(cli.integer("snapshot-every"));
-    const ClockMode clock = valueOrThrow(parseClockMode(*cli.value("clock")));
+    const auto snapshot_every = valueOrThrow<std::invalid_argument>(cli.integer("snapshot-every"));
+    const ClockMode clock = valueOrThrow<std::invalid_argument>(parseClockMode(*cli.value("clock")));
     RestoredState restored;
     auto journal = FileJournal::open(*cli.value("state-dir"), &restored);
     if (!journal) {
@@ -296,10 +310,10 @@ int run(int argc, char** argv) {
     ParkingService service(*premises, config, **journal, restored);
     spdlog::info("state restored from {}: {} journal entries after the snapshot{}", (*journal)->directory().string(),
                  restored.entries.size(), restored.torn_tail_dropped ? " (a torn last record was dropped)" : "");
-    auto participant = valueOrThrow(dds::Participant::create(valueOrThrow(dds::participantOptionsFrom(cli, "parking_server"))));
+    auto participant = valueOrThrow(dds::Participant::create(valueOrThrow<std::invalid_argument>(dds::participantOptionsFrom(cli, "parking_server"))));
     MotionPatternsConfig motion_config;
-    const auto min_learnt = valueOrThrow(cli.integer("motion-min-learnt"));
-    if (min_learnt < 0) throw std::runtime_error(fmt::format("--motion-min-learnt must be >= 0, not {}", min_learnt));
+    const auto min_learnt = valueOrThrow<std::invalid_argument>(cli.integer("motion-min-learnt"));
+    if (min_learnt < 0) throw std::invalid_argument(fmt::format("--motion-min-learnt must be >= 0, not {}", min_learnt));
     motion_config.min_learnt = static_cast<std::size_t>(min_learnt);
     MotionPatterns motion(motion_config);
     std::optional<std::filesystem::path> motion_file;
@@ -326,6 +340,9 @@ int run(int argc, char** argv) {
     ServerNode node(*premises, service, **journal, *participant, clock, static_cast<std::size_t>(std::max(1LL, snapshot_every)),
                     "parking_server", motion, motion_file);
     return node.run();
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "parking_server: {}\n", e.what());
+    return 64;
   } catch (const std::exception& e) {
     fmt::print(stderr, "parking_server: {}\n", e.what());
     return 1;

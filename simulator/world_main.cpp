@@ -126,11 +126,17 @@ class WorldNode {
     return valueOrThrow(dds::subscribe<Idl>(participant, topic, inbox_, rejected_, context_));
   }
 
-  // Hands what the other processes said to the referee, on this thread.
+  // Hands everything the other processes have said so far to the referee,
+  // on this thread: the assignments, then the statuses, then the diagnostics.
   void referee() {
+    drainInbox(0ms);
     for (const Message& m : for_referee_) {
       if (const auto* a = std::get_if<Assignment>(&m)) referee_.assignment(*a, world_);
+    }
+    for (const Message& m : for_referee_) {
       if (const auto* s = std::get_if<CarStatus>(&m)) referee_.carStatus(*s);
+    }
+    for (const Message& m : for_referee_) {
       if (const auto* d = std::get_if<Diagnostics>(&m)) referee_.diagnostics(*d);
     }
     for_referee_.clear();
@@ -364,9 +370,9 @@ Options parseOptions(const CommandLine& cli) {
   w.first_arrival_s = valueOrThrow<std::invalid_argument>(cli.number("first-arrival"));
   w.arrival_interval_s = valueOrThrow<std::invalid_argument>(cli.number("arrival-interval"));
   const double retrieve = valueOrThrow<std::invalid_argument>(cli.number("retrieve-after"));
-  if (retrieve >= 0) w.retrieve_after_s = retrieve;
+  w.retrieve_after_s = retrieve >= 0 ? std::optional<double>(retrieve) : std::nullopt;
   const double collect = valueOrThrow<std::invalid_argument>(cli.number("collect-after"));
-  if (collect >= 0) w.collect_after_s = collect;
+  w.collect_after_s = collect >= 0 ? std::optional<double>(collect) : std::nullopt;
   w.occupied_places = static_cast<int>(valueOrThrow<std::invalid_argument>(cli.integer("occupied-places")));
   w.pedestrians.count = static_cast<int>(valueOrThrow<std::invalid_argument>(cli.integer("pedestrians")));
   w.pedestrians.yield_to_cars = cli.flag("pedestrians-yield");
@@ -386,39 +392,53 @@ Options parseOptions(const CommandLine& cli) {
 
 }  // namespace
 
+namespace {
+// A default for --help, from the config struct that holds it: one home.
+std::string text(double v) { return fmt::format("{}", v); }
+}  // namespace
+
 int run(int argc, char** argv) {
+  const Options defaults;
+  const WorldConfig& w = defaults.world;
   CommandLine cli("avp_world", "The simulated car park: sensors, vehicles, pedestrians, time and the safety referee.");
-  cli.addOption("map", "FILE", "premises map", AVP_DEFAULT_MAP);
+  cli.addOption("map", "FILE", "premises map", defaults.map);
   cli.addOption("scenario", "FILE", "scripted actors and parked places (simulator/proto/scenario.proto)");
-  cli.addOption("seed", "N", "seed of every random source", "1");
+  cli.addOption("seed", "N", "seed of every random source", text(static_cast<double>(w.seed)));
   cli.addOption("cars", "N", "AVP cars arriving at the drop-off zone", "1");
   cli.addOption("car-prefix", "TEXT", "car ids are TEXT1, TEXT2, ...", "car-");
-  cli.addOption("first-arrival", "S", "simulated time of the first arrival", "1");
-  cli.addOption("arrival-interval", "S", "seconds between arrivals", "20");
-  cli.addOption("retrieve-after", "S", "ask for a car back S seconds after it parked (-1: never)", "30");
+  cli.addOption("first-arrival", "S", "simulated time of the first arrival", text(w.first_arrival_s));
+  cli.addOption("arrival-interval", "S", "seconds between arrivals", text(w.arrival_interval_s));
+  cli.addOption("retrieve-after", "S", "ask for a car back S seconds after it parked (-1: never)",
+                text(w.retrieve_after_s.value_or(-1.0)));
   cli.addOption("collect-after", "S",
-                "a retrieved car at rest in the pick-up zone S seconds is driven away (-1: it stays)", "3");
-  cli.addOption("occupied-places", "N", "places holding a static parked car", "15");
-  cli.addOption("pedestrians", "N", "walkers at any time", "10");
+                "a retrieved car at rest in the pick-up zone S seconds is driven away (-1: it stays)",
+                text(w.collect_after_s.value_or(-1.0)));
+  cli.addOption("occupied-places", "N", "places holding a static parked car", text(w.occupied_places));
+  cli.addOption("pedestrians", "N", "walkers at any time", text(w.pedestrians.count));
   cli.addFlag("pedestrians-yield", "pedestrians wait for cars (by default they do not)");
-  cli.addOption("clock", "MODE", "lockstep (the world owns time) or real", "lockstep");
-  cli.addOption("speed", "K", "real mode: simulated seconds per wall second", "1");
-  cli.addOption("tick-ms", "MS", "simulated milliseconds per tick", "20");
-  cli.addOption("expect", "N", "lockstep: processes to wait for before starting", "0");
-  cli.addOption("ack-timeout", "S", "lockstep: wall seconds before a silent process is dropped", "2");
-  cli.addOption("startup-timeout", "S", "lockstep: wall seconds to wait for --expect processes", "30");
-  cli.addOption("command-timeout", "S", "a car brakes when its last command is older", "0.3");
-  cli.addOption("laser-sigma", "M", "laser range noise (standard deviation)", "0.02");
-  cli.addOption("laser-dropout", "P", "probability that a beam returns nothing", "0");
-  cli.addOption("odometry-bias", "K", "odometry speed scale error (0.02: reads 2 % fast)", "0");
+  cli.addOption("clock", "MODE", "lockstep (the world owns time) or real", std::string(toString(defaults.clock)));
+  cli.addOption("speed", "K", "real mode: simulated seconds per wall second", text(defaults.speed));
+  cli.addOption("tick-ms", "MS", "simulated milliseconds per tick", text(1000.0 * toSeconds(defaults.tick)));
+  cli.addOption("expect", "N", "lockstep: processes to wait for before starting", text(defaults.expect));
+  cli.addOption("ack-timeout", "S", "lockstep: wall seconds before a silent process is dropped",
+                text(std::chrono::duration<double>(defaults.ack_timeout).count()));
+  cli.addOption("startup-timeout", "S", "lockstep: wall seconds to wait for --expect processes",
+                text(std::chrono::duration<double>(defaults.startup_timeout).count()));
+  cli.addOption("command-timeout", "S", "a car brakes when its last command is older", text(toSeconds(w.watchdog_timeout)));
+  cli.addOption("laser-sigma", "M", "laser range noise (standard deviation)", text(w.laser.range_sigma));
+  cli.addOption("laser-dropout", "P", "probability that a beam returns nothing", text(w.laser.dropout_probability));
+  cli.addOption("odometry-bias", "K", "odometry speed scale error (0.02: reads 2 % fast)",
+                text(w.odometry.speed_scale_bias));
   cli.addFlag("no-infrastructure", "switch the map's infrastructure sensors off (their noise, detection and "
                                    "false-alarm figures are in the map)");
-  cli.addOption("duration", "S", "stop after S simulated seconds (0: run until SIGINT/SIGTERM)", "0");
-  cli.addOption("progress", "S", "print progress every S simulated seconds", "5");
+  cli.addOption("duration", "S", "stop after S simulated seconds (0: run until SIGINT/SIGTERM)",
+                text(defaults.duration_s));
+  cli.addOption("progress", "S", "print progress every S simulated seconds", text(defaults.progress_s));
   cli.addFlag("until-done", "stop once every car has been retrieved (parked, with --retrieve-after -1) or its "
                             "agent lost (--agent-lost-after)");
   cli.addOption("agent-lost-after", "S",
-                "a car whose agent sent no command for S simulated seconds after its first has lost it", "60");
+                "a car whose agent sent no command for S simulated seconds after its first has lost it",
+                text(toSeconds(w.agent_lost_after)));
   cli.addOption("summary-json", "FILE", "at the end, write the run's summary as one JSON object (simulator/README.md)");
   cli.addOption("picture", "FILE", "at the end, draw the car park with everyone's paths (SVG)");
   cli.addFlag("strict", "exit 3 when a collision happened, a place was given twice or a car did not complete");

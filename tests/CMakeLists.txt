@@ -40,7 +40,7 @@ add_executable(avp_dds_test_peer dds/test_peer.cpp)
 target_link_libraries(avp_dds_test_peer PRIVATE avp::dds avp::warnings)
 
 # Without a network: conversions, validation, the topic table and its QoS.
-add_executable(avp_dds_unit_tests dds/conversion_test.cpp dds/topics_test.cpp)
+add_executable(avp_dds_unit_tests dds/conversion_test.cpp dds/topics_test.cpp dds/inbox_test.cpp)
 target_link_libraries(avp_dds_unit_tests PRIVATE avp::dds GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_dds_unit_tests PRIVATE
   AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps"
@@ -103,7 +103,7 @@ endif()
 # ---------------------------------------------------------------- parking server
 add_executable(avp_parking_tests parking/route_planner_test.cpp parking/journal_test.cpp
   parking/parking_service_test.cpp parking/tracker_test.cpp parking/car_fixes_test.cpp parking/growing_hmm_test.cpp
-  parking/motion_patterns_test.cpp)
+  parking/motion_patterns_test.cpp parking/car_park_tracking_test.cpp)
 target_link_libraries(avp_parking_tests PRIVATE avp::parking GTest::gtest_main avp::warnings)
 target_compile_definitions(avp_parking_tests PRIVATE AVP_MAPS_DIR="${AVP_SOURCE_ROOT}/deploy/maps")
 gtest_discover_tests(avp_parking_tests DISCOVERY_TIMEOUT 60)
@@ -142,7 +142,11 @@ target_compile_definitions(avp_car_process_tests PRIVATE
   AVP_PARKING_SERVER="$<TARGET_FILE:parking_server>"
   AVP_WORLD="$<TARGET_FILE:avp_world>")
 add_dependencies(avp_car_process_tests car_agent parking_server avp_world)
-gtest_discover_tests(avp_car_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS process)
+# Their wall-clock limits, inside the tests and in CTest, grow by
+# AVP_TEST_TIME_SCALE in a build whose processes run slower (ThreadSanitizer's).
+math(EXPR AVP_CAR_PROCESS_TIMEOUT "300 * ${AVP_TEST_TIME_SCALE}")
+gtest_discover_tests(avp_car_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${AVP_CAR_PROCESS_TIMEOUT}
+  LABELS process ENVIRONMENT AVP_TEST_TIME_SCALE=${AVP_TEST_TIME_SCALE})
 # A bad option is refused with what is wrong, before any DDS is set up.
 add_test(NAME car_agent.a_corridor_out_of_range_is_refused COMMAND car_agent --id car-1 --corridor -1)
 set_tests_properties(car_agent.a_corridor_out_of_range_is_refused PROPERTIES

@@ -14,6 +14,10 @@ std::expected<AllocationPolicy, std::string> parseAllocationPolicy(std::string_v
   return std::unexpected(fmt::format("unknown allocation policy '{}': expected route-cost or nearest-exit", text));
 }
 
+std::string_view toString(AllocationPolicy policy) {
+  return policy == AllocationPolicy::kNearestExit ? "nearest-exit" : "route-cost";
+}
+
 bool fits(const Place& place, const VehicleParams& vehicle) {
   return place.width >= vehicle.width + kPlaceWidthMargin && place.length >= vehicle.length + kPlaceLengthMargin;
 }

@@ -13,6 +13,7 @@
 #include "made.hpp"
 
 #include "eventually.hpp"
+#include "time_scale.hpp"
 #include "avp/dds/conversion.hpp"
 #include "avp/dds/reader.hpp"
 #include "avp/dds/writer.hpp"
@@ -25,6 +26,7 @@ using namespace std::chrono_literals;
 using avp::test::eventually;
 
 using avp::test::made;
+using avp::test::scaled;
 
 // The three processes of one run.
 struct Processes {
@@ -140,7 +142,7 @@ TEST(CarAgentProcess, ParksAndIsRetrievedAmongPedestriansWithoutACollision) {
            "3", "--duration", "480", "--until-done"});
   // The world ends once the car has been collected at the pick-up zone (a
   // parking takes 15 to 120 simulated seconds: runs are not bit-reproducible).
-  EXPECT_EQ(run.world->wait(280s), 0);
+  EXPECT_EQ(run.world->wait(scaled(280s)), 0);
   EXPECT_TRUE(watch.saw(MissionState::kRequesting));
   EXPECT_TRUE(watch.saw(MissionState::kDriving));
   EXPECT_TRUE(watch.saw(MissionState::kManoeuvring));
@@ -179,7 +181,7 @@ TEST(CarAgentProcess, BiasedFixesAreFlaggedUnreliableAndTheCarStillParks) {
   // retry (out to the manoeuvre's start and in again) takes a minute; in 1
   // of 12 runs of 150 s the car had not parked yet.
   Processes run(kDomain, "biased", {"--pedestrians", "0", "--occupied-places", "8", "--seed", "5", "--duration", "300"});
-  EXPECT_EQ(run.world->wait(240s), 0);
+  EXPECT_EQ(run.world->wait(scaled(240s)), 0);
   watch.onTruth(nullptr);
   EXPECT_TRUE(watch.saw(MissionState::kParked));
   EXPECT_EQ(watch.collisionCount(), 0u) << watch.describeCollisions();
@@ -208,7 +210,7 @@ TEST(CarAgentProcess, AStopStopsTheCarWithinItsBrakingDistanceAndRunResumes) {
         std::lock_guard lock(watch.mutex);
         return watch.car_truth && watch.car_truth->velocity.norm() > 1.2;
       },
-      120s));
+      scaled(120s)));
   double speed = 0.0;
   Vec2 at = Vec2::Zero();
   {
@@ -228,7 +230,7 @@ TEST(CarAgentProcess, AStopStopsTheCarWithinItsBrakingDistanceAndRunResumes) {
         return watch.last_status && watch.last_status->mission == MissionState::kStopped &&
                watch.car_truth->velocity.norm() < 0.05;
       },
-      60s));
+      scaled(60s)));
   double travelled = 0.0;
   {
     std::lock_guard lock(watch.mutex);
@@ -249,7 +251,7 @@ TEST(CarAgentProcess, AStopStopsTheCarWithinItsBrakingDistanceAndRunResumes) {
   resume.request_id = 2;
   resume.action = OperatorAction::kOperationResume;
   operator_writer->write(dds::toIdl(resume));
-  EXPECT_TRUE(eventually([&] { return watch.saw(MissionState::kParked); }, 150s));
+  EXPECT_TRUE(eventually([&] { return watch.saw(MissionState::kParked); }, scaled(150s)));
   EXPECT_EQ(watch.collisionCount(), 0u) << watch.describeCollisions();
 }
 

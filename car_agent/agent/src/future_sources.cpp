@@ -112,12 +112,12 @@ std::size_t updateFutureModel(FutureModel& future, CarPerception& perception, co
   // points (a fix that moved it, cells the laser saw better, the cover
   // reaching past the body) it may move, but not deeper in. Held there, it
   // stood for good (no plan starts in collision). The 1 um lets the start
-  // itself be free. The slack grows only where the car has not moved 5 cm
-  // since it was set (the model changed under it), never as it drives:
-  // else the estimate's jitter would ratchet it in.
-  // (No room for the speed margin on top: with a margin below the 5 cm, a
-  // car can creep deeper and deeper, the slack set again each time it
-  // stands, into what it stands beside.)
+  // itself be free. The slack grows only where the car has not moved
+  // `slack_grows_within_m` since it was set (the model changed under it),
+  // never as it drives: else the estimate's jitter would ratchet it in.
+  // (No room for the speed margin on top: with a margin below that
+  // distance, a car can creep deeper and deeper, the slack set again each
+  // time it stands, into what it stands beside.)
   const double overlap = -future.pointClearance(self);
   const double wanted = overlap > 0.0 ? overlap + 1e-6 : 0.0;
   const double before = future.staticSlack();

@@ -140,7 +140,7 @@ bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const V
         }
       }
       const double left = arc.back() - along;
-      if (left < c.end_tolerance_m && std::abs(s.speed) < c.end_tolerance_m) break;
+      if (left < c.end_tolerance_m && std::abs(s.speed) < c.end_speed) break;
       const double target_arc = std::min(arc.back(), along + c.lookahead_m);
       std::size_t j = seg;
       while (j + 1 < n && arc[j + 1] < target_arc) ++j;
@@ -241,9 +241,8 @@ bool PmpDriver::offTrack(const VehicleState& actual, double t) const {
   if (std::abs(normalizeAngle(planned.heading - actual.heading)) > c.off_track_rad) return true;
   // The body's corners, not the rear axle: what was checked is the body, and
   // a heading error moves the front corners 3.6 m ahead of the axle (0.05
-  // rad, 0.18 m) while the axle stays on its line. A car 0.06 m off at the
-  // axle and 0.05 rad off in heading ran into the perimeter it was planned
-  // to pass at 0.04 m.
+  // rad, 0.18 m) while the axle stays on its line, enough to meet a wall the
+  // plan passes a few centimetres off.
   const auto a = model_.params().footprint(actual.pose()).corners();
   const auto b = model_.params().footprint(planned.pose()).corners();
   for (std::size_t i = 0; i < a.size(); ++i) {

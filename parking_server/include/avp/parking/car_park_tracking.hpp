@@ -40,6 +40,9 @@ struct TrackingOutputs {
 class CarParkTracking {
  public:
   CarParkTracking(const Premises& premises, MotionPatterns& motion, CarParkTrackingConfig config = {});
+  // The tracker's coverage test refers to this object: it stays where it is.
+  CarParkTracking(const CarParkTracking&) = delete;
+  CarParkTracking& operator=(const CarParkTracking&) = delete;
 
   void onCarStatus(const CarStatus& status);
   void onDetections(const Detections& frame);

@@ -15,6 +15,7 @@ enum class AllocationPolicy {
 };
 
 std::expected<AllocationPolicy, std::string> parseAllocationPolicy(std::string_view text);
+std::string_view toString(AllocationPolicy policy);  // as parseAllocationPolicy reads it
 
 // Room a place must leave around a car, beyond the car's own size.
 inline constexpr double kPlaceWidthMargin = 0.4;   // m

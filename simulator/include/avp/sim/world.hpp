@@ -34,7 +34,7 @@ struct WorldConfig {
   double arrival_interval_s = 20.0;
   // Seconds after a car has come to rest in a place at which the world asks
   // (operator channel, SUMMON) for its retrieval; none: never.
-  std::optional<double> retrieve_after_s;
+  std::optional<double> retrieve_after_s = 30.0;
   // A summoned car still at rest in its place this long after the last
   // summon is summoned again (the server may have restarted meanwhile, and
   // a summon it held for traffic died with it).
@@ -43,7 +43,7 @@ struct WorldConfig {
   // Seconds a summoned car stands at rest in the pick-up zone before its
   // driver drives it away (it leaves the world and counts as retrieved);
   // none: it stays. The zone holds one car, so the next needs it gone.
-  std::optional<double> collect_after_s;
+  std::optional<double> collect_after_s = 3.0;
   int occupied_places = 15;       // random static parked cars, besides the scenario's
   VehicleParams vehicle;          // of every car, AVP or parked
   LaserConfig laser;

@@ -17,7 +17,8 @@ struct PathFollowingConfig {
   double steering_gain = 4.0;   // 1/s: steering rate toward the pursuit's steering angle
   double speed_gain = 2.0;      // 1/s: acceleration toward the target speed
   double deceleration_share = 0.5;  // of |a_min|: the stop at each stretch's end
-  double end_tolerance_m = 0.05;  // a stretch ends this near its end, at rest
+  double end_tolerance_m = 0.05;  // a stretch ends this near its end...
+  double end_speed = 0.05;        // ...and slower than this (m/s)
   // Off from rest the wheels are turned first, as a driver does (moving off
   // straight into a full-lock arc, the car lags outside it for good): while
   // slower than this, within the stretch's first metres, and the steering
@@ -50,8 +51,8 @@ class PmpDriver {
   // free and ends in an ICS-free state, followed by that state's escape.
   // A path with cusps (reverse stretches) is driven stretch by stretch,
   // stopping at each cusp, only if `reverse_allowed`: into a place the car
-  // goes forward (tracking errors in reverse near parked cars grazed them
-  // in the scenario evaluation), out of one it reverses.
+  // goes forward (its tracking errors in reverse are larger, and parked cars
+  // are near), out of one it reverses.
   // False: its first cycle found no such prefix (the caller plans instead).
   bool commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t,
                   bool reverse_allowed = false);
