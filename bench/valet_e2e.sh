@@ -17,7 +17,9 @@
 #                     UDP, so that every car's DDS bytes are counted on its
 #                     veth (default when root); without, no byte counts
 #   --logs DIR        keep the run's logs there (default: a temporary
-#                     directory, removed)
+#                     directory, removed after a successful run; a run with
+#                     a collision or a car not retrieved keeps it, with the
+#                     recording, and says where)
 #
 # Reported: the world's summary (parked, retrieved, collisions, wall_s, sim_s,
 # cars_per_hour) and per car the time in the system; CPU seconds of each
@@ -105,11 +107,17 @@ echo "valet_e2e: $cars cars, seed $seed, $pedestrians pedestrians, up to $durati
 status=0
 "$root/deploy/run_valet.sh" "${launcher[@]}" -- --seed "$seed" --pedestrians "$pedestrians" --pedestrians-yield \
   --occupied-places 12 --first-arrival 6 --arrival-interval 30 --retrieve-after 10 --duration "$duration" \
-  --progress 30 --until-done --summary-json "$logs/summary.json" --picture "$logs/run.svg" >"$logs/world.out" 2>&1 ||
+  --progress 30 --until-done --summary-json "$logs/summary.json" --picture "$logs/run.svg" \
+  --record "$logs/recording.pb" >"$logs/world.out" 2>&1 ||
   status=$?
 kill "$sampler" 2>/dev/null && wait "$sampler" 2>/dev/null || true
 sampler=""
 [[ -f "$logs/summary.json" ]] || { echo "valet_e2e: the world wrote no summary (exit $status); see $logs/world.out" >&2; keep=1; exit 1; }
+# A run that is not a success is read, not retried: its logs and recording stay.
+if ! grep -q '"success": true' "$logs/summary.json"; then
+  keep=1
+  echo "valet_e2e: not a success (a collision, a place given twice or a car not retrieved): logs and recording kept in $logs" >&2
+fi
 
 : >"$logs/bytes"
 if ((netns)); then
