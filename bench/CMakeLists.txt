@@ -29,7 +29,7 @@ target_link_libraries(wog_bench PRIVATE avp::car avp::parking avp::sim avp::warn
 target_compile_definitions(wog_bench PRIVATE AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto")
 
 add_executable(pmp_scenarios pmp_scenarios.cpp)
-target_link_libraries(pmp_scenarios PRIVATE avp::car avp::sim avp::warnings)
+target_link_libraries(pmp_scenarios PRIVATE avp::car avp::sim avp::parking avp::warnings)
 target_compile_definitions(pmp_scenarios PRIVATE
   AVP_DEFAULT_MAP="${AVP_SOURCE_ROOT}/deploy/maps/default.textproto"
   AVP_SCENARIO_DIR="${AVP_SOURCE_ROOT}/deploy/scenarios/pmp")

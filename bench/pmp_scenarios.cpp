@@ -30,6 +30,7 @@
 #include "percentile.hpp"
 #include "avp/car/car_agent.hpp"
 #include "avp/car/navigator.hpp"
+#include "avp/parking/route_planner.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/world.hpp"
 #include "avp/util/command_line.hpp"
@@ -56,7 +57,60 @@ struct Result {
   long timed_nodes = 0;
   long ics_checks = 0;
   double ics_us = 0.0;
+  bool aisle_task = false;   // to a pose in an aisle (not into a place)
+  double driving_s = 0.0;    // time in motion
+  double off_lane_s = 0.0;   // of it, with a body corner outside the route's drivable width
+  long control_fallbacks = 0;
 };
+
+bool g_lane_planning = true;  // --planner lane (the default) or control
+
+// The itinerary as the server would give it: the lane graph's route from the
+// node nearest the start to the goal's (a place's approach node, or the
+// node nearest the goal), with the map's lane attributes.
+struct LaneRoute {
+  std::vector<LaneWaypoint> waypoints;
+  std::vector<OrientedBox> drivable;  // each edge's rectangle, its width wide, grown by half of it at the ends
+};
+
+std::size_t nearestNode(const LaneGraph& g, const Vec2& p) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < g.nodes().size(); ++i) {
+    if ((g.nodes()[i].position - p).norm() < (g.nodes()[best].position - p).norm()) best = i;
+  }
+  return best;
+}
+
+LaneRoute laneRoute(const Premises& premises, const sim::EgoTask& task, const VehicleParams& params) {
+  const LaneGraph& g = premises.lane_graph;
+  LaneRoute out;
+  if (g.nodes().empty()) return out;
+  const std::size_t from = nearestNode(g, task.start.pose().translation());
+  std::size_t to = nearestNode(g, task.goal_pose.translation());
+  if (!task.goal_place.empty()) {
+    if (const auto n = g.nodeIndex(premises.findPlace(task.goal_place)->approach_node)) to = *n;
+  }
+  const parking::RoutePlanner planner(g);
+  const auto route = planner.plan(from, to);
+  if (!route) return out;
+  out.waypoints = laneWaypoints(g, planner.itinerary(*route, params.minTurningRadius()));
+  for (const std::size_t e : route->edges) {
+    const LaneGraph::Edge& edge = g.edges()[e];
+    const Vec2 a = g.nodes()[edge.from].position, b = g.nodes()[edge.to].position;
+    const Vec2 d = b - a;
+    out.drivable.emplace_back(Pose2(0.5 * (a + b), std::atan2(d.y(), d.x())), d.norm() + edge.width, edge.width);
+  }
+  return out;
+}
+
+bool withinLanes(const LaneRoute& route, const OrientedBox& body) {
+  for (const Vec2& corner : body.corners()) {
+    if (std::none_of(route.drivable.begin(), route.drivable.end(), [&](const OrientedBox& b) { return b.contains(corner); })) {
+      return false;
+    }
+  }
+  return true;
+}
 
 bool g_trace = false;  // --trace: the closed loop's progress on stderr
 
@@ -121,7 +175,8 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
 
   // The final goal, and the itinerary to it: from the start (for a place,
   // on to a Reeds-Shepp manoeuvre into it: place_manoeuvres.hpp).
-  const std::vector<Pose2> itinerary{task.start.pose()};
+  const LaneRoute route = laneRoute(premises, task, params);
+  r.aisle_task = task.goal_place.empty();
   PmpConfig pc;
   // Predictions (and the standing of braking trajectories) over 8 s: the
   // scripted cars never yield, and a car stopped in their way for longer
@@ -134,6 +189,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   nc.manoeuvre_speed = kManoeuvreSpeed;
   nc.manoeuvre_min_room = kSpeedMargin * kManoeuvreSpeed;
   nc.refresh_within_m = 0.0;  // the scene is known from the start
+  nc.lane_planning = g_lane_planning;
   // A corner of the body off what was checked by more than the cover's
   // margin at manoeuvring speed (0.04 m + 0.08 s x 0.5 m/s): the car is no
   // longer covered by it where it slows near something, and starts again
@@ -145,6 +201,9 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   nc.tracker.off_track_m = kCarMargin + kSpeedMargin * kManoeuvreSpeed;
   Navigator navigator(model, future, pc, nc);
   PlanGoal goal_pose;
+  // Without a route (a map without lanes), the start as the only waypoint.
+  std::vector<LaneWaypoint> itinerary = route.waypoints;
+  if (itinerary.empty()) itinerary.push_back({task.start.pose(), pc.max_speed, nc.default_lane_width_m, 0.0});
   if (!task.goal_place.empty()) {
     navigator.toPlace(itinerary, *premises.findPlace(task.goal_place));
   } else {
@@ -189,6 +248,10 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
     }
     (void)world.takeOutputs();
     const VehicleState after = world.car("ego")->state();
+    if (std::abs(after.speed) > 0.05) {
+      r.driving_s += 0.1;
+      if (!route.drivable.empty() && !withinLanes(route, params.footprint(after.pose()))) r.off_lane_s += 0.1;
+    }
     const bool at_goal = goalSatisfied(final_goal, after.pose()) && std::abs(after.speed) < 0.2;
     if (at_goal) {
       r.reached = true;
@@ -207,6 +270,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   }
   for (double s : driver.stats().cycle_s) r.cycle_ms.push_back(1e3 * s);
   r.ics_us = driver.planner().icsMicrosMean();
+  r.control_fallbacks = navigator.controlFallbacks();
   return r;
 }
 
@@ -221,10 +285,16 @@ int main(int argc, char** argv) {
   cli.addOption("limit", "N", "the first N scenarios only (0: all)", "0");
   cli.addOption("nodes", "N", "tree nodes per planning cycle in the closed loop", "150");
   cli.addOption("modes", "LIST", "comma-separated modes", "ics_exact,ics_cv,noics_exact,noics_cv");
+  cli.addOption("planner", "NAME", "along the lanes: 'lane' (the lane planner; the control planner off them) or 'control' (the control planner everywhere)", "lane");
   cli.addFlag("trace", "the closed loop's progress on stderr (every 2 s, manoeuvres, collisions)");
   if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   (void)setupLogging("pmp_scenarios", "error");
   g_trace = cli.flag("trace");
+  if (*cli.value("planner") != "lane" && *cli.value("planner") != "control") {
+    fmt::print(stderr, "pmp_scenarios: unknown --planner '{}' (lane, control)\n", *cli.value("planner"));
+    return 64;
+  }
+  g_lane_planning = *cli.value("planner") == "lane";
   auto premises = loadPremisesFile(*cli.value("map"));
   if (!premises) {
     fmt::print(stderr, "{}\n", premises.error().format());
@@ -294,6 +364,8 @@ int main(int argc, char** argv) {
     for (const auto& [file, scenario] : scenarios) results.push_back(run(*premises, file, scenario, mode, nodes));
     int collisions = 0, passive = 0, reached = 0, colliding_scenarios = 0;
     double time_sum = 0.0, min_ped = std::numeric_limits<double>::infinity(), ics_us = 0.0;
+    double driving = 0.0, off_lane = 0.0;
+    long fallbacks = 0;
     std::vector<double> cycles, timed;
     std::vector<std::string> failed;
     for (const Result& r : results) {
@@ -310,6 +382,11 @@ int main(int argc, char** argv) {
       cycles.insert(cycles.end(), r.cycle_ms.begin(), r.cycle_ms.end());
       timed.push_back(static_cast<double>(r.timed_nodes));
       ics_us += r.ics_us / static_cast<double>(results.size());
+      if (r.aisle_task) {
+        driving += r.driving_s;
+        off_lane += r.off_lane_s;
+      }
+      fallbacks += r.control_fallbacks;
     }
     const double n = static_cast<double>(results.size());
     const double reached_pct = 100.0 * reached / n;
@@ -319,15 +396,17 @@ int main(int argc, char** argv) {
     mode_json.push_back(fmt::format(
         R"({{"mode": "{}", "scenarios": {}, "collisions": {}, "passive_collisions": {}, "colliding_scenarios_pct": {:.1f}, )"
         R"("goal_reached_pct": {:.1f}, "mean_time_to_goal_s": {}, "min_distance_to_pedestrians_m": {}, )"
-        R"("cycle_ms_p50": {:.2f}, "cycle_ms_p99": {:.2f}, "nodes_per_cycle": {:.0f}, "ics_check_us_mean": {:.2f}}})",
+        R"("cycle_ms_p50": {:.2f}, "cycle_ms_p99": {:.2f}, "nodes_per_cycle": {:.0f}, "ics_check_us_mean": {:.2f}, )"
+        R"("off_lane_pct": {}, "control_fallback_cycles": {}}})",
         mode.name, results.size(), collisions, passive, 100.0 * colliding_scenarios / n, reached_pct,
-        jsonNumber(mean_time), jsonNumber(min_ped), p50, p99, nodes_timed, ics_us));
+        jsonNumber(mean_time), jsonNumber(min_ped), p50, p99, nodes_timed, ics_us,
+        jsonNumber(driving > 0.0 ? 100.0 * off_lane / driving : std::numeric_limits<double>::quiet_NaN()), fallbacks));
     if (!cli.flag("json")) {
       fmt::print("{:12} {} scenarios: {} collisions ({} passive, {} scenarios), goal {:.1f} %, {:.1f} s to goal, "
                  "min pedestrian distance {:.2f} m, cycle p50 {:.1f} ms p99 {:.1f} ms, {:.0f} nodes per 100 ms, "
-                 "ICS check {:.2f} us\n",
+                 "ICS check {:.2f} us, off lane {:.1f} %, {} control-planner cycles\n",
                  mode.name, results.size(), collisions, passive, colliding_scenarios, reached_pct, mean_time, min_ped, p50,
-                 p99, nodes_timed, ics_us);
+                 p99, nodes_timed, ics_us, driving > 0.0 ? 100.0 * off_lane / driving : 0.0, fallbacks);
     }
     // The scenarios that failed, to stderr, whatever the output format.
     for (const Result& r : results) {
@@ -340,7 +419,8 @@ int main(int argc, char** argv) {
   if (cli.flag("json")) {
     std::string joined;
     for (const auto& m : mode_json) joined += (joined.empty() ? "" : ", ") + m;
-    fmt::print(R"({{"scenarios": {}, "nodes_budget_per_cycle": {}, "modes": [{}]}})" "\n", scenarios.size(), nodes, joined);
+    fmt::print(R"({{"scenarios": {}, "planner": "{}", "nodes_budget_per_cycle": {}, "modes": [{}]}})" "\n", scenarios.size(),
+               *cli.value("planner"), nodes, joined);
   }
   return 0;
 }

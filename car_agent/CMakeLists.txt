@@ -39,6 +39,9 @@ avp_car_library(avp_car_planning DIR planning
     planning/src/trajectory.cpp
     planning/src/ics_checker.cpp
     planning/src/partial_motion_planner.cpp
+    planning/src/reference_path.cpp
+    planning/src/distance_time_search.cpp
+    planning/src/lane_planner.cpp
     planning/src/pmp_driver.cpp
     planning/src/trajectory_tracker.cpp
     planning/src/itinerary_follower.cpp

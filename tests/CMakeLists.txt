@@ -126,7 +126,7 @@ endif()
 # ---------------------------------------------------------------- car agent
 add_executable(avp_car_tests car/bof_test.cpp car/bof_outputs_test.cpp car/bof_reference.cpp car/wog_test.cpp
   car/planning_test.cpp car/planning_world.cpp car/localisation_filter_test.cpp car/mission_test.cpp
-  car/navigator_test.cpp car/future_sources_test.cpp car/point_buckets_test.cpp car/parking_manoeuvre_test.cpp
+  car/navigator_test.cpp car/distance_time_search_test.cpp car/lane_planner_test.cpp car/future_sources_test.cpp car/point_buckets_test.cpp car/parking_manoeuvre_test.cpp
   car/place_entry_test.cpp car/car_agent_test.cpp)
 target_link_libraries(avp_car_tests PRIVATE avp::car avp::parking avp::sim GTest::gtest_main avp::warnings)
 target_include_directories(avp_car_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/car)

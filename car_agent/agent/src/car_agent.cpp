@@ -232,8 +232,8 @@ std::optional<VehicleCommand> CarAgent::drive(TimeNs now, double t, std::uint64_
 }
 
 void CarAgent::startDrive(Drive want, const VehicleState& ego) {
-  std::vector<Pose2> points;
-  for (const Waypoint& w : mission_.itinerary()) points.push_back(w.pose);
+  // The itinerary with its lanes' widths and sides from the map.
+  std::vector<LaneWaypoint> points = laneWaypoints(premises_->lane_graph, mission_.itinerary());
   if (points.empty()) {
     mission_.failed("the assignment has no itinerary");
     return;
@@ -256,7 +256,7 @@ void CarAgent::startDrive(Drive want, const VehicleState& ego) {
   if (navigator_->stopped() && destination_ == "pick-up") {
     navigator_->resume();
   } else {
-    const PlanGoal goal = zoneStop(premises_->pick_up, points.back().heading(), params_, config_.zone_stop_margin_m);
+    const PlanGoal goal = zoneStop(premises_->pick_up, points.back().pose.heading(), params_, config_.zone_stop_margin_m);
     points = itineraryIntoZone(std::move(points), premises_->pick_up);
     const Place* from = premises_->findPlace(mission_.placeId());
     const bool in_place = from != nullptr && from->footprint().contains(params_.centreOf(ego.pose()).translation());

@@ -31,7 +31,63 @@ void ProgressWatch::restart(double now) {
 }
 
 Navigator::Navigator(const VehicleModel& model, const FutureModel& future, PmpConfig pmp, NavigatorConfig config)
-    : model_(model), future_(future), config_(config), driver_(std::make_unique<PmpDriver>(model, future, pmp, config.tracker, config.path_following)) {}
+    : model_(model),
+      future_(future),
+      config_(config),
+      driver_(std::make_unique<PmpDriver>(model, future, pmp, config.tracker, config.path_following, config.lane)) {}
+
+std::vector<LaneWaypoint> Navigator::lanesOf(const std::vector<Pose2>& itinerary) const {
+  std::vector<LaneWaypoint> out;
+  for (const Pose2& p : itinerary) {
+    out.push_back({p, driver_->planner().config().max_speed, config_.default_lane_width_m, 0.0});
+  }
+  return out;
+}
+
+void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place) { toPlace(lanesOf(itinerary), place); }
+
+void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal, const Place* from_place,
+                       const Pose2& parked) {
+  toPose(lanesOf(itinerary), goal, from_place, parked);
+}
+
+void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop) {
+  std::vector<LaneWaypoint> lanes = lanes_;
+  if (end && !lanes.empty()) {
+    // The itinerary up to the end: its waypoints past the one nearest the
+    // end dropped, and that one too where the end lies behind it.
+    std::size_t nearest = 0;
+    for (std::size_t i = 1; i < lanes.size(); ++i) {
+      if ((lanes[i].pose.translation() - end->translation()).norm() <
+          (lanes[nearest].pose.translation() - end->translation()).norm()) {
+        nearest = i;
+      }
+    }
+    const bool behind = (end->translation() - lanes[nearest].pose.translation()).dot(lanes[nearest].pose.direction()) < 0.0;
+    LaneWaypoint last = lanes[nearest];
+    lanes.resize(behind && nearest > 0 ? nearest : nearest + 1);
+    last.pose = *end;
+    last.keep_right_m = 0.0;
+    lanes.push_back(last);
+  }
+  reference_ = ReferencePath(lanes, config_.lane_radius_factor * model_.params().minTurningRadius());
+  driver_->lanePlanner().forget();
+  lane_stop_.reset();
+  lane_s_ = 0.0;
+  if (reference_.empty()) return;
+  const ReferencePath::Frenet f = reference_.project(stop);
+  lane_stop_ = LaneStop{f.s, f.d};
+}
+
+bool Navigator::onLane(const VehicleState& ego) {
+  if (!config_.lane_planning || reference_.empty()) return false;
+  const ReferencePath::Frenet f = reference_.project(ego.pose(), std::max(0.0, lane_s_ - 2.0), 20.0);
+  lane_s_ = f.s;
+  const ReferencePath::Point at = reference_.at(f.s);
+  const double half_body = 0.5 * model_.params().width;
+  const double room = f.d >= 0.0 ? at.left_m - half_body : at.right_m - half_body;
+  return std::abs(f.d) <= std::max(0.0, room) + config_.off_lane_m && std::abs(f.heading_error) <= config_.off_lane_rad;
+}
 
 ClearanceAt Navigator::standingClearance() const {
   // The manoeuvres' geometry against what stands, with the slack where the
@@ -42,10 +98,12 @@ ClearanceAt Navigator::standingClearance() const {
   return [this](const Pose2& p) { return future_.staticClearanceWithSlack(p); };
 }
 
-void Navigator::toPlace(const std::vector<Pose2>& itinerary, const Place& place) {
+void Navigator::toPlace(const std::vector<LaneWaypoint>& itinerary, const Place& place) {
   place_ = place;
   leaving_.reset();
-  itinerary_ = itinerary;
+  lanes_ = itinerary;
+  itinerary_.clear();
+  for (const LaneWaypoint& w : itinerary) itinerary_.push_back(w.pose);
   entry_refreshed_ = false;
   planEntry(itinerary_);
   along_.forget();
@@ -70,6 +128,7 @@ void Navigator::planEntry(const std::vector<Pose2>& itinerary) {
   follower_.emplace(points, final_, config_.lookahead_m, precise_from);
   follower_->setCorridor(config_.corridor_half_width_m);
   to_place_.forget();
+  planReference(std::nullopt, entry_->manoeuvre.start);
 }
 
 void Navigator::refreshEntry(const VehicleState& ego) {
@@ -84,14 +143,17 @@ void Navigator::refreshEntry(const VehicleState& ego) {
   planEntry(rest);
 }
 
-void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal, const Place* from_place,
+void Navigator::toPose(const std::vector<LaneWaypoint>& itinerary, const PlanGoal& goal, const Place* from_place,
                        const Pose2& parked) {
   final_ = goal;
   entry_.reset();
   exit_.reset();
   exit_committed_ = false;
   leaving_.reset();
-  itinerary_ = itinerary;
+  lanes_ = itinerary;
+  itinerary_.clear();
+  for (const LaneWaypoint& w : itinerary) itinerary_.push_back(w.pose);
+  planReference(goal.pose, goal.pose);
   if (from_place != nullptr && !itinerary.empty()) leaving_ = Leaving{*from_place, parked, -1.0};
   planExit();
   along_.forget();
@@ -184,11 +246,17 @@ void Navigator::driveOn(const VehicleState& ego, double now) {
   // The recoveries are not for a car that waits for someone: backing out or
   // turning among people is no remedy.
   const bool alone = future_.movingClearance(ego.pose(), now) > config_.retry_clear_m;
+  const bool on_lane = onLane(ego);
   if (entry_ && !driver_->followingPath()) retryEntry(ego, now, alone);
-  if (!driver_->followingPath() && !(entry_ && follower_->inPrecisePart())) unstick(ego, now, goal, alone);
+  if (!on_lane && !driver_->followingPath() && !(entry_ && follower_->inPrecisePart())) unstick(ego, now, goal, alone);
   if (entry_) joinManoeuvre(ego, now);
   if (entry_ && follower_->inPrecisePart() && !retrying_) phase_ = NavPhase::kManoeuvring;
-  driver_->cycle(ego, now, goal);
+  if (on_lane && !driver_->followingPath()) {
+    driver_->cycleOnLane(ego, now, reference_, lane_s_, lane_stop_);
+  } else {
+    if (!driver_->followingPath()) ++control_fallbacks_;
+    driver_->cycle(ego, now, goal);
+  }
   if (std::abs(ego.speed) < config_.arrived_speed && (goalSatisfied(final_, ego.pose()) || withinTheLines(ego))) {
     phase_ = NavPhase::kArrived;
   }

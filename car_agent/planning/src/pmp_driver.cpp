@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <limits>
 
@@ -10,8 +11,14 @@
 namespace avp::car {
 
 PmpDriver::PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config,
-                     TrajectoryTrackerConfig tracker, PathFollowingConfig path)
-    : model_(model), future_(future), planner_(model, future, config), tracker_(model, tracker), path_config_(path) {}
+                     TrajectoryTrackerConfig tracker, PathFollowingConfig path, LaneDrivingConfig lane)
+    : model_(model),
+      future_(future),
+      planner_(model, future, config),
+      lane_(model, future, lane.planner),
+      lane_config_(lane),
+      tracker_(model, tracker),
+      path_config_(path) {}
 
 bool PmpDriver::stillFree(double from) const {
   for (std::size_t i = 0; i < committed_.size(); ++i) {
@@ -28,10 +35,8 @@ bool PmpDriver::stillFree(double from) const {
   return true;
 }
 
-void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal) {
-  const auto start = std::chrono::steady_clock::now();
+void PmpDriver::recheck(const VehicleState& actual, double t) {
   ++stats_.cycles;
-  const double cycle = planner_.config().cycle_s;
   IcsChecker& ics = planner_.ics();
   ics.setHorizonEnd(t + planner_.config().horizon_s);
   if (committed_.empty() || committed_.back().t < t) {
@@ -47,13 +52,24 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
     ++stats_.off_track;
     brake(actual, t);
   }
-  if (following_path_) {
-    following_path_ = path_.back().t > t;  // until it has been driven
-    if (following_path_ && commitPathPrefix(t + cycle)) {
-      ++stats_.replaced;
-    } else {
-      ++stats_.kept;
-    }
+}
+
+bool PmpDriver::followPath(double t) {
+  if (!following_path_) return false;
+  following_path_ = path_.back().t > t;  // until it has been driven
+  if (following_path_ && commitPathPrefix(t + planner_.config().cycle_s)) {
+    ++stats_.replaced;
+  } else {
+    ++stats_.kept;
+  }
+  return true;
+}
+
+void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal) {
+  const auto start = std::chrono::steady_clock::now();
+  const double cycle = planner_.config().cycle_s;
+  recheck(actual, t);
+  if (followPath(t)) {
     stats_.cycle_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     return;
   }
@@ -79,6 +95,75 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
     ++stats_.kept;
   }
   stats_.cycle_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
+void PmpDriver::cycleOnLane(const VehicleState& actual, double t, const ReferencePath& reference, double from_s,
+                            std::optional<LaneStop> stop) {
+  const auto start = std::chrono::steady_clock::now();
+  const double cycle = planner_.config().cycle_s;
+  recheck(actual, t);
+  ++stats_.lane_cycles;
+  if (!followPath(t)) planOnLane(t + cycle, reference, from_s, stop);
+  stats_.cycle_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
+Trajectory PmpDriver::rollOut(const LaneCandidate& candidate, const VehicleState& from, double t0, double until) const {
+  std::vector<Vec2> points;
+  for (const Pose2& q : candidate.path) points.push_back(q.translation());
+  // The profile's speed, and back toward its distance where the car is behind or ahead of it.
+  const SpeedProfile& profile = candidate.profile;
+  const double gain = lane_config_.position_gain;
+  const auto speed = [&profile, t0, gain](double at, double along) {
+    return SpeedTarget{profile.vAt(at - t0) + gain * (profile.sAt(at - t0) - along), profile.aAt(at - t0)};
+  };
+  Trajectory out;
+  VehicleState s = from;
+  double time = t0;
+  driveStretch(points, 1.0, candidate.ends_at_stop, speed, s, time, until, out);
+  s.speed = std::max(0.0, s.speed);
+  out.push_back({time, s, {0.0, 0.0}});
+  return out;
+}
+
+void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double from_s, std::optional<LaneStop> stop) {
+  // Planned from where the committed trajectory puts the car one cycle
+  // ahead; each candidate, best first, is driven by the model (pure pursuit
+  // along its path, the speed after its profile) and committed as far as it
+  // is free and ends in an ICS-free state. The first whose committed part
+  // lasts `min_commit_s` (or all of it) is taken; else the longest.
+  const VehicleState from = stateAt(committed_, t0, model_);
+  const double horizon_end = planner_.ics().horizonEnd();
+  const auto candidates = lane_.plan(from, t0, horizon_end - t0, reference, from_s, stop, planner_.config().max_speed);
+  const Trajectory before = committed_;
+  const double before_end = partial_end_;
+  const LaneCandidate* longest = nullptr;
+  double longest_s = -1.0;
+  const std::size_t tries = std::min(candidates.size(), lane_config_.max_rollouts);
+  for (std::size_t i = 0; i < tries; ++i) {
+    path_ = rollOut(candidates[i], from, t0, horizon_end);
+    if (!commitPathPrefix(t0)) continue;
+    const double committed_s = partial_end_ - t0;
+    if (committed_s >= std::min(lane_config_.min_commit_s, path_.back().t - t0 - 1e-6)) {
+      lane_.chose(candidates[i]);
+      ++stats_.replaced;
+      return;
+    }
+    if (committed_s > longest_s) {
+      longest_s = committed_s;
+      longest = &candidates[i];
+    }
+    committed_ = before;
+    partial_end_ = before_end;
+  }
+  if (longest != nullptr) {
+    path_ = rollOut(*longest, from, t0, horizon_end);
+    if (commitPathPrefix(t0)) {
+      lane_.chose(*longest);
+      ++stats_.replaced;
+      return;
+    }
+  }
+  ++stats_.kept;
 }
 
 bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const VehicleState& actual, double t,
@@ -114,59 +199,15 @@ bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const V
   // steering cannot; the same circle through the target serves forward and
   // in reverse), the speed eased to `speed` and down to a stop at the end of
   // each stretch. What is checked is then what is driven.
-  const PathFollowingConfig& c = path_config_;
   Trajectory out;
   VehicleState s = actual;
   double time = t;
   for (const Stretch& st : stretches) {
-    std::vector<double> arc{0.0};
-    for (std::size_t i = st.first + 1; i <= st.last; ++i) {
-      arc.push_back(arc.back() + (path[i].translation() - path[i - 1].translation()).norm());
-    }
-    const auto point = [&](std::size_t k) { return path[st.first + k].translation(); };
-    const std::size_t n = arc.size();
-    std::size_t seg = 0;
-    for (int step = 0; step < c.max_steps; ++step) {
-      // The projection on the stretch, never going back.
-      double best = std::numeric_limits<double>::infinity(), along = arc[seg];
-      for (std::size_t i = seg; i + 1 < n && arc[i] < along + c.projection_window_m; ++i) {
-        const Vec2 a = point(i), ab = point(i + 1) - a;
-        const double u = std::clamp((s.pose().translation() - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
-        const double d = (a + u * ab - s.pose().translation()).norm();
-        if (d < best) {
-          best = d;
-          along = arc[i] + u * ab.norm();
-          seg = i;
-        }
-      }
-      const double left = arc.back() - along;
-      if (left < c.end_tolerance_m && std::abs(s.speed) < c.end_speed) break;
-      const double target_arc = std::min(arc.back(), along + c.lookahead_m);
-      std::size_t j = seg;
-      while (j + 1 < n && arc[j + 1] < target_arc) ++j;
-      const double u = j + 1 < n ? (target_arc - arc[j]) / std::max(1e-9, arc[j + 1] - arc[j]) : 1.0;
-      const Vec2 target = j + 1 < n ? Vec2(point(j) + u * (point(j + 1) - point(j))) : point(n - 1);
-      const Vec2 local = s.pose().inverseTransformPoint(target);
-      const double ld2 = std::max(c.min_lookahead_m * c.min_lookahead_m, local.squaredNorm());
-      const double steer =
-          std::clamp(std::atan(2.0 * p.wheelbase * local.y() / ld2), -p.max_steering_angle, p.max_steering_angle);
-      const double gamma =
-          std::clamp(c.steering_gain * (steer - s.steering), -p.max_steering_rate, p.max_steering_rate);
-      // Ease to `speed`, and brake so as to stop where the stretch ends.
-      const double stop_speed = std::sqrt(std::max(0.0, 2.0 * c.deceleration_share * p.max_deceleration * left));
-      const bool steer_first = std::abs(s.speed) < c.steer_first_speed &&
-                               std::abs(steer - s.steering) > c.steer_first_gap_rad && along < c.steer_first_within_m;
-      const double v_target =
-          steer_first ? 0.0
-                      : st.direction * std::min(st.direction > 0 ? speed : std::min(speed, p.max_reverse_speed), stop_speed);
-      const double a = std::clamp(c.speed_gain * (v_target - s.speed), -p.max_deceleration, p.max_acceleration);
-      const VehicleControl u_cmd{a, gamma};
-      out.push_back({time, s, u_cmd});
-      s = model_.stepMidpoint(s, u_cmd, c.step_s);
-      // Easing, never through standstill the wrong way.
-      s.speed = st.direction > 0 ? std::max(0.0, s.speed) : std::min(0.0, s.speed);
-      time += c.step_s;
-    }
+    std::vector<Vec2> points;
+    for (std::size_t i = st.first; i <= st.last; ++i) points.push_back(path[i].translation());
+    const double top = st.direction > 0 ? speed : std::min(speed, p.max_reverse_speed);
+    driveStretch(points, st.direction, true, [top](double, double) { return SpeedTarget{top, 0.0}; }, s, time,
+                 std::numeric_limits<double>::infinity(), out);
     s.speed = 0.0;
   }
   out.push_back({time, s, {0.0, 0.0}});
@@ -176,6 +217,66 @@ bool PmpDriver::commitPath(const std::vector<Pose2>& path, double speed, const V
   if (!commitPathPrefix(t, true)) return false;
   following_path_ = true;
   return true;
+}
+
+void PmpDriver::driveStretch(const std::vector<Vec2>& points, double direction, bool stop_at_end,
+                             const std::function<SpeedTarget(double, double)>& speed, VehicleState& s,
+                             double& time, double until, Trajectory& out) const {
+  const VehicleParams& p = model_.params();
+  const PathFollowingConfig& c = path_config_;
+  std::vector<double> arc{0.0};
+  for (std::size_t i = 1; i < points.size(); ++i) arc.push_back(arc.back() + (points[i] - points[i - 1]).norm());
+  const std::size_t n = arc.size();
+  if (n < 2) return;
+  std::size_t seg = 0;
+  for (int step = 0; step < c.max_steps && time < until; ++step) {
+    // The projection on the stretch, never going back.
+    double best = std::numeric_limits<double>::infinity(), along = arc[seg];
+    for (std::size_t i = seg; i + 1 < n && arc[i] < along + c.projection_window_m; ++i) {
+      const Vec2 a = points[i], ab = points[i + 1] - a;
+      const double u = std::clamp((s.pose().translation() - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
+      const double d = (a + u * ab - s.pose().translation()).norm();
+      if (d < best) {
+        best = d;
+        along = arc[i] + u * ab.norm();
+        seg = i;
+      }
+    }
+    const double left = arc.back() - along;
+    if (left < c.end_tolerance_m && std::abs(s.speed) < c.end_speed) break;
+    const double target_arc = std::min(arc.back(), along + c.lookahead_m);
+    std::size_t j = seg;
+    while (j + 1 < n && arc[j + 1] < target_arc) ++j;
+    const double u = j + 1 < n ? (target_arc - arc[j]) / std::max(1e-9, arc[j + 1] - arc[j]) : 1.0;
+    const Vec2 target = j + 1 < n ? Vec2(points[j] + u * (points[j + 1] - points[j])) : points[n - 1];
+    const Vec2 local = s.pose().inverseTransformPoint(target);
+    const double ld2 = std::max(c.min_lookahead_m * c.min_lookahead_m, local.squaredNorm());
+    const double steer =
+        std::clamp(std::atan(2.0 * p.wheelbase * local.y() / ld2), -p.max_steering_angle, p.max_steering_angle);
+    const double gamma = std::clamp(c.steering_gain * (steer - s.steering), -p.max_steering_rate, p.max_steering_rate);
+    // The speed asked for, and (at a stretch's end) a brake so as to stop where it ends.
+    const SpeedTarget asked = speed(time, along);
+    double v = std::max(0.0, asked.speed);
+    double feedforward = asked.acceleration;
+    if (stop_at_end) {
+      const double stop_speed = std::sqrt(std::max(0.0, 2.0 * c.deceleration_share * p.max_deceleration * left));
+      if (stop_speed < v) {
+        v = stop_speed;
+        feedforward = 0.0;
+      }
+    }
+    const bool steer_first = std::abs(s.speed) < c.steer_first_speed &&
+                             std::abs(steer - s.steering) > c.steer_first_gap_rad && along < c.steer_first_within_m;
+    const double v_target = steer_first ? 0.0 : direction * v;
+    const double a = std::clamp((steer_first ? 0.0 : direction * feedforward) + c.speed_gain * (v_target - s.speed),
+                                -p.max_deceleration, p.max_acceleration);
+    const VehicleControl u_cmd{a, gamma};
+    out.push_back({time, s, u_cmd});
+    s = model_.stepMidpoint(s, u_cmd, c.step_s);
+    // Easing, never through standstill the wrong way.
+    s.speed = direction > 0 ? std::max(0.0, s.speed) : std::min(0.0, s.speed);
+    time += c.step_s;
+  }
 }
 
 bool PmpDriver::commitPathPrefix(double t0, bool from_the_car) {

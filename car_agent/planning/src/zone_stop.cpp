@@ -23,9 +23,22 @@ bool middleInZone(const Zone& zone, const Pose2& rear_axle, const VehicleParams&
   return zone.area.shrunk(margin_m).contains(params.centreOf(rear_axle).translation());
 }
 
-std::vector<Pose2> itineraryIntoZone(std::vector<Pose2> itinerary, const Zone& zone) {
-  while (itinerary.size() > 1 && zone.area.contains(itinerary.back().translation())) itinerary.pop_back();
+namespace {
+
+template <class Point, class PoseOf>
+std::vector<Point> dropInside(std::vector<Point> itinerary, const Zone& zone, PoseOf pose) {
+  while (itinerary.size() > 1 && zone.area.contains(pose(itinerary.back()).translation())) itinerary.pop_back();
   return itinerary;
+}
+
+}  // namespace
+
+std::vector<Pose2> itineraryIntoZone(std::vector<Pose2> itinerary, const Zone& zone) {
+  return dropInside(std::move(itinerary), zone, [](const Pose2& p) { return p; });
+}
+
+std::vector<LaneWaypoint> itineraryIntoZone(std::vector<LaneWaypoint> itinerary, const Zone& zone) {
+  return dropInside(std::move(itinerary), zone, [](const LaneWaypoint& w) { return w.pose; });
 }
 
 }  // namespace avp::car

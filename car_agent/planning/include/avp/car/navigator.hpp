@@ -12,6 +12,18 @@
 namespace avp::car {
 
 struct NavigatorConfig {
+  // Along the lanes the lane planner drives (PmpDriver::cycleOnLane); the
+  // control planner only where the car is off every lane: its rear axle
+  // `off_lane_m` beyond where the drivable width leaves its body room, or
+  // `off_lane_rad` off the lane's heading. Off: the control planner everywhere.
+  bool lane_planning = true;
+  LaneDrivingConfig lane{};
+  double off_lane_m = 0.5;
+  double off_lane_rad = 0.8;
+  // The reference's corners are arcs of this factor of the least turning radius.
+  double lane_radius_factor = 1.2;
+  // An itinerary given as poses only: this drivable width about it.
+  double default_lane_width_m = 3.0;
   double lookahead_m = 8.0;
   // Along the aisle the car's rear axle keeps within this of the itinerary
   // (or comes no farther from it): not through a row of empty places. 0:
@@ -129,10 +141,16 @@ class Navigator {
   Navigator(const VehicleModel& model, const FutureModel& future, PmpConfig pmp = {}, NavigatorConfig config = {});
 
   // Along `itinerary` (its last pose's heading: the way the car drives
-  // along the aisle there) and into `place`.
+  // along the aisle there) and into `place`: along the lanes to the start
+  // of the manoeuvre into it, stopping there.
+  void toPlace(const std::vector<LaneWaypoint>& itinerary, const Place& place);
+  // Along `itinerary` to `goal`, stopping there; first out of `from_place`
+  // when the car stands in it at `parked`.
+  void toPose(const std::vector<LaneWaypoint>& itinerary, const PlanGoal& goal, const Place* from_place = nullptr,
+              const Pose2& parked = {});
+  // The same for itineraries of poses only: the lanes `default_lane_width_m`
+  // wide, limited by the planner's top speed.
   void toPlace(const std::vector<Pose2>& itinerary, const Place& place);
-  // Along `itinerary` to `goal`; first out of `from_place` when the car
-  // stands in it at `parked`.
   void toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal, const Place* from_place = nullptr,
               const Pose2& parked = {});
   // Brake (ICS-safe) and stand, until a destination is given again.
@@ -150,6 +168,12 @@ class Navigator {
   const std::optional<PlaceEntry>& entry() const { return entry_; }
   ItineraryFollower* follower() { return follower_ ? &*follower_ : nullptr; }
   int retries() const { return retries_; }
+  // The reference along the lanes, where on it the car is, and its stop.
+  const ReferencePath& reference() const { return reference_; }
+  double laneProgress() const { return lane_s_; }
+  const std::optional<LaneStop>& laneStop() const { return lane_stop_; }
+  // Cycles driven by the control planner while the car was off every lane.
+  long controlFallbacks() const { return control_fallbacks_; }
   int unsticks() const { return unsticks_; }
   // The last remedy tried (backing out to retry, the manoeuvre from where
   // the car stands, the Reeds-Shepp unstick) and what the driver's check of
@@ -167,6 +191,11 @@ class Navigator {
   // The entry into place_ from `itinerary`, and the follower along them.
   void planEntry(const std::vector<Pose2>& itinerary);
   bool withinTheLines(const VehicleState& ego) const;
+  std::vector<LaneWaypoint> lanesOf(const std::vector<Pose2>& itinerary) const;
+  // The reference along lanes_ (and to `end` when given), its stop at `stop`.
+  void planReference(const std::optional<Pose2>& end, const Pose2& stop);
+  // Where the car is along the reference; whether it is on the lane there.
+  bool onLane(const VehicleState& ego);
   // Near enough the end of the way out of the place (exit_) to leave the rest to the planner.
   bool nearlyOut(const VehicleState& ego) const;
   // The way out of leaving_'s place (exit_, if one keeps the room) and the follower along it and itinerary_.
@@ -186,6 +215,11 @@ class Navigator {
   NavigatorConfig config_;
   std::optional<Place> place_;
   std::vector<Pose2> itinerary_;
+  std::vector<LaneWaypoint> lanes_;  // the itinerary with its lanes' attributes
+  ReferencePath reference_;
+  std::optional<LaneStop> lane_stop_;
+  double lane_s_ = 0.0;
+  long control_fallbacks_ = 0;
   bool entry_refreshed_ = false;
   std::unique_ptr<PmpDriver> driver_;
   std::optional<ItineraryFollower> follower_;

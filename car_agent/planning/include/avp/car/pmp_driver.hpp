@@ -1,5 +1,10 @@
 #pragma once
 
+#include <cstddef>
+#include <functional>
+#include <optional>
+
+#include "avp/car/lane_planner.hpp"
 #include "avp/car/partial_motion_planner.hpp"
 #include "avp/car/trajectory_tracker.hpp"
 
@@ -29,6 +34,19 @@ struct PathFollowingConfig {
   int max_steps = 4000;  // per stretch
 };
 
+// How the driver drives the lane planner's candidates (PmpDriver::cycleOnLane).
+struct LaneDrivingConfig {
+  LanePlannerConfig planner{};
+  // Candidates driven by the model and checked per cycle, best first.
+  std::size_t max_rollouts = 3;
+  // A candidate is taken when its committed part (free, ending ICS-free)
+  // lasts this long, or all of it; else the one whose part lasts longest.
+  double min_commit_s = 1.0;
+  // 1/s: the rollout's speed is the profile's plus this times how far the
+  // car is behind the profile's distance.
+  double position_gain = 1.0;
+};
+
 // The PMP cycle around the planner (docs/design.md, PMP driver): the car always
 // follows a committed trajectory — a partial motion and its braking escape.
 // Every cycle re-checks it against the new model of the future, plans from
@@ -41,10 +59,16 @@ struct PathFollowingConfig {
 class PmpDriver {
  public:
   PmpDriver(const VehicleModel& model, const FutureModel& future, PmpConfig config = {},
-            TrajectoryTrackerConfig tracker = {}, PathFollowingConfig path = {});
+            TrajectoryTrackerConfig tracker = {}, PathFollowingConfig path = {}, LaneDrivingConfig lane = {});
 
-  // One planning cycle at time t (the car's state measured now).
+  // One planning cycle at time t (the car's state measured now), by the
+  // control planner toward `goal` (off the lanes).
   void cycle(const VehicleState& actual, double t, const PlanGoal& goal);
+  // One planning cycle along `reference` (from about `from_s`, to `stop`
+  // when given) by the lane planner: the same re-check of what is
+  // committed, the same partial commitment ending in an escape.
+  void cycleOnLane(const VehicleState& actual, double t, const ReferencePath& reference, double from_s,
+                   std::optional<LaneStop> stop);
   // Follows a geometric path (a parking manoeuvre: parking_manoeuvre.hpp)
   // driven at `speed` from now, as the planner would a tree of one branch:
   // every cycle commits the longest prefix of what is left of it that is
@@ -77,10 +101,12 @@ class PmpDriver {
 
   const Trajectory& committed() const { return committed_; }
   PartialMotionPlanner& planner() { return planner_; }
+  LanePlanner& lanePlanner() { return lane_; }
   const PartialMotionPlanner& planner() const { return planner_; }
 
   struct Stats {
     long cycles = 0;
+    long lane_cycles = 0;  // of them, along a lane (the rest by the control planner)
     long replaced = 0;     // cycles whose plan was committed
     long kept = 0;         // cycles that kept what was committed
     long emergencies = 0;  // committed trajectories condemned by new predictions
@@ -92,6 +118,26 @@ class PmpDriver {
 
  private:
   bool stillFree(double from) const;
+  // Each cycle's start: what is committed is still free and the car on it, or it brakes.
+  void recheck(const VehicleState& actual, double t);
+  // The path being followed, committed on as far as it is free (false: none is).
+  bool followPath(double t);
+  void planOnLane(double t0, const ReferencePath& reference, double from_s, std::optional<LaneStop> stop);
+  // A candidate as the car would drive it from `from` at t0, until `until`.
+  Trajectory rollOut(const LaneCandidate& candidate, const VehicleState& from, double t0, double until) const;
+  // What a stretch's driver asks for at a time and arc: a speed (a
+  // magnitude) and the acceleration it is changing at (fed forward).
+  struct SpeedTarget {
+    double speed;
+    double acceleration;
+  };
+  // The model driven along one stretch of `points` (direction +1 forward,
+  // -1 reverse) by pure pursuit at speed(time, arc along it),
+  // braking to stop at its end when `stop_at_end`, until `until`; its
+  // samples appended to `out`, `s` and `time` left where it ends.
+  void driveStretch(const std::vector<Vec2>& points, double direction, bool stop_at_end,
+                    const std::function<SpeedTarget(double, double)>& speed, VehicleState& s, double& time, double until,
+                    Trajectory& out) const;
   // A body corner, or the heading, farther from where the committed
   // trajectory puts it at t than the tracker's off-track bounds.
   bool offTrack(const VehicleState& actual, double t) const;
@@ -102,6 +148,8 @@ class PmpDriver {
   const VehicleModel& model_;
   const FutureModel& future_;
   PartialMotionPlanner planner_;
+  LanePlanner lane_;
+  LaneDrivingConfig lane_config_;
   TrajectoryTracker tracker_;
   PathFollowingConfig path_config_;
   Trajectory committed_;

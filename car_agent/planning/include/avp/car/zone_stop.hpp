@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "avp/car/partial_motion_planner.hpp"
+#include "avp/car/reference_path.hpp"
 #include "avp/premises/premises.hpp"
 
 namespace avp::car {
@@ -22,5 +23,6 @@ bool middleInZone(const Zone& zone, const Pose2& rear_axle, const VehicleParams&
 // (appended by the follower) ends it instead of the lane node, which may lie
 // past it.
 std::vector<Pose2> itineraryIntoZone(std::vector<Pose2> itinerary, const Zone& zone);
+std::vector<LaneWaypoint> itineraryIntoZone(std::vector<LaneWaypoint> itinerary, const Zone& zone);
 
 }  // namespace avp::car

@@ -1,0 +1,94 @@
+#pragma once
+
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "avp/car/distance_time_search.hpp"
+#include "avp/car/future_model.hpp"
+#include "avp/car/reference_path.hpp"
+#include "avp/premises/lane_graph.hpp"
+#include "avp/protocol/messages.hpp"
+#include "avp/vehicle/vehicle_model.hpp"
+
+namespace avp::car {
+
+struct LanePlannerConfig {
+  double station_step_m = 0.25;  // of the candidates' paths, and the distance-time map's stations
+  double time_step_s = 0.2;      // of the distance-time map
+  // Candidates settle this far apart sideways, within the drivable width
+  // (the car's whole body inside it) and at most `max_offset_m` off the
+  // lane's centre.
+  double lateral_step_m = 0.5;
+  double max_offset_m = 3.0;
+  // A change of offset takes this long at the car's speed, and no less than
+  // `min_transition_m` (a quintic in the offset: no jump in curvature).
+  double transition_time_s = 3.0;
+  double min_transition_m = 6.0;
+  double stop_straight_m = 1.5;  // the last metres to a stop are on its line
+  // The curve bounds the speed: v^2 |curvature| <= this (m/s^2).
+  double max_lateral_acceleration = 0.8;
+  // Cost: per metre off the lane's centre, per metre from the last cycle's
+  // offset (the plan is warm-started), per square metre the body comes
+  // within `static_clearance_m` of what stands, per metre of path.
+  double offset_weight = 3.0;
+  double change_weight = 2.0;
+  double clearance_weight = 8.0;
+  double static_clearance_m = 0.3;
+  DistanceTimeSearchConfig speed{};
+};
+
+// A stop on the reference: at arc length s, d to its left, on its heading.
+struct LaneStop {
+  double s = 0.0;
+  double d = 0.0;
+};
+
+// One way along the lane: a path that settles at `offset` (and reaches the
+// stop, when there is one), and its speed profile.
+struct LaneCandidate {
+  double offset = 0.0;
+  std::vector<Pose2> path;  // every station_step_m of arc from the start state
+  bool ends_at_stop = false;
+  SpeedProfile profile;
+  double cost = 0.0;
+};
+
+// The lane planner (docs/design.md, Lane planner): path-velocity
+// decomposition along a reference path. Candidates are lateral offsets
+// joined to the car's state by smooth transitions; each gets the least-cost
+// speed profile of a distance-time search against the model of the future
+// (what moves, by time; what stands, by station), so that it yields to what
+// will cross its path, passes before it where the margin allows, and stops
+// exactly at a stop. Candidates come back best first; the same inputs give
+// the same candidates.
+class LanePlanner {
+ public:
+  LanePlanner(const VehicleModel& model, const FutureModel& future, LanePlannerConfig config = {});
+
+  const LanePlannerConfig& config() const { return config_; }
+
+  // From `start` at t0 over `horizon_s`, along `reference` from about
+  // `from_s` on, no faster than `max_speed`.
+  std::vector<LaneCandidate> plan(const VehicleState& start, double t0, double horizon_s,
+                                  const ReferencePath& reference, double from_s, std::optional<LaneStop> stop,
+                                  double max_speed) const;
+  // The candidate the driver committed: the next plan is measured from it.
+  void chose(const LaneCandidate& candidate) { last_offset_ = candidate.offset; }
+  void forget() { last_offset_ = std::numeric_limits<double>::quiet_NaN(); }
+
+ private:
+  const VehicleModel& model_;
+  const FutureModel& future_;
+  LanePlannerConfig config_;
+  double last_offset_ = std::numeric_limits<double>::quiet_NaN();
+};
+
+// The lane attributes of an itinerary's waypoints from the premises' lane
+// graph: each waypoint takes the width of the nearest lane edge running its
+// way (within half that width; else `default_width_m`), and keeps to the
+// right half of a two-way edge.
+std::vector<LaneWaypoint> laneWaypoints(const LaneGraph& lanes, const std::vector<Waypoint>& itinerary,
+                                        double default_width_m = 3.0);
+
+}  // namespace avp::car

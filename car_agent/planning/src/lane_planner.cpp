@@ -1,0 +1,209 @@
+#include "avp/car/lane_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace avp::car {
+namespace {
+
+// d(sigma) from (d0, slope0, 0) at 0 to (d1, 0, 0) at length: a quintic.
+struct Quintic {
+  double c0, c1, c3, c4, c5, length;
+  Quintic(double d0, double slope0, double d1, double len) : c0(d0), c1(slope0), length(std::max(1e-6, len)) {
+    const double h = d1 - d0, T = length;
+    c3 = (10.0 * h - 6.0 * slope0 * T) / (T * T * T);
+    c4 = (-15.0 * h + 8.0 * slope0 * T) / (T * T * T * T);
+    c5 = (6.0 * h - 3.0 * slope0 * T) / (T * T * T * T * T);
+  }
+  double value(double x) const {
+    if (x >= length) return c0 + c1 * length + c3 * std::pow(length, 3) + c4 * std::pow(length, 4) + c5 * std::pow(length, 5);
+    return c0 + x * (c1 + x * x * (c3 + x * (c4 + x * c5)));
+  }
+  double slope(double x) const {
+    if (x >= length) return 0.0;
+    return c1 + x * x * (3.0 * c3 + x * (4.0 * c4 + 5.0 * x * c5));
+  }
+};
+
+// The offset along a candidate: to `settle` first, then (with a stop) to
+// the stop's offset, straight on its line for the last metres.
+struct Lateral {
+  Quintic first;
+  std::optional<Quintic> second;
+  double second_from = 0.0;
+  double value(double x) const { return second && x >= second_from ? second->value(x - second_from) : first.value(x); }
+  double slope(double x) const { return second && x >= second_from ? second->slope(x - second_from) : first.slope(x); }
+};
+
+}  // namespace
+
+LanePlanner::LanePlanner(const VehicleModel& model, const FutureModel& future, LanePlannerConfig config)
+    : model_(model), future_(future), config_(std::move(config)) {}
+
+std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t0, double horizon_s,
+                                             const ReferencePath& ref, double from_s, std::optional<LaneStop> stop,
+                                             double max_speed) const {
+  std::vector<LaneCandidate> out;
+  if (ref.empty() || horizon_s <= 0.0) return out;
+  const LanePlannerConfig& c = config_;
+  const VehicleParams& p = model_.params();
+  const ReferencePath::Frenet f = ref.project(start.pose(), std::max(0.0, from_s - 2.0), 20.0);
+  const double v0 = std::max(0.0, start.speed);
+  const double slope0 = std::tan(std::clamp(f.heading_error, -0.8, 0.8));
+  const double transition = std::max(c.min_transition_m, c.transition_time_s * v0);
+  // How far the candidates reach: what the car could drive within the horizon, and its length.
+  double reach = std::min(ref.length() - f.s, max_speed * horizon_s + p.length);
+  const bool to_stop = stop.has_value() && stop->s - f.s <= reach;
+  if (to_stop) reach = std::max(0.0, stop->s - f.s);
+  // The offsets: the lane's centre and steps either side, the last cycle's, and the car's own.
+  const double half_body = 0.5 * p.width;
+  double left = c.max_offset_m, right = c.max_offset_m;
+  for (double x = 0.0; x <= reach; x += 1.0) {
+    const ReferencePath::Point q = ref.at(f.s + x);
+    left = std::min(left, q.left_m - half_body);
+    right = std::min(right, q.right_m - half_body);
+  }
+  std::vector<double> offsets{0.0};
+  for (double d = c.lateral_step_m; d <= c.max_offset_m + 1e-9; d += c.lateral_step_m) {
+    if (d <= left + 1e-9) offsets.push_back(d);
+    if (d <= right + 1e-9) offsets.push_back(-d);
+  }
+  if (std::isfinite(last_offset_) && last_offset_ <= left + 1e-9 && -last_offset_ <= right + 1e-9) offsets.push_back(last_offset_);
+  // Nearest the centre first (the right before the left); the first with
+  // nothing in its way ends the search, since every farther one pays more
+  // for its offset and goes no farther (the last cycle's is tried all the same).
+  std::sort(offsets.begin(), offsets.end(), [](double a, double b) {
+    return std::abs(a) != std::abs(b) ? std::abs(a) < std::abs(b) : a < b;
+  });
+  offsets.erase(std::unique(offsets.begin(), offsets.end(), [](double a, double b) { return std::abs(a - b) < 1e-6; }), offsets.end());
+  // Close to a stop there is no room to settle elsewhere: only the stop's line.
+  const double room_before_stop = reach - c.stop_straight_m;
+  if (to_stop && room_before_stop < 2.0 * transition) offsets = {stop->d};
+
+  const std::size_t times = static_cast<std::size_t>(std::floor(horizon_s / c.time_step_s + 1e-9)) + 1;
+  bool clear_found = false;
+  for (const double settle : offsets) {
+    const bool last = std::isfinite(last_offset_) && std::abs(settle - last_offset_) < 1e-6;
+    if (clear_found && !last) continue;
+    Lateral lateral{Quintic(f.d, slope0, settle, transition), std::nullopt, 0.0};
+    if (to_stop) {
+      if (offsets.size() == 1) {
+        lateral.first = Quintic(f.d, slope0, stop->d, std::clamp(room_before_stop, 0.5, transition));
+      } else {
+        lateral.second = Quintic(settle, 0.0, stop->d, transition);
+        lateral.second_from = room_before_stop - transition;
+      }
+    }
+    // The path, densely in the reference's arc, then every station_step_m of its own arc.
+    LaneCandidate cand;
+    cand.offset = settle;
+    cand.ends_at_stop = to_stop;
+    std::vector<Pose2> dense;
+    std::vector<double> dense_x;  // the reference's arc (from the car's) at each
+    std::vector<double> along;    // the same at each station
+    const double dx = 0.5 * c.station_step_m;
+    for (double x = 0.0;; x += dx) {
+      x = std::min(x, reach);
+      dense_x.push_back(x);
+      const ReferencePath::Point q = ref.at(f.s + x);
+      const double d = lateral.value(x);
+      const double heading = q.heading + std::atan2(lateral.slope(x), std::max(0.2, 1.0 - q.curvature * d));
+      dense.emplace_back(q.position + d * Vec2(-std::sin(q.heading), std::cos(q.heading)), heading);
+      if (x >= reach) break;
+    }
+    dense.front() = start.pose();
+    cand.path.push_back(dense.front());
+    along.push_back(0.0);
+    double arc = 0.0, next = c.station_step_m;
+    for (std::size_t i = 1; i < dense.size(); ++i) {
+      const double step = (dense[i].translation() - dense[i - 1].translation()).norm();
+      while (arc + step >= next - 1e-9 && step > 1e-12) {
+        const double u = (next - arc) / step;
+        const Vec2 at = dense[i - 1].translation() + u * (dense[i].translation() - dense[i - 1].translation());
+        cand.path.emplace_back(at, dense[i - 1].heading() + u * normalizeAngle(dense[i].heading() - dense[i - 1].heading()));
+        along.push_back(dense_x[i - 1] + u * (dense_x[i] - dense_x[i - 1]));
+        next += c.station_step_m;
+      }
+      arc += step;
+    }
+    if (to_stop && (cand.path.back().translation() - dense.back().translation()).norm() > 1e-3) {
+      cand.path.push_back(dense.back());
+      along.push_back(dense_x.back());
+    }
+    const std::size_t stations = cand.path.size();
+    // The distance-time map: each station's limit (the lane's, the curve's),
+    // what stands (by station), what moves (by station and time).
+    DistanceTimeMap map(times, stations, c.time_step_s, c.station_step_m);
+    double clearance_cost = 0.0;
+    for (std::size_t j = 0; j < stations; ++j) {
+      const double s_ref = f.s + std::min(reach, j * c.station_step_m);
+      const std::size_t a = j == 0 ? 0 : j - 1, b = std::min(stations - 1, j + 1);
+      const double curvature =
+          b > a ? std::abs(normalizeAngle(cand.path[b].heading() - cand.path[a].heading())) / ((b - a) * c.station_step_m) : 0.0;
+      double limit = std::min(max_speed, ref.at(s_ref).speed_limit);
+      if (curvature > 1e-6) limit = std::min(limit, std::sqrt(c.max_lateral_acceleration / curvature));
+      map.speedLimit(j) = limit;
+      if (j > 0 && map.staticLimit() == stations && future_.collidesStatic(cand.path[j], limit)) map.blockFrom(j);
+      if (j < map.staticLimit()) {
+        const double inside = c.static_clearance_m - future_.staticClearance(cand.path[j]);
+        if (inside > 0.0) clearance_cost += c.clearance_weight * inside * inside * c.station_step_m;
+      }
+    }
+    bool clear = map.staticLimit() == stations && clearance_cost == 0.0;
+    for (std::size_t j = 0; j < std::min(stations, map.staticLimit()); ++j) {
+      for (std::size_t k = 0; k < times; ++k) {
+        if (future_.collidesMoving(cand.path[j], t0 + k * c.time_step_s, map.speedLimit(j))) {
+          map.block(k, j);
+          clear = false;
+        }
+      }
+    }
+    clear_found = clear_found || clear;
+    const std::optional<double> stop_s =
+        to_stop ? std::optional<double>(static_cast<double>(stations - 1) * c.station_step_m) : std::nullopt;
+    auto profile = searchSpeedProfile(map, v0, 0.0, stop_s, c.speed, p.max_acceleration, p.max_deceleration);
+    if (!profile) continue;
+    cand.profile = std::move(*profile);
+    // Progress is along the reference, not the candidate's own arc (a swerve
+    // is longer, and gets no further along the route).
+    const double end = cand.profile.endS() / c.station_step_m;
+    const std::size_t j = std::min(along.size() - 1, static_cast<std::size_t>(end));
+    const double u = j + 1 < along.size() ? end - static_cast<double>(j) : 0.0;
+    const double progress = j + 1 < along.size() ? along[j] + u * (along[j + 1] - along[j]) : along[j];
+    cand.profile.cost += c.speed.progress_weight * (cand.profile.endS() - progress);
+    const double change = std::isfinite(last_offset_) ? std::abs(settle - last_offset_) : 0.0;
+    cand.cost = cand.profile.cost + c.offset_weight * std::abs(settle) + c.change_weight * change + clearance_cost;
+    out.push_back(std::move(cand));
+  }
+  std::stable_sort(out.begin(), out.end(), [](const LaneCandidate& a, const LaneCandidate& b) {
+    if (a.cost != b.cost) return a.cost < b.cost;
+    return std::abs(a.offset) < std::abs(b.offset);
+  });
+  return out;
+}
+
+std::vector<LaneWaypoint> laneWaypoints(const LaneGraph& lanes, const std::vector<Waypoint>& itinerary,
+                                        double default_width_m) {
+  std::vector<LaneWaypoint> out;
+  const auto& nodes = lanes.nodes();
+  for (const Waypoint& w : itinerary) {
+    LaneWaypoint lw{w.pose, w.speed_limit, default_width_m, 0.0};
+    double best = std::numeric_limits<double>::infinity();
+    for (const LaneGraph::Edge& e : lanes.edges()) {
+      const Vec2 a = nodes[e.from].position, ab = nodes[e.to].position - a;
+      if (ab.squaredNorm() < 1e-12 || ab.normalized().dot(w.pose.direction()) < std::cos(M_PI / 4)) continue;
+      const double u = std::clamp((w.pose.translation() - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      const double dist = (a + u * ab - w.pose.translation()).norm();
+      if (dist > 0.5 * e.width || dist >= best) continue;
+      best = dist;
+      lw.width = e.width;
+      const bool two_way = std::any_of(lanes.outgoing(e.to).begin(), lanes.outgoing(e.to).end(),
+                                       [&](std::size_t r) { return lanes.edges()[r].to == e.from; });
+      lw.keep_right_m = two_way ? 0.25 * e.width : 0.0;
+    }
+    out.push_back(lw);
+  }
+  return out;
+}
+
+}  // namespace avp::car

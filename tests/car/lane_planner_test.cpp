@@ -1,0 +1,136 @@
+// The reference path and the lane planner's candidates, against geometry
+// worked by hand: a rounded corner, the side a car keeps, the lane's centre
+// preferred, a way round what stands in the lane, an exact stop, and
+// determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "avp/car/lane_planner.hpp"
+
+namespace avp::car {
+namespace {
+
+std::vector<LaneWaypoint> straight(double length, double width, double keep_right = 0.0) {
+  std::vector<LaneWaypoint> out;
+  for (double x = 0.0; x <= length + 1e-9; x += 1.0) out.push_back({Pose2(x, 0.0, 0.0), 2.0, width, keep_right});
+  return out;
+}
+
+TEST(ReferencePath, RoundsACornerWithAnArcOfTheLeastRadius) {
+  // A right angle at (20, 0), radius 5: the arc's middle is r (sqrt 2 - 1)
+  // = 2.07 m from the corner, and the curvature nowhere above 1/5.
+  std::vector<LaneWaypoint> w{{Pose2(0, 0, 0), 2.0, 3.0, 0.0}, {Pose2(20, 0, 0), 2.0, 3.0, 0.0},
+                              {Pose2(20, 20, M_PI / 2), 2.0, 3.0, 0.0}};
+  const ReferencePath ref(w, 5.0);
+  ASSERT_FALSE(ref.empty());
+  const ReferencePath::Frenet f = ref.project(Pose2(20, 0, M_PI / 4));
+  EXPECT_NEAR(std::abs(f.d), 5.0 * (std::sqrt(2.0) - 1.0), 0.05);
+  for (double s = 0.0; s <= ref.length(); s += 0.1) EXPECT_LE(std::abs(ref.at(s).curvature), 1.0 / 5.0 + 0.01) << s;
+  // The length: two straights of 15 m and a quarter circle of radius 5.
+  EXPECT_NEAR(ref.length(), 30.0 + 0.5 * M_PI * 5.0, 0.05);
+}
+
+TEST(ReferencePath, KeepsToTheRightOfATwoWayLane) {
+  const ReferencePath ref(straight(10.0, 6.0, 1.5), 5.0);
+  EXPECT_NEAR(ref.at(5.0).position.y(), -1.5, 1e-9);
+  EXPECT_NEAR(ref.at(5.0).left_m, 4.5, 1e-9);
+  EXPECT_NEAR(ref.at(5.0).right_m, 1.5, 1e-9);
+  const ReferencePath::Frenet f = ref.project(Pose2(4.0, 0.0, 0.1));
+  EXPECT_NEAR(f.s, 4.0, 1e-9);
+  EXPECT_NEAR(f.d, 1.5, 1e-9);  // left positive
+  EXPECT_NEAR(f.heading_error, 0.1, 1e-9);
+}
+
+struct EmptyLane {
+  VehicleParams params;
+  VehicleModel model{params};
+  FutureModel future{StaticObstacleField(Eigen::AlignedBox2d(Vec2(-10, -10), Vec2(60, 10)), {}, 0.05),
+                     carCover(params, 0.04)};
+  LanePlanner planner{model, future};
+};
+
+TEST(LanePlanner, PrefersTheLaneCentreAndJoinsItSmoothly) {
+  EmptyLane s;
+  const ReferencePath ref(straight(50.0, 6.0), 5.0);
+  VehicleState start;
+  start.y = 1.0;
+  start.speed = 1.0;
+  const auto candidates = s.planner.plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  ASSERT_FALSE(candidates.empty());
+  const LaneCandidate& best = candidates.front();
+  EXPECT_DOUBLE_EQ(best.offset, 0.0);
+  // It starts where the car is, and is on the centre once the transition (6 m) is done.
+  EXPECT_NEAR(best.path.front().y(), 1.0, 1e-9);
+  for (const Pose2& p : best.path) {
+    if (p.x() > 6.5) {
+      EXPECT_NEAR(p.y(), 0.0, 1e-6) << p.x();
+    }
+    EXPECT_LE(std::abs(p.y()), 1.0 + 1e-6);  // no overshoot
+  }
+  // Every candidate keeps the body inside the 6 m: offsets up to 3 - 0.9 either way.
+  for (const LaneCandidate& c : candidates) EXPECT_LE(std::abs(c.offset), 2.1 + 1e-9);
+}
+
+TEST(LanePlanner, GoesRoundWhatStandsInTheLaneWhereThereIsRoom) {
+  EmptyLane s;
+  PredictedObstacle parked;
+  parked.id = "parked";
+  parked.body = DiscCover::ofBox(4.5, 1.8, 0.0, 0.9, 0.0);
+  parked.path = {{0.0, Pose2(15.0, 0.0, 0.0)}, {100.0, Pose2(15.0, 0.0, 0.0)}};
+  s.future.setMovingObstacles({parked});
+  const ReferencePath ref(straight(50.0, 8.0), 5.0);
+  VehicleState start;
+  start.x = 2.0;
+  start.speed = 1.5;
+  const auto candidates = s.planner.plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  ASSERT_FALSE(candidates.empty());
+  const LaneCandidate& best = candidates.front();
+  // Beside it (its half width, the car's, the discs' reach) and past it.
+  EXPECT_GE(std::abs(best.offset), 2.0);
+  // Beside it at speed after 8 s: from x = 2 at 1.5 m/s, up to 2 m/s.
+  EXPECT_GT(best.profile.endS(), 13.0);
+  EXPECT_GE(best.profile.samples.back().v, 1.5);
+  for (const Pose2& p : best.path) EXPECT_FALSE(s.future.collidesMoving(p, 0.0)) << p.x() << " " << p.y();
+}
+
+TEST(LanePlanner, EndsExactlyAtTheStop) {
+  EmptyLane s;
+  const ReferencePath ref(straight(50.0, 6.0), 5.0);
+  VehicleState start;
+  start.x = 1.0;
+  start.speed = 1.0;
+  const auto candidates = s.planner.plan(start, 0.0, 8.0, ref, 0.0, LaneStop{9.0, 0.5}, 2.0);
+  ASSERT_EQ(candidates.size(), 1u);  // 8 m to the stop: no room to settle elsewhere
+  const LaneCandidate& c = candidates.front();
+  EXPECT_TRUE(c.ends_at_stop);
+  EXPECT_NEAR(c.path.back().x(), 9.0, 0.01);
+  EXPECT_NEAR(c.path.back().y(), 0.5, 0.01);
+  EXPECT_NEAR(c.path.back().heading(), 0.0, 0.01);
+  // The profile comes to the stop (the driver's rollout stops on it, PmpDriver).
+  EXPECT_LE(c.profile.samples.back().v, 0.15);
+  EXPECT_NEAR(c.profile.endS(), (c.path.size() - 1) * s.planner.config().station_step_m, 0.3);
+}
+
+TEST(LanePlanner, TheSameInputsGiveTheSameCandidates) {
+  EmptyLane s;
+  PredictedObstacle walker;
+  walker.id = "walker";
+  walker.body = DiscCover::ofDisc(0.3);
+  walker.path = {{0.0, Pose2(12.0, 4.0, -M_PI / 2)}, {8.0, Pose2(12.0, -4.0, -M_PI / 2)}};
+  s.future.setMovingObstacles({walker});
+  const ReferencePath ref(straight(50.0, 6.0), 5.0);
+  VehicleState start;
+  start.speed = 1.8;
+  const auto a = s.planner.plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  const auto b = s.planner.plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].offset, b[i].offset);
+    EXPECT_EQ(a[i].cost, b[i].cost);
+    EXPECT_EQ(a[i].profile.endS(), b[i].profile.endS());
+  }
+}
+
+}  // namespace
+}  // namespace avp::car
