@@ -59,7 +59,7 @@ struct Result {
   double ics_us = 0.0;
   bool aisle_task = false;   // to a pose in an aisle (not into a place)
   double driving_s = 0.0;    // time in motion
-  double off_lane_s = 0.0;   // of it, with a body corner outside the route's drivable width
+  double off_lane_s = 0.0;   // of it, with a body corner outside every lane's drivable width
   long control_fallbacks = 0;
 };
 
@@ -70,7 +70,7 @@ bool g_lane_planning = true;  // --planner lane (the default) or control
 // node nearest the goal), with the map's lane attributes.
 struct LaneRoute {
   std::vector<LaneWaypoint> waypoints;
-  std::vector<OrientedBox> drivable;  // each edge's rectangle, its width wide, grown by half of it at the ends
+  std::vector<OrientedBox> drivable;  // each lane edge's rectangle, its width wide, grown by half of it at the ends
 };
 
 std::size_t nearestNode(const LaneGraph& g, const Vec2& p) {
@@ -94,8 +94,7 @@ LaneRoute laneRoute(const Premises& premises, const sim::EgoTask& task, const Ve
   const auto route = planner.plan(from, to);
   if (!route) return out;
   out.waypoints = laneWaypoints(g, planner.itinerary(*route, params.minTurningRadius()));
-  for (const std::size_t e : route->edges) {
-    const LaneGraph::Edge& edge = g.edges()[e];
+  for (const LaneGraph::Edge& edge : g.edges()) {
     const Vec2 a = g.nodes()[edge.from].position, b = g.nodes()[edge.to].position;
     const Vec2 d = b - a;
     out.drivable.emplace_back(Pose2(0.5 * (a + b), std::atan2(d.y(), d.x())), d.norm() + edge.width, edge.width);
@@ -250,7 +249,10 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
     const VehicleState after = world.car("ego")->state();
     if (std::abs(after.speed) > 0.05) {
       r.driving_s += 0.1;
-      if (!route.drivable.empty() && !withinLanes(route, params.footprint(after.pose()))) r.off_lane_s += 0.1;
+      if (!route.drivable.empty() && !withinLanes(route, params.footprint(after.pose()))) {
+        r.off_lane_s += 0.1;
+        if (g_trace) fmt::print(stderr, "t {:.1f} off the lanes at ({:.2f}, {:.2f}, {:.2f} rad)\n", toSeconds(world.now()), after.x, after.y, after.heading);
+      }
     }
     const bool at_goal = goalSatisfied(final_goal, after.pose()) && std::abs(after.speed) < 0.2;
     if (at_goal) {
@@ -270,7 +272,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   }
   for (double s : driver.stats().cycle_s) r.cycle_ms.push_back(1e3 * s);
   r.ics_us = driver.planner().icsMicrosMean();
-  r.control_fallbacks = navigator.controlFallbacks();
+  r.control_fallbacks = navigator.controlFallbacks() + driver.stats().lane_fallbacks;
   return r;
 }
 

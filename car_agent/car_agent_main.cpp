@@ -160,6 +160,9 @@ int run(int argc, char** argv) {
   cli.addOption("corridor", "M",
                 "along an aisle, keep the rear axle within this of the itinerary, or come no farther from it (0: off)",
                 text(defaults.navigator.corridor_half_width_m));
+  cli.addOption("planner", "NAME",
+                "along the lanes: 'lane' (the lane planner; the control planner off them) or 'control' (the control planner everywhere)",
+                defaults.navigator.lane_planning ? "lane" : "control");
   cli.addOption("map", "FILE", "use this premises map instead of waiting for the server's (avp/premises)");
   cli.addOption("log-level", "LEVEL", "trace, debug, info, warn, error (env AVP_LOG_LEVEL)");
   dds::addParticipantOptions(cli);
@@ -192,6 +195,9 @@ int run(int argc, char** argv) {
     if (!(c.navigator.corridor_half_width_m >= 0.0 && c.navigator.corridor_half_width_m <= 20.0)) {
       throw Usage("--corridor must be in 0..20 m");
     }
+    const std::string planner = *cli.value("planner");
+    if (planner != "lane" && planner != "control") throw Usage("--planner must be 'lane' or 'control'");
+    c.navigator.lane_planning = planner == "lane";
     CarAgent agent(*id, c);
     if (const auto map = cli.value("map")) {
       auto loaded = loadPremisesFile(*map);

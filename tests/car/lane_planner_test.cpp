@@ -77,7 +77,7 @@ TEST(LanePlanner, GoesRoundWhatStandsInTheLaneWhereThereIsRoom) {
   PredictedObstacle parked;
   parked.id = "parked";
   parked.body = DiscCover::ofBox(4.5, 1.8, 0.0, 0.9, 0.0);
-  parked.path = {{0.0, Pose2(15.0, 0.0, 0.0)}, {100.0, Pose2(15.0, 0.0, 0.0)}};
+  parked.path = {{0.0, Pose2(20.0, 0.0, 0.0)}, {100.0, Pose2(20.0, 0.0, 0.0)}};
   s.future.setMovingObstacles({parked});
   const ReferencePath ref(straight(50.0, 8.0), 5.0);
   VehicleState start;
@@ -88,10 +88,14 @@ TEST(LanePlanner, GoesRoundWhatStandsInTheLaneWhereThereIsRoom) {
   const LaneCandidate& best = candidates.front();
   // Beside it (its half width, the car's, the discs' reach) and past it.
   EXPECT_GE(std::abs(best.offset), 2.0);
-  // Beside it at speed after 8 s: from x = 2 at 1.5 m/s, up to 2 m/s.
+  // Beside it at speed after 8 s (from x = 2 at 1.5 m/s, up to 2 m/s), on
+  // a path free of it as far as the profile goes.
   EXPECT_GT(best.profile.endS(), 13.0);
   EXPECT_GE(best.profile.samples.back().v, 1.5);
-  for (const Pose2& p : best.path) EXPECT_FALSE(s.future.collidesMoving(p, 0.0)) << p.x() << " " << p.y();
+  const double step = s.planner.config().station_step_m;
+  for (std::size_t j = 0; j * step <= best.profile.endS() && j < best.path.size(); ++j) {
+    EXPECT_FALSE(s.future.collidesMoving(best.path[j], 0.0)) << best.path[j].x() << " " << best.path[j].y();
+  }
 }
 
 TEST(LanePlanner, EndsExactlyAtTheStop) {

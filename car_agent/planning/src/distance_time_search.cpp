@@ -87,6 +87,19 @@ std::optional<SpeedProfile> searchSpeedProfile(const DistanceTimeMap& map, doubl
     return v;
   };
 
+  // next[k * stations + j]: the first blocked station at or after j at step k (stations: none).
+  std::vector<std::size_t> next_blocked(map.times() * stations);
+  for (std::size_t k = 0; k < map.times(); ++k) {
+    std::size_t first = stations;
+    for (std::size_t j = stations; j-- > 0;) {
+      if (map.blocked(k, j)) first = j;
+      next_blocked[k * stations + j] = first;
+    }
+  }
+  const auto blockedWithin = [&](std::size_t k, std::size_t from, std::size_t to) {
+    return next_blocked[k * stations + from] <= to;
+  };
+
   struct Node {
     double s, v;
     double a;       // what the jerk bound counts from: 0 at rest
@@ -112,20 +125,19 @@ std::optional<SpeedProfile> searchSpeedProfile(const DistanceTimeMap& map, doubl
         if (j_to >= stations) continue;
         if (stop_s && s > *stop_s + 1e-6) continue;
         const double limit = allowed(s, j_to);
-        if (v > limit + 0.5 * c.speed_bin_mps && a != hardest) continue;
-        bool free = true;
-        for (std::size_t j = j_from; j <= j_to && free; ++j) free = !map.blocked(k, j) && !map.blocked(k + 1, j);
-        if (!free) continue;
+        if (v > limit + 1e-6 && a != hardest) continue;
+        if (blockedWithin(k, j_from, j_to) || blockedWithin(k + 1, j_from, j_to)) continue;
         const double jerk = (a - from.a) / dt;
         const double short_of = std::isfinite(limit) ? std::max(0.0, limit - v) : 0.0;
         double cost = from.cost + dt * (c.speed_weight * short_of * short_of + c.acceleration_weight * a * a +
                                         c.jerk_weight * jerk * jerk);
         // Closeness to what blocks the way ahead at the step's end.
-        for (std::size_t j = j_to + 1; j < stations && (j - j_to) * ds < c.clearance_m; ++j) {
-          if (map.blocked(k + 1, j)) {
-            const double inside = c.clearance_m - (j * ds - s);
+        if (j_to + 1 < stations) {
+          const std::size_t j = next_blocked[(k + 1) * stations + j_to + 1];
+          const double gap = static_cast<double>(j) * ds - s;
+          if (j < stations && gap < c.clearance_m) {
+            const double inside = c.clearance_m - gap;
             cost += dt * c.clearance_weight * inside * inside;
-            break;
           }
         }
         const std::size_t bin = static_cast<std::size_t>(std::lround(s / ds)) * speed_bins +
@@ -134,7 +146,9 @@ std::optional<SpeedProfile> searchSpeedProfile(const DistanceTimeMap& map, doubl
         if (bins[bin] < 0) {
           bins[bin] = static_cast<int>(next.size());
           next.push_back({s, v, stored_a, a, cost, static_cast<int>(i)});
-        } else if (cost < next[static_cast<std::size_t>(bins[bin])].cost) {
+        } else if (const Node& held = next[static_cast<std::size_t>(bins[bin])];
+                   cost - c.progress_weight * s < held.cost - c.progress_weight * held.s) {
+          // One bin holds states a station apart: compared as the end is, progress counted.
           next[static_cast<std::size_t>(bins[bin])] = {s, v, stored_a, a, cost, static_cast<int>(i)};
         }
       }

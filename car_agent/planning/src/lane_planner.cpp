@@ -51,6 +51,15 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
   const double v0 = std::max(0.0, start.speed);
   const double slope0 = std::tan(std::clamp(f.heading_error, -0.8, 0.8));
   const double transition = std::max(c.min_transition_m, c.transition_time_s * v0);
+  // The length of a change of offset by `delta`: gentle (the slope bound),
+  // or sharp (the curvature bound: a quintic's peak curvature is about
+  // 5.77 delta / length^2), for when the gentle one meets something.
+  const double sharpest = c.sharp_curvature_share * std::tan(p.max_steering_angle) / p.wheelbase;
+  const auto change_length = [&](double delta, bool sharp) {
+    const double gentle = std::max(transition, 1.875 * std::abs(delta) / c.max_lateral_slope);
+    return sharp ? std::min(gentle, std::max(c.min_sharp_transition_m, std::sqrt(5.77 * std::abs(delta) / sharpest)))
+                 : gentle;
+  };
   // How far the candidates reach: what the car could drive within the horizon, and its length.
   double reach = std::min(ref.length() - f.s, max_speed * horizon_s + p.length);
   const bool to_stop = stop.has_value() && stop->s - f.s <= reach;
@@ -82,21 +91,40 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
 
   const std::size_t times = static_cast<std::size_t>(std::floor(horizon_s / c.time_step_s + 1e-9)) + 1;
   bool clear_found = false;
-  for (const double settle : offsets) {
-    const bool last = std::isfinite(last_offset_) && std::abs(settle - last_offset_) < 1e-6;
+  // The gentle changes first; the sharp ones only when no gentle one gets
+  // the car on without a yield.
+  bool gentle_goes_on = false;
+  // In the other half of a two-way lane, an offset is also tried as a pass:
+  // held for `pass_hold_m`, then back to the lane's centre.
+  const ReferencePath::Point here = ref.at(f.s);
+  const bool two_way_here = here.left_m > here.right_m + 1e-6;
+  for (const bool sharp : {false, true}) {
+   if (sharp && gentle_goes_on) break;
+   for (const bool returns : {false, true}) {
+   for (const double settle : offsets) {
+    if (returns && (to_stop || !two_way_here || settle + half_body <= here.right_m)) continue;
+    const bool last = std::isfinite(last_offset_) && std::abs(settle - last_offset_) < 1e-6 && !returns;
     if (clear_found && !last) continue;
-    Lateral lateral{Quintic(f.d, slope0, settle, transition), std::nullopt, 0.0};
+    const double first_length = change_length(settle - f.d, sharp);
+    if (sharp && first_length >= change_length(settle - f.d, false) - 0.5) continue;  // no sharper than the gentle one
+    Lateral lateral{Quintic(f.d, slope0, settle, first_length), std::nullopt, 0.0};
+    if (returns) {
+      lateral.second = Quintic(settle, 0.0, 0.0, change_length(settle, sharp));
+      lateral.second_from = first_length + c.pass_hold_m;
+    }
     if (to_stop) {
       if (offsets.size() == 1) {
-        lateral.first = Quintic(f.d, slope0, stop->d, std::clamp(room_before_stop, 0.5, transition));
+        lateral.first = Quintic(f.d, slope0, stop->d, std::clamp(room_before_stop, 0.5, change_length(stop->d - f.d, sharp)));
       } else {
-        lateral.second = Quintic(settle, 0.0, stop->d, transition);
-        lateral.second_from = room_before_stop - transition;
+        const double back = std::min(change_length(stop->d - settle, sharp), room_before_stop - transition);
+        lateral.second = Quintic(settle, 0.0, stop->d, back);
+        lateral.second_from = room_before_stop - back;
       }
     }
     // The path, densely in the reference's arc, then every station_step_m of its own arc.
     LaneCandidate cand;
     cand.offset = settle;
+    cand.returns = returns;
     cand.ends_at_stop = to_stop;
     std::vector<Pose2> dense;
     std::vector<double> dense_x;  // the reference's arc (from the car's) at each
@@ -135,6 +163,7 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
     // what stands (by station), what moves (by station and time).
     DistanceTimeMap map(times, stations, c.time_step_s, c.station_step_m);
     double clearance_cost = 0.0;
+    std::vector<double> fastest(stations, 0.0);
     for (std::size_t j = 0; j < stations; ++j) {
       const double s_ref = f.s + std::min(reach, j * c.station_step_m);
       const std::size_t a = j == 0 ? 0 : j - 1, b = std::min(stations - 1, j + 1);
@@ -143,16 +172,34 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
       double limit = std::min(max_speed, ref.at(s_ref).speed_limit);
       if (curvature > 1e-6) limit = std::min(limit, std::sqrt(c.max_lateral_acceleration / curvature));
       map.speedLimit(j) = limit;
-      if (j > 0 && map.staticLimit() == stations && future_.collidesStatic(cand.path[j], limit)) map.blockFrom(j);
+      // The speed margin for the fastest the car can be there: near where it
+      // is, its own slow speed (at the limit, a car creeping beside a van or
+      // a parked car is in its margin where it stands).
+      fastest[j] = std::min(limit, std::sqrt(v0 * v0 + 2.0 * p.max_acceleration * j * c.station_step_m));
+      if (j > 0 && map.staticLimit() == stations && future_.collidesStatic(cand.path[j], fastest[j])) map.blockFrom(j);
       if (j < map.staticLimit()) {
         const double inside = c.static_clearance_m - future_.staticClearance(cand.path[j]);
         if (inside > 0.0) clearance_cost += c.clearance_weight * inside * inside * c.station_step_m;
+        // The body's corners beside the reference, against the drivable width there.
+        const ReferencePath::Point q = ref.at(f.s + along[j]);
+        const double psi = normalizeAngle(cand.path[j].heading() - q.heading);
+        const double d = lateral.value(along[j]);
+        double most = -1e9, least = 1e9;
+        for (const double x : {-p.rear_overhang, p.length - p.rear_overhang}) {
+          for (const double y : {-half_body, half_body}) {
+            const double lateral_at = d + x * std::sin(psi) + y * std::cos(psi);
+            most = std::max(most, lateral_at);
+            least = std::min(least, lateral_at);
+          }
+        }
+        const double outside = std::max({0.0, most - (q.left_m - c.lane_margin_m), -least - (q.right_m - c.lane_margin_m)});
+        clearance_cost += c.off_lane_weight * outside * c.station_step_m;
       }
     }
     bool clear = map.staticLimit() == stations && clearance_cost == 0.0;
     for (std::size_t j = 0; j < std::min(stations, map.staticLimit()); ++j) {
       for (std::size_t k = 0; k < times; ++k) {
-        if (future_.collidesMoving(cand.path[j], t0 + k * c.time_step_s, map.speedLimit(j))) {
+        if (future_.collidesMoving(cand.path[j], t0 + k * c.time_step_s, fastest[j])) {
           map.block(k, j);
           clear = false;
         }
@@ -171,9 +218,23 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
     const double u = j + 1 < along.size() ? end - static_cast<double>(j) : 0.0;
     const double progress = j + 1 < along.size() ? along[j] + u * (along[j + 1] - along[j]) : along[j];
     cand.profile.cost += c.speed.progress_weight * (cand.profile.endS() - progress);
+    // Standing with the body in the other half of a two-way lane (where
+    // the lane's centre is right of the drivable middle): what comes the
+    // other way is then stood in front of, and the car boxed in.
+    for (const SpeedProfile::Sample& q : cand.profile.samples) {
+      if (q.v > c.standing_speed) continue;
+      const std::size_t jq = std::min(along.size() - 1, static_cast<std::size_t>(std::lround(q.s / c.station_step_m)));
+      const ReferencePath::Point at = ref.at(f.s + along[jq]);
+      if (at.left_m <= at.right_m + 1e-6) continue;
+      const double intrusion = lateral.value(along[jq]) + half_body - at.right_m;
+      if (intrusion > 0.0) clearance_cost += c.oncoming_standing_weight * intrusion * c.time_step_s;
+    }
     const double change = std::isfinite(last_offset_) ? std::abs(settle - last_offset_) : 0.0;
     cand.cost = cand.profile.cost + c.offset_weight * std::abs(settle) + c.change_weight * change + clearance_cost;
+    gentle_goes_on = gentle_goes_on || (!sharp && !cand.profile.yields && cand.profile.samples.back().v > 0.0);
     out.push_back(std::move(cand));
+   }
+   }
   }
   std::stable_sort(out.begin(), out.end(), [](const LaneCandidate& a, const LaneCandidate& b) {
     if (a.cost != b.cost) return a.cost < b.cost;

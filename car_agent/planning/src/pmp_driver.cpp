@@ -139,7 +139,13 @@ void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double fro
   const LaneCandidate* longest = nullptr;
   double longest_s = -1.0;
   const std::size_t tries = std::min(candidates.size(), lane_config_.max_rollouts);
-  for (std::size_t i = 0; i < tries; ++i) {
+  // The best candidate gets nowhere within the horizon, short of the
+  // stop: the car is wedged (nosed into a gap it cannot turn out of); no
+  // waiting helps, and the control planner (which reverses) is asked first.
+  const bool wedged = !candidates.empty() && candidates.front().profile.endS() < lane_config_.wedged_within_m &&
+                      !(stop && std::abs(stop->s - from_s) < lane_config_.wedged_within_m + 0.5) && std::abs(from.speed) < 0.05;
+  const std::size_t lane_tries = wedged ? 0 : tries;
+  for (std::size_t i = 0; i < lane_tries; ++i) {
     path_ = rollOut(candidates[i], from, t0, horizon_end);
     if (!commitPathPrefix(t0)) continue;
     const double committed_s = partial_end_ - t0;
@@ -155,6 +161,35 @@ void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double fro
     committed_ = before;
     partial_end_ = before_end;
   }
+  // No candidate along the lane gets a cycle's worth of free motion (what
+  // comes from behind, a crowd on every side): the control planner
+  // searches the whole state space, reverse and sideways included, toward
+  // the reference ahead.
+  PlanGoal goal;
+  const double ahead = std::min(reference.length(), from_s + lane_config_.fallback_lookahead_m);
+  goal.pose = Pose2(reference.at(ahead).position, reference.at(ahead).heading);
+  if (stop && stop->s <= ahead) goal.pose = reference.offsetPose(stop->s, stop->d);
+  // Its rear axle within the drivable width (its body a little beyond, at worst): not through the places beside.
+  goal.corridor = reference.drivableMiddle();
+  goal.corridor_half_width_m = std::max(lane_config_.fallback_min_half_width_m,
+                                        reference.drivableHalfWidth() - 0.5 * model_.params().width);
+  if (auto plan = planner_.plan(from, t0, goal)) {
+    stats_.nodes += plan->nodes;
+    const double free_s = plan->partial_end - t0;
+    if (plan->out_of_ics || free_s > std::max(0.0, longest_s) || (wedged && plan->trajectory.size() > 1)) {
+      Trajectory next;
+      for (const TimedState& q : committed_) {
+        if (q.t < t0 - 1e-9) next.push_back(q);
+      }
+      next.insert(next.end(), plan->trajectory.begin(), plan->trajectory.end());
+      committed_ = std::move(next);
+      partial_end_ = plan->partial_end;
+      ++stats_.lane_fallbacks;
+      ++stats_.replaced;
+      return;
+    }
+  }
+  if (wedged && !candidates.empty()) longest = &candidates.front();
   if (longest != nullptr) {
     path_ = rollOut(*longest, from, t0, horizon_end);
     if (commitPathPrefix(t0)) {

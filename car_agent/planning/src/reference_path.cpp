@@ -110,12 +110,27 @@ Pose2 ReferencePath::offsetPose(double s, double d) const {
   return Pose2(p.position + d * Vec2(-std::sin(p.heading), std::cos(p.heading)), p.heading);
 }
 
+Polyline ReferencePath::drivableMiddle() const {
+  std::vector<Vec2> points;
+  for (const Point& p : points_) {
+    points.push_back(p.position + 0.5 * (p.left_m - p.right_m) * Vec2(-std::sin(p.heading), std::cos(p.heading)));
+  }
+  return Polyline(std::move(points));
+}
+
+double ReferencePath::drivableHalfWidth() const {
+  double least = std::numeric_limits<double>::infinity();
+  for (const Point& p : points_) least = std::min(least, 0.5 * (p.left_m + p.right_m));
+  return points_.empty() ? 0.0 : least;
+}
+
 ReferencePath::Frenet ReferencePath::project(const Pose2& pose, double from_s, double window_m) const {
   Frenet best;
   double best_d2 = std::numeric_limits<double>::infinity();
   const Vec2 q = pose.translation();
-  for (std::size_t i = 0; i + 1 < points_.size(); ++i) {
-    if (s_[i + 1] < from_s || s_[i] > from_s + window_m) continue;
+  const auto first = std::upper_bound(s_.begin(), s_.end(), from_s);
+  for (std::size_t i = first == s_.begin() ? 0 : static_cast<std::size_t>(first - s_.begin()) - 1; i + 1 < points_.size(); ++i) {
+    if (s_[i] > from_s + window_m) break;
     const Vec2 a = points_[i].position, ab = points_[i + 1].position - a;
     const double u = std::clamp((q - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
     const Vec2 foot = a + u * ab;

@@ -25,6 +25,15 @@ struct LanePlannerConfig {
   // `min_transition_m` (a quintic in the offset: no jump in curvature).
   double transition_time_s = 3.0;
   double min_transition_m = 6.0;
+  // ...and long enough that the offset changes by at most this per metre
+  // (the heading off the lane's by atan of it): the body's corners swing
+  // out by the heading, and a sharp return leaves the lane.
+  double max_lateral_slope = 0.35;
+  // Each offset is also tried by a sharp change, as short as this share of
+  // the car's tightest curvature allows (and no shorter than
+  // `min_sharp_transition_m`): between a van and the car beyond it.
+  double sharp_curvature_share = 0.6;
+  double min_sharp_transition_m = 3.0;
   double stop_straight_m = 1.5;  // the last metres to a stop are on its line
   // The curve bounds the speed: v^2 |curvature| <= this (m/s^2).
   double max_lateral_acceleration = 0.8;
@@ -35,6 +44,16 @@ struct LanePlannerConfig {
   double change_weight = 2.0;
   double clearance_weight = 8.0;
   double static_clearance_m = 0.3;
+  // Per metre of path, per metre a body corner is outside the drivable
+  // width less `lane_margin_m` (what the car's tracking may be off by).
+  double off_lane_weight = 400.0;
+  double lane_margin_m = 0.15;
+  // Per second standing (slower than `standing_speed`) and per metre the
+  // body is in the other half of a two-way lane.
+  double oncoming_standing_weight = 30.0;
+  // A pass holds its offset this long before it turns back to the lane's centre.
+  double pass_hold_m = 6.0;
+  double standing_speed = 0.1;
   DistanceTimeSearchConfig speed{};
 };
 
@@ -48,6 +67,7 @@ struct LaneStop {
 // stop, when there is one), and its speed profile.
 struct LaneCandidate {
   double offset = 0.0;
+  bool returns = false;     // a pass: back to the lane's centre after the offset
   std::vector<Pose2> path;  // every station_step_m of arc from the start state
   bool ends_at_stop = false;
   SpeedProfile profile;
@@ -74,7 +94,7 @@ class LanePlanner {
                                   const ReferencePath& reference, double from_s, std::optional<LaneStop> stop,
                                   double max_speed) const;
   // The candidate the driver committed: the next plan is measured from it.
-  void chose(const LaneCandidate& candidate) { last_offset_ = candidate.offset; }
+  void chose(const LaneCandidate& candidate) { last_offset_ = candidate.returns ? 0.0 : candidate.offset; }
   void forget() { last_offset_ = std::numeric_limits<double>::quiet_NaN(); }
 
  private:

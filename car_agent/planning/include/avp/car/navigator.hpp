@@ -12,11 +12,13 @@
 namespace avp::car {
 
 struct NavigatorConfig {
-  // Along the lanes the lane planner drives (PmpDriver::cycleOnLane); the
-  // control planner only where the car is off every lane: its rear axle
-  // `off_lane_m` beyond where the drivable width leaves its body room, or
-  // `off_lane_rad` off the lane's heading. Off: the control planner everywhere.
-  bool lane_planning = true;
+  // On: along the lanes the lane planner drives (PmpDriver::cycleOnLane);
+  // the control planner only where the car is off every lane: its rear
+  // axle `off_lane_m` beyond where the drivable width leaves its body room,
+  // or `off_lane_rad` off the lane's heading. Off (the default, until the
+  // lane planner is as safe on every scenario family: docs/performance.md):
+  // the control planner everywhere.
+  bool lane_planning = false;
   LaneDrivingConfig lane{};
   double off_lane_m = 0.5;
   double off_lane_rad = 0.8;

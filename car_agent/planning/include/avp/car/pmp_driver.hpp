@@ -45,6 +45,15 @@ struct LaneDrivingConfig {
   // 1/s: the rollout's speed is the profile's plus this times how far the
   // car is behind the profile's distance.
   double position_gain = 1.0;
+  // With no candidate taken, the control planner (PartialMotionPlanner)
+  // plans toward the reference this far ahead (or its stop).
+  double fallback_lookahead_m = 8.0;
+  // ...its rear axle within the drivable width less the car's half width
+  // of the lane's middle, and no less than this.
+  double fallback_min_half_width_m = 0.5;
+  // At rest, its best candidate getting no farther than this in the whole
+  // horizon (and no stop that near): wedged; the control planner first.
+  double wedged_within_m = 0.1;
 };
 
 // The PMP cycle around the planner (docs/design.md, PMP driver): the car always
@@ -106,7 +115,8 @@ class PmpDriver {
 
   struct Stats {
     long cycles = 0;
-    long lane_cycles = 0;  // of them, along a lane (the rest by the control planner)
+    long lane_cycles = 0;     // of them, along a lane (the rest by the control planner)
+    long lane_fallbacks = 0;  // lane cycles whose plan came from the control planner
     long replaced = 0;     // cycles whose plan was committed
     long kept = 0;         // cycles that kept what was committed
     long emergencies = 0;  // committed trajectories condemned by new predictions

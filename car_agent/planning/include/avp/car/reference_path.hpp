@@ -2,6 +2,7 @@
 
 #include <vector>
 
+#include "avp/geometry/polyline.hpp"
 #include "avp/geometry/pose2.hpp"
 
 namespace avp::car {
@@ -47,6 +48,10 @@ class ReferencePath {
   Point at(double s) const;
   // The pose `d` left of the line at s, on the line's heading.
   Pose2 offsetPose(double s, double d) const;
+  // The middle of the drivable width along the path, and the least half
+  // width about it: where the car's rear axle may go off the line.
+  Polyline drivableMiddle() const;
+  double drivableHalfWidth() const;
   // The nearest point of the line to `pose` with s in [from_s, from_s + window_m].
   Frenet project(const Pose2& pose, double from_s = 0.0, double window_m = 1e9) const;
 
