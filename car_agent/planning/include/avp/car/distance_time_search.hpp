@@ -40,7 +40,7 @@ struct DistanceTimeSearchConfig {
   // Accelerations tried at each step, within the car's bounds (m/s^2).
   std::array<double, 6> accelerations{-2.0, -1.0, -0.5, 0.0, 0.5, 1.0};
   double max_jerk = 5.0;         // m/s^3: |a change| per step at most this x dt
-  double speed_bin_mps = 0.2;    // states of one step closer than a station and this are one
+  double speed_bin_mps = 0.1;    // states of one step closer than a station and this are one
   double stop_deceleration = 1.0;  // m/s^2: how a stop is approached (comfort)
   // Cost per second: the square of the speed short of the station's limit,
   // of the acceleration, of the jerk; being within `clearance_m` of a
