@@ -11,6 +11,7 @@
 #include "avp/car/future_sources.hpp"
 #include "avp/car/navigator.hpp"
 #include "avp/car/zone_stop.hpp"
+#include "avp/parking/route_planner.hpp"
 #include "avp/premises/premises_loader.hpp"
 #include "avp/sim/world.hpp"
 
@@ -561,6 +562,72 @@ TEST(Navigator, BacksIntoA01FromTheDropOffWithA02AndB01Taken) {
   ASSERT_TRUE(run.arrived) << run.story;
   EXPECT_LT(loop.min_speed, -0.2);  // it backed in
   expectParkedIn(loop, "A01");
+}
+
+}  // namespace
+}  // namespace avp::car
+
+namespace avp::car {
+namespace {
+
+// The lane planner's drive along aisle 1 of the default map, eastbound in
+// its south half as the server would route it, to a stop down the aisle.
+struct LaneDrive {
+  VehicleState start = [] {
+    VehicleState s;
+    s.x = 12.0;
+    s.y = 7.0;
+    return s;
+  }();
+  NavigatorConfig config = [] {
+    NavigatorConfig c;
+    c.lane_planning = true;
+    return c;
+  }();
+  Loop loop{start, config};
+
+  std::vector<LaneWaypoint> route(const std::string& from, const std::string& to) {
+    const LaneGraph& g = loop.premises.lane_graph;
+    const parking::RoutePlanner planner(g);
+    const auto r = planner.plan(*g.nodeIndex(from), *g.nodeIndex(to));
+    return laneWaypoints(g, planner.itinerary(*r, loop.config.vehicle.minTurningRadius()));
+  }
+};
+
+TEST(Navigator, OnTheLaneStopsWithinTwentyCentimetresAndThreeDegreesOfTheGoalInOneApproach) {
+  LaneDrive drive;
+  PlanGoal goal;
+  goal.pose = Pose2(40.0, 6.9, 0.0);
+  drive.loop.navigator->toPose(drive.route("a1_w", "a1_12"), goal);
+  ASSERT_FALSE(drive.loop.navigator->reference().empty());
+  // One approach: it never backs up, and it arrives at rest.
+  ASSERT_TRUE(drive.loop.run(40.0)) << drive.loop.world.car("ego")->state().x << " lane fallbacks "
+                                     << drive.loop.navigator->driver().stats().lane_fallbacks << " emergencies "
+                                     << drive.loop.navigator->driver().stats().emergencies << " off track "
+                                     << drive.loop.navigator->driver().stats().off_track;
+  drive.loop.world.advanceTo(drive.loop.world.now() + fromSeconds(1.0));
+  const VehicleState end = drive.loop.world.car("ego")->state();
+  EXPECT_LT((end.pose().translation() - goal.pose.translation()).norm(), 0.2) << end.x << ", " << end.y;
+  EXPECT_LT(std::abs(normalizeAngle(end.heading - goal.pose.heading())), 3.0 * M_PI / 180.0) << end.heading;
+  EXPECT_GE(drive.loop.min_speed, -0.01);
+  EXPECT_EQ(drive.loop.navigator->controlFallbacks(), 0);
+  EXPECT_EQ(drive.loop.navigator->driver().stats().lane_fallbacks, 0);
+  EXPECT_TRUE(drive.loop.world.collisionMonitor().collisions().empty());
+}
+
+TEST(Navigator, OnTheLaneKeepsToTheRightHalfOfATwoWayAisle) {
+  // Aisle 1 is two-way, 6.5 m wide about y = 8.55: an eastbound car keeps
+  // its rear axle near the south half's centre (y = 8.55 - 1.625).
+  LaneDrive drive;
+  PlanGoal goal;
+  goal.pose = Pose2(45.0, 6.925, 0.0);
+  drive.loop.navigator->toPose(drive.route("a1_w", "a1_14"), goal);
+  double worst = 0.0;
+  drive.loop.watch = [&](const sim::SimCar& car) {
+    if (car.state().x > 20.0) worst = std::max(worst, std::abs(car.state().y - 6.925));
+  };
+  ASSERT_TRUE(drive.loop.run(40.0));
+  EXPECT_LT(worst, 0.15);
 }
 
 }  // namespace

@@ -116,16 +116,27 @@ std::optional<SpeedProfile> searchSpeedProfile(const DistanceTimeMap& map, doubl
     std::vector<Node>& next = layers[k + 1];
     for (std::size_t i = 0; i < layers[k].size(); ++i) {
       const Node& from = layers[k][i];
+      // The hardest braking the jerk bound allows from here: it may exceed
+      // a limit (braking as hard as it can is never refused for speed).
+      double hardest_here = hardest;
+      for (const double a : accelerations) {
+        if (std::abs(a - from.a) <= c.max_jerk * dt + 1e-9) {
+          hardest_here = a;
+          break;
+        }
+      }
       for (const double a : accelerations) {
         if (std::abs(a - from.a) > c.max_jerk * dt + 1e-9) continue;
         double s = from.s, v = from.v;
         advance(s, v, a, dt);
         const auto j_from = static_cast<std::size_t>(std::floor(from.s / ds + 1e-9));
-        const auto j_to = static_cast<std::size_t>(std::ceil(s / ds - 1e-9));
-        if (j_to >= stations) continue;
         if (stop_s && s > *stop_s + 1e-6) continue;
+        // The last station stands for the path up to the stop.
+        auto j_to = static_cast<std::size_t>(std::ceil(s / ds - 1e-9));
+        if (stop_s && j_to >= stations) j_to = stations - 1;
+        if (j_to >= stations) continue;
         const double limit = allowed(s, j_to);
-        if (v > limit + 1e-6 && a != hardest) continue;
+        if (v > limit + 1e-6 && a != hardest_here) continue;
         if (blockedWithin(k, j_from, j_to) || blockedWithin(k + 1, j_from, j_to)) continue;
         const double jerk = (a - from.a) / dt;
         const double short_of = std::isfinite(limit) ? std::max(0.0, limit - v) : 0.0;

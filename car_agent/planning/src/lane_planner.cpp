@@ -42,7 +42,7 @@ LanePlanner::LanePlanner(const VehicleModel& model, const FutureModel& future, L
 
 std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t0, double horizon_s,
                                              const ReferencePath& ref, double from_s, std::optional<LaneStop> stop,
-                                             double max_speed) const {
+                                             double max_speed, double a0) const {
   std::vector<LaneCandidate> out;
   if (ref.empty() || horizon_s <= 0.0) return out;
   const LanePlannerConfig& c = config_;
@@ -62,7 +62,7 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
   };
   // How far the candidates reach: what the car could drive within the horizon, and its length.
   double reach = std::min(ref.length() - f.s, max_speed * horizon_s + p.length);
-  const bool to_stop = stop.has_value() && stop->s - f.s <= reach;
+  const bool to_stop = stop.has_value() && stop->s - f.s <= reach + 1e-6;
   if (to_stop) reach = std::max(0.0, stop->s - f.s);
   // The offsets: the lane's centre and steps either side, the last cycle's, and the car's own.
   const double half_body = 0.5 * p.width;
@@ -206,9 +206,13 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
       }
     }
     clear_found = clear_found || clear;
-    const std::optional<double> stop_s =
-        to_stop ? std::optional<double>(static_cast<double>(stations - 1) * c.station_step_m) : std::nullopt;
-    auto profile = searchSpeedProfile(map, v0, 0.0, stop_s, c.speed, p.max_acceleration, p.max_deceleration);
+    // The stop is the path's end (its last station may be nearer than a station step).
+    double path_length = 0.0;
+    for (std::size_t j = 1; j < stations; ++j) {
+      path_length += (cand.path[j].translation() - cand.path[j - 1].translation()).norm();
+    }
+    const std::optional<double> stop_s = to_stop ? std::optional<double>(path_length) : std::nullopt;
+    auto profile = searchSpeedProfile(map, v0, a0, stop_s, c.speed, p.max_acceleration, p.max_deceleration);
     if (!profile) continue;
     cand.profile = std::move(*profile);
     // Progress is along the reference, not the candidate's own arc (a swerve
@@ -247,14 +251,23 @@ std::vector<LaneWaypoint> laneWaypoints(const LaneGraph& lanes, const std::vecto
                                         double default_width_m) {
   std::vector<LaneWaypoint> out;
   const auto& nodes = lanes.nodes();
-  for (const Waypoint& w : itinerary) {
+  for (std::size_t i = 0; i < itinerary.size(); ++i) {
+    const Waypoint& w = itinerary[i];
     LaneWaypoint lw{w.pose, w.speed_limit, default_width_m, 0.0};
+    // The lane of the segment the waypoint begins (the last: ends), by its
+    // middle: a waypoint on a node lies on every edge that meets there.
+    Vec2 at = w.pose.translation();
+    if (i + 1 < itinerary.size()) {
+      at = 0.5 * (at + itinerary[i + 1].pose.translation());
+    } else if (i > 0) {
+      at = 0.5 * (at + itinerary[i - 1].pose.translation());
+    }
     double best = std::numeric_limits<double>::infinity();
     for (const LaneGraph::Edge& e : lanes.edges()) {
       const Vec2 a = nodes[e.from].position, ab = nodes[e.to].position - a;
       if (ab.squaredNorm() < 1e-12 || ab.normalized().dot(w.pose.direction()) < std::cos(M_PI / 4)) continue;
-      const double u = std::clamp((w.pose.translation() - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-      const double dist = (a + u * ab - w.pose.translation()).norm();
+      const double u = std::clamp((at - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      const double dist = (a + u * ab - at).norm();
       if (dist > 0.5 * e.width || dist >= best) continue;
       best = dist;
       lw.width = e.width;

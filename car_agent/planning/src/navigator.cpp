@@ -76,7 +76,7 @@ void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop
   lane_s_ = 0.0;
   if (reference_.empty()) return;
   const ReferencePath::Frenet f = reference_.project(stop);
-  lane_stop_ = LaneStop{f.s, f.d};
+  lane_stop_ = LaneStop{std::min(f.s, reference_.length()), f.d};
 }
 
 bool Navigator::onLane(const VehicleState& ego) {
@@ -257,7 +257,12 @@ void Navigator::driveOn(const VehicleState& ego, double now) {
     if (!driver_->followingPath()) ++control_fallbacks_;
     driver_->cycle(ego, now, goal);
   }
-  if (std::abs(ego.speed) < config_.arrived_speed && (goalSatisfied(final_, ego.pose()) || withinTheLines(ego))) {
+  // Along the lane the stop is driven to exactly: arrived once at rest
+  // there (or wherever within the goal's tolerance it came to rest), not
+  // while it still rolls up to it. Pinned by
+  // Navigator.OnTheLaneStopsWithinTwentyCentimetresAndThreeDegreesOfTheGoalInOneApproach.
+  const double arrived_speed = on_lane && !entry_ ? config_.path_following.end_speed : config_.arrived_speed;
+  if (std::abs(ego.speed) < arrived_speed && (goalSatisfied(final_, ego.pose()) || withinTheLines(ego))) {
     phase_ = NavPhase::kArrived;
   }
 }

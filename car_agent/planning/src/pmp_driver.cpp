@@ -113,8 +113,17 @@ Trajectory PmpDriver::rollOut(const LaneCandidate& candidate, const VehicleState
   // The profile's speed, and back toward its distance where the car is behind or ahead of it.
   const SpeedProfile& profile = candidate.profile;
   const double gain = lane_config_.position_gain;
-  const auto speed = [&profile, t0, gain](double at, double along) {
-    return SpeedTarget{profile.vAt(at - t0) + gain * (profile.sAt(at - t0) - along), profile.aAt(at - t0)};
+  // A profile that comes to rest within a station or so of its stop (its
+  // stations are 0.25 m apart) is driven on to the stop itself, slowly: the
+  // rollout's own braking ends it there.
+  double length = 0.0;
+  for (std::size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
+  const bool snap = candidate.ends_at_stop && !profile.samples.empty() && profile.samples.back().v == 0.0 &&
+                    profile.endS() >= length - lane_config_.stop_snap_m;
+  const double creep = snap ? lane_config_.stop_creep_mps : 0.0;
+  const auto speed = [&profile, t0, gain, creep](double at, double along) {
+    const double v = profile.vAt(at - t0) + gain * (profile.sAt(at - t0) - along);
+    return SpeedTarget{std::max(v, creep), v >= creep ? profile.aAt(at - t0) : 0.0, true};
   };
   Trajectory out;
   VehicleState s = from;
@@ -133,7 +142,14 @@ void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double fro
   // lasts `min_commit_s` (or all of it) is taken; else the longest.
   const VehicleState from = stateAt(committed_, t0, model_);
   const double horizon_end = planner_.ics().horizonEnd();
-  const auto candidates = lane_.plan(from, t0, horizon_end - t0, reference, from_s, stop, planner_.config().max_speed);
+  // The acceleration the committed trajectory has there: the profile's jerk bound counts from it.
+  double a0 = 0.0;
+  for (const TimedState& q : committed_) {
+    if (q.t > t0 + 1e-9) break;
+    a0 = q.control.acceleration;
+  }
+  const auto candidates =
+      lane_.plan(from, t0, horizon_end - t0, reference, from_s, stop, planner_.config().max_speed, a0);
   const Trajectory before = committed_;
   const double before_end = partial_end_;
   const LaneCandidate* longest = nullptr;
@@ -175,8 +191,9 @@ void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double fro
                                         reference.drivableHalfWidth() - 0.5 * model_.params().width);
   if (auto plan = planner_.plan(from, t0, goal)) {
     stats_.nodes += plan->nodes;
-    const double free_s = plan->partial_end - t0;
-    if (plan->out_of_ics || free_s > std::max(0.0, longest_s) || (wedged && plan->trajectory.size() > 1)) {
+    // Taken out of an ICS, when no lane candidate is safe at all, or wedged:
+    // a short lane candidate still ends in its escape, and stays on the lane.
+    if (plan->out_of_ics || longest == nullptr || (wedged && plan->trajectory.size() > 1)) {
       Trajectory next;
       for (const TimedState& q : committed_) {
         if (q.t < t0 - 1e-9) next.push_back(q);
@@ -296,8 +313,10 @@ void PmpDriver::driveStretch(const std::vector<Vec2>& points, double direction, 
     if (stop_at_end) {
       const double stop_speed = std::sqrt(std::max(0.0, 2.0 * c.deceleration_share * p.max_deceleration * left));
       if (stop_speed < v) {
+        // On the braking curve: its deceleration fed forward where the
+        // caller feeds its own (a lane's profile), else the speed's error alone.
         v = stop_speed;
-        feedforward = 0.0;
+        feedforward = asked.feeds_forward ? -c.deceleration_share * p.max_deceleration : 0.0;
       }
     }
     const bool steer_first = std::abs(s.speed) < c.steer_first_speed &&

@@ -88,11 +88,11 @@ class LanePlanner {
 
   const LanePlannerConfig& config() const { return config_; }
 
-  // From `start` at t0 over `horizon_s`, along `reference` from about
-  // `from_s` on, no faster than `max_speed`.
+  // From `start` (accelerating at `a0`) at t0 over `horizon_s`, along
+  // `reference` from about `from_s` on, no faster than `max_speed`.
   std::vector<LaneCandidate> plan(const VehicleState& start, double t0, double horizon_s,
                                   const ReferencePath& reference, double from_s, std::optional<LaneStop> stop,
-                                  double max_speed) const;
+                                  double max_speed, double a0 = 0.0) const;
   // The candidate the driver committed: the next plan is measured from it.
   void chose(const LaneCandidate& candidate) { last_offset_ = candidate.returns ? 0.0 : candidate.offset; }
   void forget() { last_offset_ = std::numeric_limits<double>::quiet_NaN(); }

@@ -54,6 +54,10 @@ struct LaneDrivingConfig {
   // At rest, its best candidate getting no farther than this in the whole
   // horizon (and no stop that near): wedged; the control planner first.
   double wedged_within_m = 0.1;
+  // A candidate's profile at rest within this of its stop is driven on to
+  // the stop at this speed, the rollout braking to end on it.
+  double stop_snap_m = 0.75;
+  double stop_creep_mps = 0.3;
 };
 
 // The PMP cycle around the planner (docs/design.md, PMP driver): the car always
@@ -140,6 +144,7 @@ class PmpDriver {
   struct SpeedTarget {
     double speed;
     double acceleration;
+    bool feeds_forward = false;  // the braking to a stretch's end is fed forward too
   };
   // The model driven along one stretch of `points` (direction +1 forward,
   // -1 reverse) by pure pursuit at speed(time, arc along it),
