@@ -111,9 +111,14 @@ TEST(LanePlanner, EndsExactlyAtTheStop) {
   EXPECT_NEAR(c.path.back().x(), 9.0, 0.01);
   EXPECT_NEAR(c.path.back().y(), 0.5, 0.01);
   EXPECT_NEAR(c.path.back().heading(), 0.0, 0.01);
-  // The profile comes to the stop (the driver's rollout stops on it, PmpDriver).
+  // The path is the 8 m from x = 1 to 9 (its 0.5 m sideways adds about
+  // 0.03 m), and the profile comes to rest within a station of its end (the
+  // driver's rollout then stops on it: PmpDriver).
+  double length = 0.0;
+  for (std::size_t i = 1; i < c.path.size(); ++i) length += (c.path[i].translation() - c.path[i - 1].translation()).norm();
+  EXPECT_NEAR(length, 8.0, 0.05);
   EXPECT_LE(c.profile.samples.back().v, 0.15);
-  EXPECT_NEAR(c.profile.endS(), (c.path.size() - 1) * s.planner.config().station_step_m, 0.3);
+  EXPECT_NEAR(c.profile.endS(), 8.0, 0.3);
 }
 
 TEST(LanePlanner, TheSameInputsGiveTheSameCandidates) {

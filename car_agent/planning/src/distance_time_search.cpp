@@ -68,6 +68,7 @@ std::optional<SpeedProfile> searchSpeedProfile(const DistanceTimeMap& map, doubl
   if (steps == 0 || stations == 0) return std::nullopt;
   const double dt = map.dt(), ds = map.ds();
   v0 = std::max(0.0, v0);
+  a0 = v0 == 0.0 ? 0.0 : std::clamp(a0, -max_deceleration, max_acceleration);
   std::vector<double> accelerations;
   for (double a : c.accelerations) {
     a = std::clamp(a, -max_deceleration, max_acceleration);
@@ -176,6 +177,7 @@ std::optional<SpeedProfile> searchSpeedProfile(const DistanceTimeMap& map, doubl
   }
   SpeedProfile profile;
   profile.cost = last[best].cost - c.progress_weight * last[best].s;
+  profile.complete = deepest == steps;
   profile.samples.resize(deepest + 1);
   int index = static_cast<int>(best);
   double successor_a = 0.0;  // each sample's acceleration is the one its successor was reached by

@@ -87,7 +87,8 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
   offsets.erase(std::unique(offsets.begin(), offsets.end(), [](double a, double b) { return std::abs(a - b) < 1e-6; }), offsets.end());
   // Close to a stop there is no room to settle elsewhere: only the stop's line.
   const double room_before_stop = reach - c.stop_straight_m;
-  if (to_stop && room_before_stop < 2.0 * transition) offsets = {stop->d};
+  const bool near_stop = to_stop && room_before_stop < 2.0 * transition;
+  if (near_stop) offsets = {stop->d};
 
   const std::size_t times = static_cast<std::size_t>(std::floor(horizon_s / c.time_step_s + 1e-9)) + 1;
   bool clear_found = false;
@@ -99,12 +100,13 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
   const ReferencePath::Point here = ref.at(f.s);
   const bool two_way_here = here.left_m > here.right_m + 1e-6;
   for (const bool sharp : {false, true}) {
-   if (sharp && gentle_goes_on) break;
-   for (const bool returns : {false, true}) {
-   for (const double settle : offsets) {
-    if (returns && (to_stop || !two_way_here || settle + half_body <= here.right_m)) continue;
-    const bool last = std::isfinite(last_offset_) && std::abs(settle - last_offset_) < 1e-6 && !returns;
-    if (clear_found && !last) continue;
+    if (sharp && gentle_goes_on) break;
+    for (const bool returns : {false, true}) {
+      for (const double settle : offsets) {
+    const double other_half = 0.5 * (here.left_m - here.right_m);  // where the other half of the lane begins
+    if (returns && (to_stop || !two_way_here || settle + half_body <= other_half)) continue;
+    const bool is_last_offset = std::isfinite(last_offset_) && std::abs(settle - last_offset_) < 1e-6 && !returns;
+    if (clear_found && !is_last_offset) continue;
     const double first_length = change_length(settle - f.d, sharp);
     if (sharp && first_length >= change_length(settle - f.d, false) - 0.5) continue;  // no sharper than the gentle one
     Lateral lateral{Quintic(f.d, slope0, settle, first_length), std::nullopt, 0.0};
@@ -112,14 +114,18 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
       lateral.second = Quintic(settle, 0.0, 0.0, change_length(settle, sharp));
       lateral.second_from = first_length + c.pass_hold_m;
     }
-    if (to_stop) {
-      if (offsets.size() == 1) {
-        lateral.first = Quintic(f.d, slope0, stop->d, std::clamp(room_before_stop, 0.5, change_length(stop->d - f.d, sharp)));
-      } else {
-        const double back = std::min(change_length(stop->d - settle, sharp), room_before_stop - transition);
-        lateral.second = Quintic(settle, 0.0, stop->d, back);
-        lateral.second_from = room_before_stop - back;
-      }
+    if (near_stop) {
+      // Straight onto the stop's line, ending `stop_straight_m` before it
+      // (or at once where there is less room than that).
+      lateral.first = Quintic(f.d, slope0, stop->d,
+                              std::clamp(change_length(stop->d - f.d, sharp), 0.1, std::max(0.1, std::min(reach, room_before_stop))));
+    } else if (to_stop) {
+      // Settled, then back onto the stop's line: the second change starts
+      // once the first has ended, and is skipped where they do not both fit.
+      const double back = change_length(stop->d - settle, sharp);
+      if (first_length + back > room_before_stop) continue;
+      lateral.second = Quintic(settle, 0.0, stop->d, back);
+      lateral.second_from = room_before_stop - back;
     }
     // The path, densely in the reference's arc, then every station_step_m of its own arc.
     LaneCandidate cand;
@@ -165,7 +171,7 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
     double clearance_cost = 0.0;
     std::vector<double> fastest(stations, 0.0);
     for (std::size_t j = 0; j < stations; ++j) {
-      const double s_ref = f.s + std::min(reach, j * c.station_step_m);
+      const double s_ref = f.s + along[j];
       const std::size_t a = j == 0 ? 0 : j - 1, b = std::min(stations - 1, j + 1);
       const double curvature =
           b > a ? std::abs(normalizeAngle(cand.path[b].heading() - cand.path[a].heading())) / ((b - a) * c.station_step_m) : 0.0;
@@ -230,15 +236,16 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
       const std::size_t jq = std::min(along.size() - 1, static_cast<std::size_t>(std::lround(q.s / c.station_step_m)));
       const ReferencePath::Point at = ref.at(f.s + along[jq]);
       if (at.left_m <= at.right_m + 1e-6) continue;
-      const double intrusion = lateral.value(along[jq]) + half_body - at.right_m;
+      const double intrusion = lateral.value(along[jq]) + half_body - 0.5 * (at.left_m - at.right_m);
       if (intrusion > 0.0) clearance_cost += c.oncoming_standing_weight * intrusion * c.time_step_s;
     }
     const double change = std::isfinite(last_offset_) ? std::abs(settle - last_offset_) : 0.0;
-    cand.cost = cand.profile.cost + c.offset_weight * std::abs(settle) + c.change_weight * change + clearance_cost;
+    cand.cost = cand.profile.cost + c.offset_weight * std::abs(settle) + c.change_weight * change + clearance_cost +
+                (cand.profile.complete ? 0.0 : c.cut_short_cost);
     gentle_goes_on = gentle_goes_on || (!sharp && !cand.profile.yields && cand.profile.samples.back().v > 0.0);
     out.push_back(std::move(cand));
-   }
-   }
+      }
+    }
   }
   std::stable_sort(out.begin(), out.end(), [](const LaneCandidate& a, const LaneCandidate& b) {
     if (a.cost != b.cost) return a.cost < b.cost;

@@ -73,7 +73,7 @@ void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop
   reference_ = ReferencePath(lanes, config_.lane_radius_factor * model_.params().minTurningRadius());
   driver_->lanePlanner().forget();
   lane_stop_.reset();
-  lane_s_ = 0.0;
+  lane_s_known_ = false;
   if (reference_.empty()) return;
   const ReferencePath::Frenet f = reference_.project(stop);
   lane_stop_ = LaneStop{std::min(f.s, reference_.length()), f.d};
@@ -81,8 +81,12 @@ void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop
 
 bool Navigator::onLane(const VehicleState& ego) {
   if (!config_.lane_planning || reference_.empty()) return false;
-  const ReferencePath::Frenet f = reference_.project(ego.pose(), std::max(0.0, lane_s_ - 2.0), 20.0);
+  // Where the car is: looked for along the whole reference once (a new
+  // reference: the car may be anywhere on it), then near where it was.
+  const ReferencePath::Frenet f = lane_s_known_ ? reference_.project(ego.pose(), std::max(0.0, lane_s_ - 2.0), 20.0)
+                                                : reference_.project(ego.pose());
   lane_s_ = f.s;
+  lane_s_known_ = true;
   const ReferencePath::Point at = reference_.at(f.s);
   const double half_body = 0.5 * model_.params().width;
   const double room = f.d >= 0.0 ? at.left_m - half_body : at.right_m - half_body;

@@ -113,18 +113,29 @@ Trajectory PmpDriver::rollOut(const LaneCandidate& candidate, const VehicleState
   // The profile's speed, and back toward its distance where the car is behind or ahead of it.
   const SpeedProfile& profile = candidate.profile;
   const double gain = lane_config_.position_gain;
-  // A profile that comes to rest within a station or so of its stop (its
-  // stations are 0.25 m apart) is driven on to the stop itself, slowly: the
-  // rollout's own braking ends it there.
+  // A profile that comes to rest within `stop_snap_m` of its stop (the
+  // stations are a grid) is driven on to the stop itself from the time it
+  // comes to rest there, slowly: the rollout's own braking ends it on it.
   double length = 0.0;
   for (std::size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
   const bool snap = candidate.ends_at_stop && !profile.samples.empty() && profile.samples.back().v == 0.0 &&
                     profile.endS() >= length - lane_config_.stop_snap_m;
-  const double creep = snap ? lane_config_.stop_creep_mps : 0.0;
-  const auto speed = [&profile, t0, gain, creep](double at, double along) {
+  double at_rest_from = std::numeric_limits<double>::infinity();  // when the profile stands at its end for good
+  if (snap) {
+    at_rest_from = profile.samples.back().t;
+    for (std::size_t k = profile.samples.size(); k-- > 0;) {
+      if (profile.samples[k].v > 0.0 || profile.samples[k].s < profile.endS() - 1e-9) break;
+      at_rest_from = profile.samples[k].t;
+    }
+  }
+  const double creep = lane_config_.stop_creep_mps;
+  const auto speed = [&profile, t0, gain, creep, at_rest_from](double at, double along) {
     const double v = profile.vAt(at - t0) + gain * (profile.sAt(at - t0) - along);
-    return SpeedTarget{std::max(v, creep), v >= creep ? profile.aAt(at - t0) : 0.0, true};
+    if (at - t0 >= at_rest_from && v < creep) return SpeedTarget{creep, 0.0, true};
+    return SpeedTarget{v, profile.aAt(at - t0), true};
   };
+  // A profile cut short is driven no longer than it lasts.
+  if (!profile.complete && !profile.samples.empty()) until = std::min(until, t0 + profile.samples.back().t);
   Trajectory out;
   VehicleState s = from;
   double time = t0;
@@ -155,9 +166,9 @@ void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double fro
   const LaneCandidate* longest = nullptr;
   double longest_s = -1.0;
   const std::size_t tries = std::min(candidates.size(), lane_config_.max_rollouts);
-  // The best candidate gets nowhere within the horizon, short of the
-  // stop: the car is wedged (nosed into a gap it cannot turn out of); no
-  // waiting helps, and the control planner (which reverses) is asked first.
+  // At rest, its best candidate getting nowhere within the horizon (short
+  // of a stop): the car is wedged, and no waiting helps; the control
+  // planner, which can reverse, is asked first.
   const bool wedged = !candidates.empty() && candidates.front().profile.endS() < lane_config_.wedged_within_m &&
                       !(stop && std::abs(stop->s - from_s) < lane_config_.wedged_within_m + 0.5) && std::abs(from.speed) < 0.05;
   const std::size_t lane_tries = wedged ? 0 : tries;
@@ -177,10 +188,9 @@ void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double fro
     committed_ = before;
     partial_end_ = before_end;
   }
-  // No candidate along the lane gets a cycle's worth of free motion (what
-  // comes from behind, a crowd on every side): the control planner
-  // searches the whole state space, reverse and sideways included, toward
-  // the reference ahead.
+  // No candidate along the lane could be committed long enough: the
+  // control planner searches the whole state space, reverse and sideways
+  // included, toward the reference ahead.
   PlanGoal goal;
   const double ahead = std::min(reference.length(), from_s + lane_config_.fallback_lookahead_m);
   goal.pose = Pose2(reference.at(ahead).position, reference.at(ahead).heading);

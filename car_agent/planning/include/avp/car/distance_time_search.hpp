@@ -66,6 +66,9 @@ struct SpeedProfile {
   double cost = 0.0;
   // Where and when it stands: its progress waits for something (a yield).
   bool yields = false;
+  // It spans the whole map's time; false: every state died at a later step,
+  // and this is the best of the last step that had any.
+  bool complete = true;
 
   double sAt(double t) const;
   double vAt(double t) const;
@@ -74,13 +77,16 @@ struct SpeedProfile {
 };
 
 // The least-cost speed profile through `map` by dynamic programming over
-// (step, station, speed), from speed v0 and acceleration a0 at s = 0: each
-// step's acceleration is one of the config's, within the jerk bound; a
-// step may not pass through a station blocked at its start or end, nor
-// exceed the limit of a station it ends at, nor end where the car could not
-// stop before `stop_s` (when given) at `stop_deceleration`. Nothing when
-// every profile is blocked in its first step. The same inputs give the same
-// profile. Pinned by the DistanceTimeSearch tests (yield and pass by hand).
+// (step, station, speed), from speed v0 and acceleration a0 (clamped to the
+// car's bounds; 0 at rest) at s = 0: each step's acceleration is one of the
+// config's, within the jerk bound; a step may not pass through a station
+// blocked at its start or end, nor end beyond `stop_s` (when given), nor
+// exceed the limit of the station it ends at or the speed from which the car
+// stops before `stop_s` at `stop_deceleration` — unless it brakes as hard as
+// the jerk bound allows. Nothing when no state survives the first step; a
+// profile cut short (SpeedProfile::complete) when none survives a later one.
+// The same inputs give the same profile. Pinned by the DistanceTimeSearch
+// tests (yield and pass by hand).
 std::optional<SpeedProfile> searchSpeedProfile(const DistanceTimeMap& map, double v0, double a0,
                                                std::optional<double> stop_s,
                                                const DistanceTimeSearchConfig& config = {},

@@ -31,7 +31,7 @@ struct LanePlannerConfig {
   double max_lateral_slope = 0.35;
   // Each offset is also tried by a sharp change, as short as this share of
   // the car's tightest curvature allows (and no shorter than
-  // `min_sharp_transition_m`): between a van and the car beyond it.
+  // `min_sharp_transition_m`), where no gentle change gets on without a yield.
   double sharp_curvature_share = 0.6;
   double min_sharp_transition_m = 3.0;
   double stop_straight_m = 1.5;  // the last metres to a stop are on its line
@@ -53,6 +53,9 @@ struct LanePlannerConfig {
   double oncoming_standing_weight = 30.0;
   // A pass holds its offset this long before it turns back to the lane's centre.
   double pass_hold_m = 6.0;
+  // A candidate whose speed profile was cut short (every state blocked
+  // before the horizon) costs this more: it is taken only when nothing else is.
+  double cut_short_cost = 1000.0;
   double standing_speed = 0.1;
   DistanceTimeSearchConfig speed{};
 };

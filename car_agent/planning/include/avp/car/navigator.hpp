@@ -174,7 +174,8 @@ class Navigator {
   const ReferencePath& reference() const { return reference_; }
   double laneProgress() const { return lane_s_; }
   const std::optional<LaneStop>& laneStop() const { return lane_stop_; }
-  // Cycles driven by the control planner while the car was off every lane.
+  // Cycles driven by the control planner while the car was off every lane
+  // (those it drove on the lane are PmpDriver::Stats::lane_fallbacks).
   long controlFallbacks() const { return control_fallbacks_; }
   int unsticks() const { return unsticks_; }
   // The last remedy tried (backing out to retry, the manoeuvre from where
@@ -221,6 +222,7 @@ class Navigator {
   ReferencePath reference_;
   std::optional<LaneStop> lane_stop_;
   double lane_s_ = 0.0;
+  bool lane_s_known_ = false;
   long control_fallbacks_ = 0;
   bool entry_refreshed_ = false;
   std::unique_ptr<PmpDriver> driver_;
