@@ -13,6 +13,9 @@ DemoReferee::DemoReferee(const Premises& premises, RefereeConfig config) : premi
 
 void DemoReferee::assignment(const Assignment& a, const World& world) {
   assignments_[a.car_id] = a;
+  Moments& m = moments_[a.car_id];
+  if (a.kind == AssignmentKind::kPlace && !m.assigned) m.assigned = toSeconds(world.now());
+  if (a.kind == AssignmentKind::kRetrieval && !m.summoned) m.summoned = toSeconds(world.now());
   if (a.kind == AssignmentKind::kRetrieval) {
     const auto it = holds_.find(a.place_id);
     if (it != holds_.end() && it->second.car_id == a.car_id) it->second.leaving = true;
@@ -37,6 +40,11 @@ void DemoReferee::assignment(const Assignment& a, const World& world) {
 
 void DemoReferee::carStatus(const CarStatus& s) {
   statuses_[s.car_id] = s;
+  Moments& m = moments_[s.car_id];
+  const double t = toSeconds(s.stamp);
+  if (s.mission == MissionState::kManoeuvring && m.assigned && !m.parked && !m.manoeuvring) m.manoeuvring = t;
+  if (s.mission == MissionState::kParked && m.assigned && !m.parked) m.parked = t;
+  if (s.mission == MissionState::kAtPickup && m.summoned && !m.at_pickup) m.at_pickup = t;
   if (s.mission == MissionState::kFailed && failed_.insert(s.car_id).second) {
     spdlog::error("{} reports FAILED: {}", s.car_id, s.reason);
   }
@@ -70,12 +78,33 @@ void DemoReferee::observe(const World& world) {
     if (!h.second.leaving) return false;
     const SimCar* car = world.car(h.second.car_id);
     const Place* place = premises_.findPlace(h.first);
-    return car == nullptr || place == nullptr || !place->footprint().contains(car->footprint().pose().translation());
+    const bool out =
+        car == nullptr || place == nullptr || !place->footprint().contains(car->footprint().pose().translation());
+    if (out) {
+      Moments& m = moments_[h.second.car_id];
+      if (!m.out_of_place) m.out_of_place = toSeconds(world.now());
+    }
+    return out;
   });
   if (next_trace_ && world.now() < *next_trace_) return;
   next_trace_ = world.now() + fromSeconds(config_.trace_interval_s);
   for (const SimCar& car : world.cars()) car_paths_[car.id()].points.push_back(car.footprint().pose().translation());
   for (const SceneCircle& p : world.scene().circles) pedestrian_paths_[p.id].points.push_back(p.centre);
+}
+
+CarPhases DemoReferee::phases(const std::string& car_id) const {
+  CarPhases out;
+  const auto it = moments_.find(car_id);
+  if (it == moments_.end()) return out;
+  const Moments& m = it->second;
+  const auto span = [](const std::optional<double>& from, const std::optional<double>& to) {
+    return from && to ? std::optional<double>(*to - *from) : std::nullopt;
+  };
+  out.to_place_s = span(m.assigned, m.manoeuvring);
+  out.into_place_s = span(m.manoeuvring, m.parked);
+  out.out_of_place_s = span(m.summoned, m.out_of_place);
+  out.to_pickup_s = span(m.out_of_place, m.at_pickup);
+  return out;
 }
 
 std::optional<MissionState> DemoReferee::mission(const std::string& car_id) const {

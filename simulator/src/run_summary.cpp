@@ -52,6 +52,7 @@ RunSummary summariseRun(const World& world, const DemoReferee& referee, std::uin
   const int done = world.missionEndsAtPickup() ? s.retrieved : s.parked;
   s.cars_per_hour = s.sim_s > 0 ? done * 3600.0 / s.sim_s : 0.0;
   s.per_car = world.timelines();
+  for (const CarTimeline& t : s.per_car) s.phases.push_back(referee.phases(t.car_id));
   for (const std::string& id : world.config().car_ids) {
     if (!world.missionDone(id)) s.failed_cars.push_back(id);
   }
@@ -67,13 +68,17 @@ RunSummary summariseRun(const World& world, const DemoReferee& referee, std::uin
 
 std::string toJson(const RunSummary& s) {
   std::string cars;
-  for (const CarTimeline& t : s.per_car) {
+  for (std::size_t i = 0; i < s.per_car.size(); ++i) {
+    const CarTimeline& t = s.per_car[i];
+    const CarPhases p = i < s.phases.size() ? s.phases[i] : CarPhases{};
     cars += fmt::format(
         "{}{{\"car_id\": {}, \"arrived_s\": {}, \"parked_s\": {}, \"place\": {}, \"summoned_s\": {}, "
-        "\"retrieved_s\": {}, \"time_in_system_s\": {}}}",
+        "\"retrieved_s\": {}, \"time_in_system_s\": {}, \"to_place_s\": {}, \"into_place_s\": {}, "
+        "\"out_of_place_s\": {}, \"to_pickup_s\": {}}}",
         cars.empty() ? "" : ", ", jsonString(t.car_id), jsonNumber(t.arrived_s), jsonNumber(t.parked_s),
         jsonStringOrNull(t.place), jsonNumber(t.summoned_s), jsonNumber(t.retrieved_s),
-        jsonNumber(t.retrieved_s ? std::optional(*t.retrieved_s - t.arrived_s) : std::nullopt));
+        jsonNumber(t.retrieved_s ? std::optional(*t.retrieved_s - t.arrived_s) : std::nullopt),
+        jsonNumber(p.to_place_s), jsonNumber(p.into_place_s), jsonNumber(p.out_of_place_s), jsonNumber(p.to_pickup_s));
   }
   return fmt::format(
       "{{\"success\": {}, \"cars\": {}, \"arrived\": {}, \"parked\": {}, \"retrieved\": {}, \"collisions\": {}, "
@@ -97,12 +102,20 @@ std::string toText(const RunSummary& s) {
       s.cars_per_hour, s.collisions, s.passive_collisions, s.double_assignments, s.rejected_messages,
       s.min_pedestrian_distance_m ? fmt::format("{:.2f} m", *s.min_pedestrian_distance_m) : "n/a",
       s.pedestrians_near_moving_cars);
-  for (const CarTimeline& t : s.per_car) {
+  const auto seconds = [](const std::optional<double>& v) { return v ? fmt::format("{:.1f} s", *v) : "-"; };
+  for (std::size_t i = 0; i < s.per_car.size(); ++i) {
+    const CarTimeline& t = s.per_car[i];
     out += fmt::format("  {:<8} arrived {:6.1f} s, parked {} in {}, retrieved {}\n", t.car_id, t.arrived_s,
                        t.parked_s ? fmt::format("{:6.1f} s", *t.parked_s) : "never", t.place.value_or("-"),
                        t.retrieved_s ? fmt::format("{:.1f} s ({:.1f} s in the car park)", *t.retrieved_s,
                                                    *t.retrieved_s - t.arrived_s)
                                      : "no");
+    if (i < s.phases.size()) {
+      const CarPhases& p = s.phases[i];
+      out += fmt::format("  {:<8} to the place {}, into it {}, out of it {}, to the pick-up {}\n", "",
+                         seconds(p.to_place_s), seconds(p.into_place_s), seconds(p.out_of_place_s),
+                         seconds(p.to_pickup_s));
+    }
   }
   for (const std::string& id : s.failed_cars) out += fmt::format("  {} did not complete its mission\n", id);
   for (const std::string& i : s.incidents) out += "  incident: " + i + "\n";

@@ -189,6 +189,44 @@ TEST(DemoReferee, SumsTheLatestRejectionCountersOfEveryProcessAndRemembersFailur
   EXPECT_FALSE(referee.mission("car-9").has_value());
 }
 
+TEST(DemoReferee, TimesEachPhaseOfAVisit) {
+  // car-9 is not in the world: once summoned, the next observation has it out of its place.
+  WorldConfig config;
+  config.pedestrians.count = 0;
+  config.infrastructure_sensors = false;
+  World world(defaultMap(), config);
+  DemoReferee referee(defaultMap());
+  const std::string a = freePlace(world, 0);
+  const auto status = [&](MissionState m, double t) {
+    CarStatus s;
+    s.car_id = "car-9";
+    s.mission = m;
+    s.stamp = fromSeconds(t);
+    referee.carStatus(s);
+  };
+  status(MissionState::kManoeuvring, 1.0);  // before any assignment: no phase starts
+  referee.assignment(placeFor("car-9", a), world);  // at t = 0
+  status(MissionState::kDriving, 3.0);
+  status(MissionState::kManoeuvring, 12.5);
+  status(MissionState::kDriving, 14.0);
+  status(MissionState::kManoeuvring, 15.0);  // a second manoeuvre: the phase began at the first
+  status(MissionState::kParked, 40.0);
+  EXPECT_DOUBLE_EQ(*referee.phases("car-9").to_place_s, 12.5);
+  EXPECT_DOUBLE_EQ(*referee.phases("car-9").into_place_s, 27.5);
+  EXPECT_FALSE(referee.phases("car-9").out_of_place_s);
+  while (world.now() < fromSeconds(2.0)) world.step();
+  Assignment retrieval = placeFor("car-9", a);
+  retrieval.kind = AssignmentKind::kRetrieval;
+  referee.assignment(retrieval, world);  // at t = 2
+  while (world.now() < fromSeconds(5.0)) world.step();
+  referee.observe(world);  // out at t = 5
+  status(MissionState::kAtPickup, 30.0);
+  const CarPhases p = referee.phases("car-9");
+  EXPECT_NEAR(*p.out_of_place_s, 3.0, 0.02);
+  EXPECT_NEAR(*p.to_pickup_s, 25.0, 0.02);
+  EXPECT_FALSE(referee.phases("car-1").to_place_s);
+}
+
 TEST(RunSummary, JsonHasEveryFieldAndFailsWhenACarDidNotComplete) {
   WorldConfig config;
   config.car_ids = {"car-1", "car-2"};
@@ -217,6 +255,8 @@ TEST(RunSummary, JsonHasEveryFieldAndFailsWhenACarDidNotComplete) {
   EXPECT_NE(json.find("\"recording\": null"), std::string::npos);
   EXPECT_NE(json.find("\"picture\": \"/tmp/run.svg\""), std::string::npos);
   EXPECT_NE(json.find("{\"car_id\": \"car-1\", \"arrived_s\": 0.500, \"parked_s\": null"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"to_place_s\": null, \"into_place_s\": null, \"out_of_place_s\": null, \"to_pickup_s\": null"),
+            std::string::npos) << json;
   // Balanced braces and brackets: one object.
   EXPECT_EQ(std::count(json.begin(), json.end(), '{'), std::count(json.begin(), json.end(), '}'));
   EXPECT_EQ(std::count(json.begin(), json.end(), '['), std::count(json.begin(), json.end(), ']'));

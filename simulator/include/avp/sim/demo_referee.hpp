@@ -17,6 +17,18 @@ struct RefereeConfig {
   double trace_interval_s = 0.5;   // spacing of the recorded paths
 };
 
+// Where a car's time went, in simulated seconds (none where the phase did
+// not end): from its place assignment to its first MANOEUVRING report (the
+// start of the manoeuvre into the place), from there to its PARKED report,
+// from its retrieval assignment until its middle is out of the place, and
+// from there to its AT_PICKUP report.
+struct CarPhases {
+  std::optional<double> to_place_s;
+  std::optional<double> into_place_s;
+  std::optional<double> out_of_place_s;
+  std::optional<double> to_pickup_s;
+};
+
 // A path over time, for the picture.
 struct Trace {
   std::vector<Vec2> points;
@@ -49,6 +61,8 @@ class DemoReferee {
   const std::set<std::string>& failedCars() const { return failed_; }
 
   std::optional<MissionState> mission(const std::string& car_id) const;
+  // The car's phase times so far. Pinned by DemoReferee.TimesEachPhaseOfAVisit.
+  CarPhases phases(const std::string& car_id) const;
   // The place of the car's latest assignment (to park in, or to leave).
   std::optional<std::string> place(const std::string& car_id) const;
   // Along the latest itinerary, from the point nearest to the car to its end
@@ -66,8 +80,14 @@ class DemoReferee {
     bool leaving = false;  // retrieval assigned: held until the car's middle is out of the place
   };
 
+  // The moments that end the phases of a visit (simulated seconds).
+  struct Moments {
+    std::optional<double> assigned, manoeuvring, parked, summoned, out_of_place, at_pickup;
+  };
+
   const Premises& premises_;
   RefereeConfig config_;
+  std::map<std::string, Moments> moments_;  // by car
   std::map<std::string, Hold> holds_;  // by place
   std::map<std::string, Assignment> assignments_;  // latest per car
   std::map<std::string, CarStatus> statuses_;      // latest per car

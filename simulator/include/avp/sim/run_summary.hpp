@@ -25,6 +25,7 @@ struct RunSummary {
   double sim_s = 0.0;
   double cars_per_hour = 0.0;  // retrieved (parked, when none is summoned) per simulated hour
   std::vector<CarTimeline> per_car;
+  std::vector<CarPhases> phases;  // per_car's, in its order
   std::vector<std::string> failed_cars;  // scheduled but not done, in order
   std::vector<std::string> incidents;    // collisions, double assignments, FAILED reports
   std::optional<std::string> recording;
