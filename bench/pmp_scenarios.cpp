@@ -202,7 +202,7 @@ Result run(const Premises& premises, const std::string& file, const sim::Scenari
   PlanGoal goal_pose;
   // Without a route (a map without lanes), the start as the only waypoint.
   std::vector<LaneWaypoint> itinerary = route.waypoints;
-  if (itinerary.empty()) itinerary.push_back({task.start.pose(), pc.max_speed, nc.default_lane_width_m, 0.0});
+  if (itinerary.empty()) itinerary = navigator.lanesOf({task.start.pose()});
   if (!task.goal_place.empty()) {
     navigator.toPlace(itinerary, *premises.findPlace(task.goal_place));
   } else {

@@ -82,14 +82,7 @@ void PmpDriver::cycle(const VehicleState& actual, double t, const PlanGoal& goal
   const VehicleState committed_end = stateAt(committed_, std::max(partial_end_, t0), model_);
   const double committed_distance = goalDistance(goal, committed_end.pose());
   if (plan && (plan->goal_distance < committed_distance - 1e-3 || plan->reached || plan->out_of_ics)) {
-    Trajectory next;
-    for (const TimedState& s : committed_) {
-      if (s.t < t0 - 1e-9) next.push_back(s);
-    }
-    // The sample before t0 runs until t0, where the new plan starts.
-    next.insert(next.end(), plan->trajectory.begin(), plan->trajectory.end());
-    committed_ = std::move(next);
-    partial_end_ = plan->partial_end;
+    commitFrom(t0, std::move(plan->trajectory), plan->partial_end);
     ++stats_.replaced;
   } else {
     ++stats_.kept;
@@ -164,6 +157,7 @@ void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double fro
   const Trajectory before = committed_;
   const double before_end = partial_end_;
   const LaneCandidate* longest = nullptr;
+  Trajectory longest_rollout;
   double longest_s = -1.0;
   const std::size_t tries = std::min(candidates.size(), lane_config_.max_rollouts);
   // At rest, its best candidate getting nowhere within the horizon (short
@@ -184,6 +178,7 @@ void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double fro
     if (committed_s > longest_s) {
       longest_s = committed_s;
       longest = &candidates[i];
+      longest_rollout = path_;
     }
     committed_ = before;
     partial_end_ = before_end;
@@ -204,21 +199,18 @@ void PmpDriver::planOnLane(double t0, const ReferencePath& reference, double fro
     // Taken out of an ICS, when no lane candidate is safe at all, or wedged:
     // a short lane candidate still ends in its escape, and stays on the lane.
     if (plan->out_of_ics || longest == nullptr || (wedged && plan->trajectory.size() > 1)) {
-      Trajectory next;
-      for (const TimedState& q : committed_) {
-        if (q.t < t0 - 1e-9) next.push_back(q);
-      }
-      next.insert(next.end(), plan->trajectory.begin(), plan->trajectory.end());
-      committed_ = std::move(next);
-      partial_end_ = plan->partial_end;
+      commitFrom(t0, std::move(plan->trajectory), plan->partial_end);
       ++stats_.lane_fallbacks;
       ++stats_.replaced;
       return;
     }
   }
-  if (wedged && !candidates.empty()) longest = &candidates.front();
+  if (wedged && !candidates.empty()) {
+    longest = &candidates.front();
+    longest_rollout = rollOut(*longest, from, t0, horizon_end);
+  }
   if (longest != nullptr) {
-    path_ = rollOut(*longest, from, t0, horizon_end);
+    path_ = std::move(longest_rollout);
     if (commitPathPrefix(t0)) {
       lane_.chose(*longest);
       ++stats_.replaced;
@@ -343,6 +335,17 @@ void PmpDriver::driveStretch(const std::vector<Vec2>& points, double direction, 
   }
 }
 
+void PmpDriver::commitFrom(double from, Trajectory tail, double partial_end) {
+  // The sample before `from` runs until `from`, where the tail starts.
+  Trajectory next;
+  for (const TimedState& s : committed_) {
+    if (s.t < from - 1e-9) next.push_back(s);
+  }
+  next.insert(next.end(), tail.begin(), tail.end());
+  committed_ = std::move(next);
+  partial_end_ = partial_end;
+}
+
 bool PmpDriver::commitPathPrefix(double t0, bool from_the_car) {
   IcsChecker& ics = planner_.ics();
   // The samples of the path from t0 on that are free, as far as the
@@ -386,14 +389,9 @@ bool PmpDriver::commitPathPrefix(double t0, bool from_the_car) {
     auto escape = planner_.config().ics_check ? ics.escape(path_[k].state, path_[k].t)
                                               : std::optional<Trajectory>(ics.brakeStraight(path_[k].state, path_[k].t));
     if (!escape) continue;
-    Trajectory next;
-    for (const TimedState& s : committed_) {
-      if (s.t < path_[first].t - 1e-9) next.push_back(s);
-    }
-    next.insert(next.end(), path_.begin() + static_cast<std::ptrdiff_t>(first), path_.begin() + static_cast<std::ptrdiff_t>(k));
-    next.insert(next.end(), escape->begin(), escape->end());
-    committed_ = std::move(next);
-    partial_end_ = path_[k].t;
+    Trajectory tail(path_.begin() + static_cast<std::ptrdiff_t>(first), path_.begin() + static_cast<std::ptrdiff_t>(k));
+    tail.insert(tail.end(), escape->begin(), escape->end());
+    commitFrom(path_[first].t, std::move(tail), path_[k].t);
     last_check_.committed = true;
     return true;
   }

@@ -155,6 +155,8 @@ class Navigator {
   void toPlace(const std::vector<Pose2>& itinerary, const Place& place);
   void toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal, const Place* from_place = nullptr,
               const Pose2& parked = {});
+  // Those lanes: what an itinerary of poses only is taken to be.
+  std::vector<LaneWaypoint> lanesOf(const std::vector<Pose2>& itinerary) const;
   // Brake (ICS-safe) and stand, until a destination is given again.
   void stop(const VehicleState& ego, double now);
   // Stand where the car is (after a stop, or arrived): keep the destination, plan again.
@@ -194,7 +196,6 @@ class Navigator {
   // The entry into place_ from `itinerary`, and the follower along them.
   void planEntry(const std::vector<Pose2>& itinerary);
   bool withinTheLines(const VehicleState& ego) const;
-  std::vector<LaneWaypoint> lanesOf(const std::vector<Pose2>& itinerary) const;
   // The reference along lanes_ (and to `end` when given), its stop at `stop`.
   void planReference(const std::optional<Pose2>& end, const Pose2& stop);
   // Where the car is along the reference; whether it is on the lane there.

@@ -132,6 +132,8 @@ class PmpDriver {
 
  private:
   bool stillFree(double from) const;
+  // What is committed before `from`, then `tail`; its partial motion ends at `partial_end`.
+  void commitFrom(double from, Trajectory tail, double partial_end);
   // Each cycle's start: what is committed is still free and the car on it, or it brakes.
   void recheck(const VehicleState& actual, double t);
   // The path being followed, committed on as far as it is free (false: none is).
