@@ -8,6 +8,8 @@
 //
 // Per mode: scenarios, collisions (onsets, the simulator's monitor),
 // passive_collisions (the car at rest), goal_reached_pct, mean_time_to_goal_s,
+// mean_free_road_time_s (over the same reached scenarios, the time the same
+// closed loop takes with the moving actors removed: the route's own share),
 // min_distance_to_pedestrians_m, cycle_ms_p50 / p99 (the budgeted cycles of
 // the closed loop), nodes_per_cycle (median over scenarios of the nodes one
 // 100 ms wall-clock cycle adds from the start state, each ICS-checked in the
@@ -17,9 +19,8 @@
 // The closed loop: a planning cycle every 0.1 s of simulated time with a
 // budget of --nodes tree nodes (lockstep: work, not wall time), commands at
 // 20 Hz from the tracker, the world's 10 ms physics. The itinerary is the
-// straight line from the start to the goal (for a place: to the start of a
-// quarter circle into it, parking_manoeuvre.hpp, which is followed with
-// headings).
+// lane graph's route to the goal (for a place: to its approach node, then
+// the navigator's manoeuvre into it).
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -134,7 +135,10 @@ std::vector<PredictedObstacle> predictions(const sim::World& world, const Vehicl
   for (const sim::ScriptedActor& a : world.scriptedActors()) {
     PredictedObstacle p;
     p.id = a.id();
-    p.body = a.kind() == sim::ScriptedActor::Kind::kCar ? DiscCover::ofBox(car.length, car.width, 0.0, 0.9, 0.0)
+    // A scripted car's heading is known exactly: its box needs the ends of
+    // the car's own cover (inset 0.45 m: 0.11 m past the sides), not a
+    // track's (future_sources.hpp's 0.9 m: 0.37 m, for a heading estimated).
+    p.body = a.kind() == sim::ScriptedActor::Kind::kCar ? DiscCover::ofBox(car.length, car.width, 0.0, 0.45, 0.0)
                                                          : DiscCover::ofDisc(a.radius());
     p.since = now;
     const Pose2 pose = a.poseAt(world.now());
@@ -289,6 +293,7 @@ int main(int argc, char** argv) {
   cli.addOption("modes", "LIST", "comma-separated modes", "ics_exact,ics_cv,noics_exact,noics_cv");
   cli.addOption("planner", "NAME", "along the lanes: 'lane' (the lane planner; the control planner off them) or 'control' (the control planner everywhere)", "lane");
   cli.addFlag("trace", "the closed loop's progress on stderr (every 2 s, manoeuvres, collisions)");
+  cli.addFlag("per-scenario", "a line per scenario on stderr: outcome, time (and on a free road), driving and off-lane time, control-planner cycles");
   if (const auto exit_code = cli.parseForMain(argc, argv)) return *exit_code;
   (void)setupLogging("pmp_scenarios", "error");
   g_trace = cli.flag("trace");
@@ -360,23 +365,36 @@ int main(int argc, char** argv) {
     from = comma + 1;
   }
 
+  // Each scenario's free road: the same task, the same closed loop, with
+  // the moving actors removed (what stands stays). The least time the
+  // planner takes to the goal there: what the actors add is the rest.
+  std::vector<Result> free_road;
+  for (const auto& [file, scenario] : scenarios) {
+    sim::Scenario alone = scenario;
+    alone.actors.clear();
+    free_road.push_back(run(*premises, file, alone, Mode{"free_road", true, true}, nodes));
+  }
+
   std::vector<std::string> mode_json;
   for (const Mode& mode : modes) {
     std::vector<Result> results;
     for (const auto& [file, scenario] : scenarios) results.push_back(run(*premises, file, scenario, mode, nodes));
     int collisions = 0, passive = 0, reached = 0, colliding_scenarios = 0;
-    double time_sum = 0.0, min_ped = std::numeric_limits<double>::infinity(), ics_us = 0.0;
+    double time_sum = 0.0, free_sum = 0.0, min_ped = std::numeric_limits<double>::infinity(), ics_us = 0.0;
     double driving = 0.0, off_lane = 0.0;
     long fallbacks = 0;
     std::vector<double> cycles, timed;
     std::vector<std::string> failed;
-    for (const Result& r : results) {
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      const Result& r = results[i];
       collisions += r.collisions;
       passive += r.passive;
       colliding_scenarios += r.collisions > 0;
       if (r.reached) {
         ++reached;
         time_sum += r.time_to_goal;
+        // A scenario whose free road is not reached counts its own time there.
+        free_sum += free_road[i].reached ? free_road[i].time_to_goal : r.time_to_goal;
       } else {
         failed.push_back(r.file);
       }
@@ -393,25 +411,35 @@ int main(int argc, char** argv) {
     const double n = static_cast<double>(results.size());
     const double reached_pct = 100.0 * reached / n;
     const double mean_time = reached > 0 ? time_sum / reached : std::numeric_limits<double>::quiet_NaN();
+    const double mean_free = reached > 0 ? free_sum / reached : std::numeric_limits<double>::quiet_NaN();
     const double p50 = bench::percentile(cycles, 0.5), p99 = bench::percentile(cycles, 0.99);
     const double nodes_timed = bench::percentile(timed, 0.5);
     mode_json.push_back(fmt::format(
         R"({{"mode": "{}", "scenarios": {}, "collisions": {}, "passive_collisions": {}, "colliding_scenarios_pct": {:.1f}, )"
-        R"("goal_reached_pct": {:.1f}, "mean_time_to_goal_s": {}, "min_distance_to_pedestrians_m": {}, )"
+        R"("goal_reached_pct": {:.1f}, "mean_time_to_goal_s": {}, "mean_free_road_time_s": {}, "min_distance_to_pedestrians_m": {}, )"
         R"("cycle_ms_p50": {:.2f}, "cycle_ms_p99": {:.2f}, "nodes_per_cycle": {:.0f}, "ics_check_us_mean": {:.2f}, )"
         R"("off_lane_pct": {}, "control_fallback_cycles": {}}})",
         mode.name, results.size(), collisions, passive, 100.0 * colliding_scenarios / n, reached_pct,
-        jsonNumber(mean_time), jsonNumber(min_ped), p50, p99, nodes_timed, ics_us,
+        jsonNumber(mean_time), jsonNumber(mean_free), jsonNumber(min_ped), p50, p99, nodes_timed, ics_us,
         jsonNumber(driving > 0.0 ? 100.0 * off_lane / driving : std::numeric_limits<double>::quiet_NaN()), fallbacks));
     if (!cli.flag("json")) {
-      fmt::print("{:12} {} scenarios: {} collisions ({} passive, {} scenarios), goal {:.1f} %, {:.1f} s to goal, "
+      fmt::print("{:12} {} scenarios: {} collisions ({} passive, {} scenarios), goal {:.1f} %, {:.1f} s to goal ({:.1f} s on a free road), "
                  "min pedestrian distance {:.2f} m, cycle p50 {:.1f} ms p99 {:.1f} ms, {:.0f} nodes per 100 ms, "
                  "ICS check {:.2f} us, off lane {:.1f} %, {} control-planner cycles\n",
-                 mode.name, results.size(), collisions, passive, colliding_scenarios, reached_pct, mean_time, min_ped, p50,
+                 mode.name, results.size(), collisions, passive, colliding_scenarios, reached_pct, mean_time, mean_free, min_ped, p50,
                  p99, nodes_timed, ics_us, driving > 0.0 ? 100.0 * off_lane / driving : 0.0, fallbacks);
     }
-    // The scenarios that failed, to stderr, whatever the output format.
+    // The scenarios that failed (or, with --per-scenario, every one), to
+    // stderr, whatever the output format.
     for (const Result& r : results) {
+      if (cli.flag("per-scenario")) {
+        fmt::print(stderr, "  {} {}: {} {:.1f} s (free road {:.1f} s), driving {:.1f} s, off lane {:.1f} s, {} control-planner cycles{}\n",
+                   mode.name, r.file, r.reached ? "reached" : "not reached", r.reached ? r.time_to_goal : 0.0,
+                   free_road[&r - results.data()].time_to_goal, r.driving_s,
+                   r.off_lane_s, r.control_fallbacks,
+                   r.collisions > 0 ? fmt::format(", {} collisions ({} passive)", r.collisions, r.passive) : "");
+        continue;
+      }
       if (r.collisions > 0 || !r.reached) {
         fmt::print(stderr, "  {} {}: {}{}\n", mode.name, r.file, r.reached ? "reached" : "not reached",
                    r.collisions > 0 ? fmt::format(", {} collisions ({} passive)", r.collisions, r.passive) : "");

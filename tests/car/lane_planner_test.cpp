@@ -98,6 +98,35 @@ TEST(LanePlanner, GoesRoundWhatStandsInTheLaneWhereThereIsRoom) {
   }
 }
 
+// A car overtaking down the middle of a 6.4 m lane at 6 m/s catches the car
+// (up to 2 m/s) about 7 s on, once a change of offset has had room. Beside it, the two covers need their centres
+// 1.046 + 1.006 = 2.05 m apart: the 0.5 m steps give 2.0 at most, the
+// lane's edges 3.2 - 0.9 - 0.15 = 2.15. The best candidate is the right
+// edge, and it is not cut short.
+TEST(LanePlanner, LetsWhatOvertakesPassAtTheLanesEdge) {
+  EmptyLane s;
+  PredictedObstacle overtaking;
+  overtaking.id = "overtaking";
+  overtaking.body = DiscCover::ofBox(4.5, 1.8, 0.0, 0.45, 0.0);
+  overtaking.path = {{0.0, Pose2(-24.0, 0.0, 0.0)}, {10.0, Pose2(36.0, 0.0, 0.0)}};
+  s.future.setMovingObstacles({overtaking});
+  const ReferencePath ref(straight(60.0, 6.4), 5.0);
+  VehicleState start;
+  start.x = 5.0;
+  start.speed = 1.0;
+  const auto candidates = s.planner.plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  ASSERT_FALSE(candidates.empty());
+  const LaneCandidate& best = candidates.front();
+  const double edge = 3.2 - 0.5 * s.params.width - s.planner.config().lane_margin_m;
+  EXPECT_NEAR(best.offset, -edge, 1e-9);
+  EXPECT_TRUE(best.profile.complete);
+  for (const LaneCandidate& c : candidates) {
+    if (std::abs(c.offset) < edge - 1e-9) {
+      EXPECT_GT(c.cost, best.cost) << c.offset;
+    }
+  }
+}
+
 TEST(LanePlanner, EndsExactlyAtTheStop) {
   EmptyLane s;
   const ReferencePath ref(straight(50.0, 6.0), 5.0);

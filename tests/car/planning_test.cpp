@@ -319,6 +319,43 @@ TEST(Pmp, ReachesAGoalInOpenSpace) {
   EXPECT_LT(plan->goal_distance, 1.0);
 }
 
+// A search's random streams start from the planner's seed at every plan: the
+// same inputs give the same trajectory, in a new planner after other
+// planners and other searches have drawn (OMPL's own process-wide stream
+// would have moved on), and a different seed gives another tree.
+TEST(Pmp, TheSameInputsGiveTheSamePlanWhateverRanBefore) {
+  const VehicleParams p;
+  const VehicleModel model(p);
+  std::mt19937_64 rng(21);
+  const auto w = test::PlanningWorld::random(rng);
+  const FutureModel f = w.future(p, kMargin, 6.0);
+  PmpConfig config;
+  config.max_nodes = 120;
+  config.max_wall_s = 0.0;
+  const VehicleState start{3.0, 10.0, 0.0, 1.0, 0.0};
+  const PlanGoal goal{Pose2(20, 12, 0)};
+  const auto trajectory = [&](PartialMotionPlanner& pmp) {
+    const auto plan = pmp.plan(start, 0.0, goal);
+    EXPECT_TRUE(plan.has_value());
+    std::vector<double> out;
+    if (plan) {
+      for (const TimedState& q : plan->trajectory) out.insert(out.end(), {q.t, q.state.x, q.state.y, q.state.heading});
+    }
+    return out;
+  };
+  PartialMotionPlanner first(model, f, config);
+  const auto reference = trajectory(first);
+  ASSERT_FALSE(reference.empty());
+  EXPECT_EQ(trajectory(first), reference) << "the same planner, again";
+  PartialMotionPlanner other(model, f, config);
+  (void)other.plan({5.0, 6.0, 0.5, 0.0, 0.0}, 0.0, PlanGoal{Pose2(15, 4, 0)});  // draws of its own
+  PartialMotionPlanner second(model, f, config);
+  EXPECT_EQ(trajectory(second), reference) << "a new planner, after others drew";
+  config.seed = 2;
+  PartialMotionPlanner reseeded(model, f, config);
+  EXPECT_NE(trajectory(reseeded), reference) << "another seed, another tree";
+}
+
 // A goal's speed limit holds in every plan of a planner, its first and those
 // after (OMPL drops the planner's sampler at each clear() and allocates
 // another: limits once set on the old one were lost), forward and reverse.

@@ -110,11 +110,13 @@ std::optional<SpeedProfile> searchSpeedProfile(const DistanceTimeMap& map, doubl
   };
   std::vector<std::vector<Node>> layers(steps + 1);
   layers[0].push_back({0.0, v0, a0, a0, 0.0, -1});
+  // bins[b]: the node of this step in bin b, where stamp[b] is this step.
   std::vector<int> bins(stations * speed_bins, -1);
+  std::vector<std::size_t> stamp(stations * speed_bins, steps + 1);
   std::size_t deepest = 0;
   for (std::size_t k = 0; k < steps; ++k) {
-    std::fill(bins.begin(), bins.end(), -1);
     std::vector<Node>& next = layers[k + 1];
+    next.reserve(2 * layers[k].size() + 8);
     for (std::size_t i = 0; i < layers[k].size(); ++i) {
       const Node& from = layers[k][i];
       // The hardest braking the jerk bound allows from here: it may exceed
@@ -152,10 +154,12 @@ std::optional<SpeedProfile> searchSpeedProfile(const DistanceTimeMap& map, doubl
             cost += dt * c.clearance_weight * inside * inside;
           }
         }
-        const std::size_t bin = static_cast<std::size_t>(std::lround(s / ds)) * speed_bins +
-                                std::min(speed_bins - 1, static_cast<std::size_t>(std::lround(v / c.speed_bin_mps)));
+        // (s and v are not negative: rounding is adding a half.)
+        const std::size_t bin = static_cast<std::size_t>(s / ds + 0.5) * speed_bins +
+                                std::min(speed_bins - 1, static_cast<std::size_t>(v / c.speed_bin_mps + 0.5));
         const double stored_a = v == 0.0 ? 0.0 : a;  // a car at rest does not accelerate
-        if (bins[bin] < 0) {
+        if (stamp[bin] != k) {
+          stamp[bin] = k;
           bins[bin] = static_cast<int>(next.size());
           next.push_back({s, v, stored_a, a, cost, static_cast<int>(i)});
         } else if (const Node& held = next[static_cast<std::size_t>(bins[bin])];

@@ -66,17 +66,23 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
   if (to_stop) reach = std::max(0.0, stop->s - f.s);
   // The offsets: the lane's centre and steps either side, the last cycle's, and the car's own.
   const double half_body = 0.5 * p.width;
-  double left = c.max_offset_m, right = c.max_offset_m;
+  double left_edge = std::numeric_limits<double>::infinity(), right_edge = left_edge;
   for (double x = 0.0; x <= reach; x += 1.0) {
     const ReferencePath::Point q = ref.at(f.s + x);
-    left = std::min(left, q.left_m - half_body);
-    right = std::min(right, q.right_m - half_body);
+    left_edge = std::min(left_edge, q.left_m - half_body);
+    right_edge = std::min(right_edge, q.right_m - half_body);
   }
+  const double left = std::min(c.max_offset_m, left_edge), right = std::min(c.max_offset_m, right_edge);
   std::vector<double> offsets{0.0};
   for (double d = c.lateral_step_m; d <= c.max_offset_m + 1e-9; d += c.lateral_step_m) {
     if (d <= left + 1e-9) offsets.push_back(d);
     if (d <= right + 1e-9) offsets.push_back(-d);
   }
+  // The edges: the body its tracking margin inside the drivable width (the
+  // most room the lane gives to what passes beside the car).
+  const double left_most = left_edge - c.lane_margin_m, right_most = right_edge - c.lane_margin_m;
+  if (left_most > 0.0 && left_most < c.max_offset_m) offsets.push_back(left_most);
+  if (right_most > 0.0 && right_most < c.max_offset_m) offsets.push_back(-right_most);
   if (std::isfinite(last_offset_) && last_offset_ <= left + 1e-9 && -last_offset_ <= right + 1e-9) offsets.push_back(last_offset_);
   // Nearest the centre first (the right before the left); the first with
   // nothing in its way ends the search, since every farther one pays more
@@ -91,6 +97,8 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
   if (near_stop) offsets = {stop->d};
 
   const std::size_t times = static_cast<std::size_t>(std::floor(horizon_s / c.time_step_s + 1e-9)) + 1;
+  const auto [least_a, most_a] = std::minmax_element(c.speed.accelerations.begin(), c.speed.accelerations.end());
+  const double accelerate = std::max(p.max_acceleration, *most_a), brake = std::max({p.max_deceleration, -*least_a, 1e-3});
   bool clear_found = false;
   // The gentle changes first; the sharp ones only when no gentle one gets
   // the car on without a yield.
@@ -203,9 +211,19 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
       }
     }
     bool clear = map.staticLimit() == stations && clearance_cost == 0.0;
-    for (std::size_t j = 0; j < std::min(stations, map.staticLimit()); ++j) {
-      for (std::size_t k = 0; k < times; ++k) {
-        if (future_.collidesMoving(cand.path[j], t0 + k * c.time_step_s, fastest[j])) {
+    // What moves is checked only where the car can be about each time:
+    // between braking at once and accelerating all the way from v0 (the
+    // search's accelerations lie within both), over the step before and the
+    // step after (the search checks a step's stations at both its ends).
+    const auto nearest = [&](double t) { return t < v0 / brake ? v0 * t - 0.5 * brake * t * t : 0.5 * v0 * v0 / brake; };
+    const auto farthest = [&](double t) { return v0 * t + 0.5 * accelerate * t * t; };
+    for (std::size_t k = 0; k < times; ++k) {
+      const double t = k * c.time_step_s;
+      const double from = nearest(std::max(0.0, t - c.time_step_s)), to = farthest(t + c.time_step_s);
+      const auto first = static_cast<std::size_t>(std::max(0.0, std::floor(from / c.station_step_m) - 1.0));
+      const std::size_t last = std::min({stations, map.staticLimit(), static_cast<std::size_t>(std::ceil(to / c.station_step_m)) + 2});
+      for (std::size_t j = first; j < last; ++j) {
+        if (future_.collidesMoving(cand.path[j], t0 + t, fastest[j])) {
           map.block(k, j);
           clear = false;
         }

@@ -264,13 +264,38 @@ class EscapeGoal : public ob::Goal {
   SamplerStats& stats_;
 };
 
-void seedOmplOnce(std::uint32_t seed) {
-  static std::once_flag once;
-  std::call_once(once, [seed] {
-    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
-    ompl::RNG::setSeed(seed);
-  });
-}
+// Every search draws from streams seeded by the configuration's seed, not
+// from OMPL's process-wide stream: the same inputs give the same tree,
+// whatever ran before in the process (pinned by
+// Pmp.TheSameInputsGiveTheSamePlanWhateverRanBefore).
+class SeededRrt : public oc::RRT {
+ public:
+  using oc::RRT::RRT;
+  void reseed(std::uint32_t seed) { rng_.setLocalSeed(seed); }
+};
+
+// Uniform states of the car's space (x, y, theta) x (v, xi) x (t) within
+// its bounds, from a stream of its own.
+class SeededCarSampler : public ob::StateSampler {
+ public:
+  SeededCarSampler(const ob::StateSpace* space, std::uint32_t seed) : ob::StateSampler(space) { rng_.setLocalSeed(seed); }
+  void sampleUniform(ob::State* state) override {
+    const auto* compound = space_->as<ob::CompoundStateSpace>();
+    auto* c = state->as<ob::CompoundState>();
+    const ob::RealVectorBounds& b2 = compound->getSubspace(0)->as<ob::SE2StateSpace>()->getBounds();
+    auto* se2 = c->as<ob::SE2StateSpace::StateType>(0);
+    se2->setXY(rng_.uniformReal(b2.low[0], b2.high[0]), rng_.uniformReal(b2.low[1], b2.high[1]));
+    se2->setYaw(rng_.uniformReal(-M_PI, M_PI));
+    for (unsigned int sub = 1; sub <= 2; ++sub) {
+      const ob::RealVectorBounds& b = compound->getSubspace(sub)->as<ob::RealVectorStateSpace>()->getBounds();
+      auto* v = c->as<ob::RealVectorStateSpace::StateType>(sub);
+      for (std::size_t i = 0; i < b.low.size(); ++i) v->values[i] = rng_.uniformReal(b.low[i], b.high[i]);
+    }
+  }
+  // RRT draws only uniform states; near a state is then anywhere.
+  void sampleUniformNear(ob::State* state, const ob::State* /*near*/, double /*distance*/) override { sampleUniform(state); }
+  void sampleGaussian(ob::State* state, const ob::State* /*mean*/, double /*stdDev*/) override { sampleUniform(state); }
+};
 
 }  // namespace
 
@@ -291,7 +316,7 @@ struct PartialMotionPlanner::Ompl {
   std::shared_ptr<ob::CompoundStateSpace> space;  // a CarStateSpace
   std::shared_ptr<ob::RealVectorBounds> se2_bounds;
   oc::SpaceInformationPtr si;
-  std::shared_ptr<oc::RRT> rrt;
+  std::shared_ptr<SeededRrt> rrt;
   SamplerStats stats;
   SamplerLimits limits;
   long ics_checks_total = 0;
@@ -300,7 +325,8 @@ struct PartialMotionPlanner::Ompl {
 
 PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const FutureModel& future, PmpConfig config)
     : model_(model), future_(future), config_(config), ics_(model, future), ompl_(std::make_unique<Ompl>()) {
-  seedOmplOnce(config_.seed);
+  static std::once_flag quiet;
+  std::call_once(quiet, [] { ompl::msg::setLogLevel(ompl::msg::LOG_ERROR); });
   const VehicleParams& p = model.params();
   auto& o = *ompl_;
   o.space = std::make_shared<CarStateSpace>();
@@ -324,6 +350,9 @@ PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const Futu
   o.space->addSubspace(se2, 1.0);
   o.space->addSubspace(vx, 0.2);
   o.space->addSubspace(time, 0.0);  // time weighs nothing: the tree grows in space
+  const std::uint32_t seed = config_.seed;
+  o.space->setStateSamplerAllocator(
+      [seed](const ob::StateSpace* space) { return std::make_shared<SeededCarSampler>(space, seed); });
   auto controls = std::make_shared<oc::RealVectorControlSpace>(o.space, 2);
   ob::RealVectorBounds bc(2);
   bc.setLow(0, -p.max_deceleration);
@@ -342,7 +371,7 @@ PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const Futu
     return std::make_shared<NineControlSampler>(si, model_, future_, ics_, config_, ompl_->stats, ompl_->limits);
   });
   o.si->setup();
-  o.rrt = std::make_shared<oc::RRT>(o.si);
+  o.rrt = std::make_shared<SeededRrt>(o.si);
   o.rrt->setGoalBias(config_.goal_bias);
   o.rrt->setIntermediateStates(false);
 }
@@ -391,7 +420,8 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
     pdef->setGoal(std::make_shared<LocalGoal>(o.si, goal, t0 + 0.5 * config_.horizon_s, 0.7 * config_.max_speed));
   }
   o.limits.ics_free_nodes = !condemned;
-  o.rrt->clear();
+  o.rrt->clear();  // and its state sampler, allocated afresh (from the seed) by the search
+  o.rrt->reseed(config_.seed);
   o.rrt->setProblemDefinition(pdef);
   o.rrt->setup();
   o.limits.speed = std::min(config_.max_speed, goal.max_speed);
