@@ -4,6 +4,7 @@
 // determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "avp/car/lane_planner.hpp"
@@ -125,6 +126,35 @@ TEST(LanePlanner, LetsWhatOvertakesPassAtTheLanesEdge) {
       EXPECT_GT(c.cost, best.cost) << c.offset;
     }
   }
+}
+
+// Where nothing is clear every offset is tried; the budget stops the plan
+// after `max_profiles` speed profiles (the last cycle's offset besides),
+// and what it returns is the same as the unbudgeted plan's first ones.
+TEST(LanePlanner, GivesNoMoreProfilesThanItsBudget) {
+  EmptyLane s;
+  PredictedObstacle overtaking;
+  overtaking.id = "overtaking";
+  overtaking.body = DiscCover::ofBox(4.5, 1.8, 0.0, 0.45, 0.0);
+  overtaking.path = {{0.0, Pose2(-20.0, 0.0, 0.0)}, {10.0, Pose2(40.0, 0.0, 0.0)}};
+  s.future.setMovingObstacles({overtaking});
+  const ReferencePath ref(straight(60.0, 6.4), 5.0);
+  VehicleState start;
+  start.x = 5.0;
+  start.speed = 1.0;
+  LanePlannerConfig unbudgeted;
+  unbudgeted.max_profiles = 1000;
+  const auto all = LanePlanner(s.model, s.future, unbudgeted).plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  LanePlannerConfig budgeted;
+  budgeted.max_profiles = 3;
+  const auto some = LanePlanner(s.model, s.future, budgeted).plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  ASSERT_GT(all.size(), 3u) << "not vacuous: more than the budget is tried without it";
+  ASSERT_EQ(some.size(), 3u);
+  // The first three tried: the centre, then 0.5 m right and left.
+  std::vector<double> offsets;
+  for (const LaneCandidate& c : some) offsets.push_back(c.offset);
+  std::sort(offsets.begin(), offsets.end());
+  EXPECT_EQ(offsets, (std::vector<double>{-0.5, 0.0, 0.5}));
 }
 
 TEST(LanePlanner, EndsExactlyAtTheStop) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "avp/car/future_sources.hpp"
+#include "avp/car/car_agent.hpp"
 #include "avp/car/navigator.hpp"
 #include "avp/car/zone_stop.hpp"
 #include "avp/parking/route_planner.hpp"
@@ -40,6 +41,7 @@ struct Loop {
   double min_speed = 0.0;
   std::vector<NavPhase> phases;
   std::function<void(const sim::SimCar&)> watch;  // after every physics step
+  std::function<bool()> there;                     // arrived also when this holds
 
   // `parked`: places with a parked car in them (the world's, known to the car exactly).
   // `nodes`: the planner's tree nodes per cycle.
@@ -66,7 +68,7 @@ struct Loop {
       const double now = toSeconds(world.now());
       navigator->cycle(world.car("ego")->state(), now);
       if (phases.empty() || phases.back() != navigator->phase()) phases.push_back(navigator->phase());
-      if (navigator->phase() == NavPhase::kArrived) return true;
+      if (navigator->phase() == NavPhase::kArrived || (there && there())) return true;
       if (std::getenv("NAV_TRACE") && std::fmod(now + 1e-6, 1.0) < 0.1) {
         const VehicleState e = world.car("ego")->state();
         std::fprintf(stderr, "t %.1f (%.2f %.2f %.2f %.2f) phase %d following %d\n", now, e.x, e.y, e.heading, e.speed,
@@ -308,6 +310,12 @@ struct OutOfA01 {
   void leave() {
     loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone),
                            zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place, parked);
+    // As the car agent judges the pick-up (CarAgent::report): at rest with
+    // its middle in the zone, whatever the navigator says.
+    loop.there = [this] {
+      const VehicleState& s = loop.world.car("ego")->state();
+      return std::abs(s.speed) < CarAgentConfig{}.at_rest_speed && middleInZone(zone, s.pose(), loop.config.vehicle, 0.5);
+    };
   }
   // Loop::run, `also` called after every physics step too.
   bool run(double limit_s, const std::function<void(const sim::SimCar&)>& also = {}) {

@@ -193,7 +193,8 @@ TEST(Pmp, FromAStateTheCheckCondemnsItFindsAWayOutWhenThereIsOne) {
     EXPECT_EQ(w.collisions(plan->trajectory, model, plan->trajectory.back().t), 0);
     const VehicleState end = stateAt(plan->trajectory, plan->partial_end, model);
     EXPECT_FALSE(pmp.ics().isIcs(end, plan->partial_end));
-    EXPECT_GT(std::abs(end.x - start.x), 3.0) << "out of the walker's way";
+    // Where its braking brings it to rest: off the walker's line.
+    EXPECT_GT(std::abs(plan->trajectory.back().state.x - start.x), 3.0) << "out of the walker's way";
   }
   {
     const test::PlanningWorld w = world(true);

@@ -264,10 +264,22 @@ class EscapeGoal : public ob::Goal {
   SamplerStats& stats_;
 };
 
-// Every search draws from streams seeded by the configuration's seed, not
-// from OMPL's process-wide stream: the same inputs give the same tree,
-// whatever ran before in the process (pinned by
-// Pmp.TheSameInputsGiveTheSamePlanWhateverRanBefore).
+// Every search draws from streams seeded by the configuration's seed and
+// the plan's time, not from OMPL's process-wide stream: the same inputs give
+// the same tree, whatever ran before in the process (pinned by
+// Pmp.TheSameInputsGiveTheSamePlanWhateverRanBefore), and each cycle draws
+// other samples than the last (one seed for every cycle repeats one tree's
+// blind spots cycle after cycle).
+std::uint32_t planSeed(std::uint32_t seed, double t0) {
+  // splitmix64 of the seed and the time in microseconds.
+  std::uint64_t z = (static_cast<std::uint64_t>(seed) << 32) ^ static_cast<std::uint64_t>(std::llround(t0 * 1e6));
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  z ^= z >> 31;
+  return static_cast<std::uint32_t>(z ^ (z >> 32));
+}
+
 class SeededRrt : public oc::RRT {
  public:
   using oc::RRT::RRT;
@@ -321,6 +333,7 @@ struct PartialMotionPlanner::Ompl {
   SamplerLimits limits;
   long ics_checks_total = 0;
   double ics_us_total = 0.0;
+  std::uint32_t plan_seed = 0;  // this search's (planSeed)
 };
 
 PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const FutureModel& future, PmpConfig config)
@@ -350,9 +363,9 @@ PartialMotionPlanner::PartialMotionPlanner(const VehicleModel& model, const Futu
   o.space->addSubspace(se2, 1.0);
   o.space->addSubspace(vx, 0.2);
   o.space->addSubspace(time, 0.0);  // time weighs nothing: the tree grows in space
-  const std::uint32_t seed = config_.seed;
-  o.space->setStateSamplerAllocator(
-      [seed](const ob::StateSpace* space) { return std::make_shared<SeededCarSampler>(space, seed); });
+  o.space->setStateSamplerAllocator([ompl = &o](const ob::StateSpace* space) {
+    return std::make_shared<SeededCarSampler>(space, ompl->plan_seed);
+  });
   auto controls = std::make_shared<oc::RealVectorControlSpace>(o.space, 2);
   ob::RealVectorBounds bc(2);
   bc.setLow(0, -p.max_deceleration);
@@ -420,8 +433,9 @@ std::optional<PartialPlan> PartialMotionPlanner::plan(const VehicleState& start,
     pdef->setGoal(std::make_shared<LocalGoal>(o.si, goal, t0 + 0.5 * config_.horizon_s, 0.7 * config_.max_speed));
   }
   o.limits.ics_free_nodes = !condemned;
-  o.rrt->clear();  // and its state sampler, allocated afresh (from the seed) by the search
-  o.rrt->reseed(config_.seed);
+  o.rrt->clear();  // and its state sampler, allocated afresh (from plan_seed) by the search
+  o.plan_seed = planSeed(config_.seed, t0);
+  o.rrt->reseed(o.plan_seed ^ 0x5bd1e995U);
   o.rrt->setProblemDefinition(pdef);
   o.rrt->setup();
   o.limits.speed = std::min(config_.max_speed, goal.max_speed);

@@ -54,9 +54,15 @@ struct LanePlannerConfig {
   // A pass holds its offset this long before it turns back to the lane's centre.
   double pass_hold_m = 6.0;
   // A candidate whose speed profile was cut short (every state blocked
-  // before the horizon) costs this more: it is taken only when nothing else is.
+  // before the horizon) costs this more, times 2 less the share of the
+  // horizon it lasts: it is taken only when nothing else is, and then the
+  // one that lasts longest.
   double cut_short_cost = 1000.0;
   double standing_speed = 0.1;
+  // The work budget of a plan: at most this many candidates get a speed
+  // profile (in the order they are tried; the last cycle's offset besides),
+  // so a cycle's time is bounded by construction, not by what the car meets.
+  std::size_t max_profiles = 10;
   DistanceTimeSearchConfig speed{};
 };
 

@@ -35,7 +35,7 @@ struct PmpConfig {
   // boxes it in moves on.) Pinned by
   // Pmp.FromAStateTheCheckCondemnsItFindsAWayOutWhenThereIsOne.
   long escape_node_factor = 8;
-  std::uint32_t seed = 1;      // every search's random streams start from it: the same inputs, the same plan
+  std::uint32_t seed = 1;      // with the plan's time, every search's random streams: the same inputs, the same plan
   // Off only for evaluations: nodes are then checked for collision along
   // their edge but not for ICS, and the fallback is plain braking.
   bool ics_check = true;
