@@ -104,18 +104,24 @@ TEST(LanePlanner, GoesRoundWhatStandsInTheLaneWhereThereIsRoom) {
 // 1.046 + 1.006 = 2.05 m apart: the 0.5 m steps give 2.0 at most, the
 // lane's edges 3.2 - 0.9 - 0.15 = 2.15. The best candidate is the right
 // edge, and it is not cut short.
+// The car at x = 5 (1 m/s) in a 6.4 m lane, and a car overtaking it down
+// the middle at 6 m/s from x = -24.
+struct Overtaken : EmptyLane {
+  const ReferencePath ref{straight(60.0, 6.4), 5.0};
+  VehicleState start{5.0, 0.0, 0.0, 1.0, 0.0};
+  Overtaken() {
+    PredictedObstacle overtaking;
+    overtaking.id = "overtaking";
+    overtaking.body = DiscCover::ofBox(4.5, 1.8, 0.0, 0.45, 0.0);
+    overtaking.path = {{0.0, Pose2(-24.0, 0.0, 0.0)}, {10.0, Pose2(36.0, 0.0, 0.0)}};
+    future.setMovingObstacles({overtaking});
+  }
+  std::vector<LaneCandidate> plan(const LanePlanner& with) const { return with.plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0); }
+};
+
 TEST(LanePlanner, LetsWhatOvertakesPassAtTheLanesEdge) {
-  EmptyLane s;
-  PredictedObstacle overtaking;
-  overtaking.id = "overtaking";
-  overtaking.body = DiscCover::ofBox(4.5, 1.8, 0.0, 0.45, 0.0);
-  overtaking.path = {{0.0, Pose2(-24.0, 0.0, 0.0)}, {10.0, Pose2(36.0, 0.0, 0.0)}};
-  s.future.setMovingObstacles({overtaking});
-  const ReferencePath ref(straight(60.0, 6.4), 5.0);
-  VehicleState start;
-  start.x = 5.0;
-  start.speed = 1.0;
-  const auto candidates = s.planner.plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  Overtaken s;
+  const auto candidates = s.plan(s.planner);
   ASSERT_FALSE(candidates.empty());
   const LaneCandidate& best = candidates.front();
   const double edge = 3.2 - 0.5 * s.params.width - s.planner.config().lane_margin_m;
@@ -128,26 +134,17 @@ TEST(LanePlanner, LetsWhatOvertakesPassAtTheLanesEdge) {
   }
 }
 
-// Where nothing is clear every offset is tried; the budget stops the plan
+// Where nothing near the centre is clear every offset is tried; the budget stops the plan
 // after `max_profiles` speed profiles (the last cycle's offset besides),
 // and what it returns is the same as the unbudgeted plan's first ones.
 TEST(LanePlanner, GivesNoMoreProfilesThanItsBudget) {
-  EmptyLane s;
-  PredictedObstacle overtaking;
-  overtaking.id = "overtaking";
-  overtaking.body = DiscCover::ofBox(4.5, 1.8, 0.0, 0.45, 0.0);
-  overtaking.path = {{0.0, Pose2(-20.0, 0.0, 0.0)}, {10.0, Pose2(40.0, 0.0, 0.0)}};
-  s.future.setMovingObstacles({overtaking});
-  const ReferencePath ref(straight(60.0, 6.4), 5.0);
-  VehicleState start;
-  start.x = 5.0;
-  start.speed = 1.0;
+  Overtaken s;
   LanePlannerConfig unbudgeted;
   unbudgeted.max_profiles = 1000;
-  const auto all = LanePlanner(s.model, s.future, unbudgeted).plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  const auto all = s.plan(LanePlanner(s.model, s.future, unbudgeted));
   LanePlannerConfig budgeted;
   budgeted.max_profiles = 3;
-  const auto some = LanePlanner(s.model, s.future, budgeted).plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0);
+  const auto some = s.plan(LanePlanner(s.model, s.future, budgeted));
   ASSERT_GT(all.size(), 3u) << "not vacuous: more than the budget is tried without it";
   ASSERT_EQ(some.size(), 3u);
   // The first three tried: the centre, then 0.5 m right and left.
