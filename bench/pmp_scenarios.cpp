@@ -8,8 +8,10 @@
 //
 // Per mode: scenarios, collisions (onsets, the simulator's monitor),
 // passive_collisions (the car at rest), goal_reached_pct, mean_time_to_goal_s,
-// mean_free_road_time_s (over the same reached scenarios, the time the same
-// closed loop takes with the moving actors removed: the route's own share),
+// mean_free_road_time_s (over the same reached scenarios, the time the
+// closed loop takes in mode ics_exact with the scripted actors removed: the
+// route's own share; a scenario whose free road is not reached counts its
+// own time),
 // min_distance_to_pedestrians_m, cycle_ms_p50 / p99 (the budgeted cycles of
 // the closed loop), nodes_per_cycle (median over scenarios of the nodes one
 // 100 ms wall-clock cycle adds from the start state, each ICS-checked in the
@@ -365,9 +367,10 @@ int main(int argc, char** argv) {
     from = comma + 1;
   }
 
-  // Each scenario's free road: the same task, the same closed loop, with
-  // the moving actors removed (what stands stays). The least time the
-  // planner takes to the goal there: what the actors add is the rest.
+  // Each scenario's free road: the same task and closed loop (mode
+  // ics_exact: with nothing scripted the modes drive alike), with the
+  // scripted actors removed (the map and the parked places stay). What the
+  // route itself costs; what the actors add is the rest.
   std::vector<Result> free_road;
   for (const auto& [file, scenario] : scenarios) {
     sim::Scenario alone = scenario;
@@ -433,9 +436,10 @@ int main(int argc, char** argv) {
     // stderr, whatever the output format.
     for (const Result& r : results) {
       if (cli.flag("per-scenario")) {
-        fmt::print(stderr, "  {} {}: {} {:.1f} s (free road {:.1f} s), driving {:.1f} s, off lane {:.1f} s, {} control-planner cycles{}\n",
+        const Result& free = free_road[static_cast<std::size_t>(&r - results.data())];
+        fmt::print(stderr, "  {} {}: {} {:.1f} s (free road {}), driving {:.1f} s, off lane {:.1f} s, {} control-planner cycles{}\n",
                    mode.name, r.file, r.reached ? "reached" : "not reached", r.reached ? r.time_to_goal : 0.0,
-                   free_road[&r - results.data()].time_to_goal, r.driving_s,
+                   free.reached ? fmt::format("{:.1f} s", free.time_to_goal) : "not reached", r.driving_s,
                    r.off_lane_s, r.control_fallbacks,
                    r.collisions > 0 ? fmt::format(", {} collisions ({} passive)", r.collisions, r.passive) : "");
         continue;

@@ -99,11 +99,6 @@ TEST(LanePlanner, GoesRoundWhatStandsInTheLaneWhereThereIsRoom) {
   }
 }
 
-// A car overtaking down the middle of a 6.4 m lane at 6 m/s catches the car
-// (up to 2 m/s) about 7 s on, once a change of offset has had room. Beside it, the two covers need their centres
-// 1.046 + 1.006 = 2.05 m apart: the 0.5 m steps give 2.0 at most, the
-// lane's edges 3.2 - 0.9 - 0.15 = 2.15. The best candidate is the right
-// edge, and it is not cut short.
 // The car at x = 5 (1 m/s) in a 6.4 m lane, and a car overtaking it down
 // the middle at 6 m/s from x = -24.
 struct Overtaken : EmptyLane {
@@ -119,6 +114,11 @@ struct Overtaken : EmptyLane {
   std::vector<LaneCandidate> plan(const LanePlanner& with) const { return with.plan(start, 0.0, 8.0, ref, 0.0, std::nullopt, 2.0); }
 };
 
+// The overtaking car catches the car (up to 2 m/s) about 7 s on, once a
+// change of offset has had room. Beside it, the two covers need their
+// centres 1.046 + 1.006 = 2.05 m apart: the 0.5 m steps give 2.0 at most,
+// the lane's edges 3.2 - 0.9 - 0.15 = 2.15. The best candidate is the right
+// edge, and it is not cut short.
 TEST(LanePlanner, LetsWhatOvertakesPassAtTheLanesEdge) {
   Overtaken s;
   const auto candidates = s.plan(s.planner);
@@ -147,9 +147,16 @@ TEST(LanePlanner, GivesNoMoreProfilesThanItsBudget) {
   const auto some = s.plan(LanePlanner(s.model, s.future, budgeted));
   ASSERT_GT(all.size(), 3u) << "not vacuous: more than the budget is tried without it";
   ASSERT_EQ(some.size(), 3u);
-  // The first three tried: the centre, then 0.5 m right and left.
+  // The first three tried: the centre, then 0.5 m right and left, each as
+  // the unbudgeted plan has it.
   std::vector<double> offsets;
-  for (const LaneCandidate& c : some) offsets.push_back(c.offset);
+  for (const LaneCandidate& c : some) {
+    offsets.push_back(c.offset);
+    const auto same = std::find_if(all.begin(), all.end(), [&](const LaneCandidate& a) { return a.offset == c.offset && !a.returns; });
+    ASSERT_NE(same, all.end()) << c.offset;
+    EXPECT_EQ(same->cost, c.cost) << c.offset;
+    EXPECT_EQ(same->profile.endS(), c.profile.endS()) << c.offset;
+  }
   std::sort(offsets.begin(), offsets.end());
   EXPECT_EQ(offsets, (std::vector<double>{-0.5, 0.0, 0.5}));
 }

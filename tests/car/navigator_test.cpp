@@ -310,8 +310,10 @@ struct OutOfA01 {
   void leave() {
     loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone),
                            zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place, parked);
-    // As the car agent judges the pick-up (CarAgent::report): at rest with
-    // its middle in the zone, whatever the navigator says.
+    // Arrived as the car agent judges the pick-up (CarAgent::report: at
+    // rest, its middle in the zone, whatever the navigator says), here on
+    // the true middle and 0.5 m inside (the agent asks 0.1 m, or 3 sigma of
+    // its estimate).
     loop.there = [this] {
       const VehicleState& s = loop.world.car("ego")->state();
       return std::abs(s.speed) < CarAgentConfig{}.at_rest_speed && middleInZone(zone, s.pose(), loop.config.vehicle, 0.5);

@@ -320,10 +320,10 @@ TEST(Pmp, ReachesAGoalInOpenSpace) {
   EXPECT_LT(plan->goal_distance, 1.0);
 }
 
-// A search's random streams start from the planner's seed at every plan: the
-// same inputs give the same trajectory, in a new planner after other
-// planners and other searches have drawn (OMPL's own process-wide stream
-// would have moved on), and a different seed gives another tree.
+// A search's random streams start from the planner's seed and the plan's
+// time: the same inputs give the same trajectory, in a new planner after
+// other planners and other searches have drawn (OMPL's own process-wide
+// stream would have moved on); a cycle later, or another seed, another tree.
 TEST(Pmp, TheSameInputsGiveTheSamePlanWhateverRanBefore) {
   const VehicleParams p;
   const VehicleModel model(p);
@@ -352,6 +352,12 @@ TEST(Pmp, TheSameInputsGiveTheSamePlanWhateverRanBefore) {
   (void)other.plan({5.0, 6.0, 0.5, 0.0, 0.0}, 0.0, PlanGoal{Pose2(15, 4, 0)});  // draws of its own
   PartialMotionPlanner second(model, f, config);
   EXPECT_EQ(trajectory(second), reference) << "a new planner, after others drew";
+  // The same state planned a cycle later (a car standing still): other samples.
+  const auto later = second.plan(start, 0.1, goal);
+  ASSERT_TRUE(later.has_value());
+  std::vector<double> shifted;
+  for (const TimedState& q : later->trajectory) shifted.insert(shifted.end(), {q.t - 0.1, q.state.x, q.state.y, q.state.heading});
+  EXPECT_NE(shifted, reference) << "another cycle, another tree";
   config.seed = 2;
   PartialMotionPlanner reseeded(model, f, config);
   EXPECT_NE(trajectory(reseeded), reference) << "another seed, another tree";

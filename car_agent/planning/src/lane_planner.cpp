@@ -98,7 +98,7 @@ std::vector<double> candidateOffsets(const Setting& s) {
     if (d <= right + 1e-9) offsets.push_back(-d);
   }
   // The edges: the body its tracking margin inside the drivable width (the
-  // most room the lane gives to what passes beside the car).
+  // farthest offsets without an off-lane cost: room for what passes beside).
   const double left_most = left_edge - c.lane_margin_m, right_most = right_edge - c.lane_margin_m;
   if (left_most > 0.0 && left_most < c.max_offset_m) offsets.push_back(left_most);
   if (right_most > 0.0 && right_most < c.max_offset_m) offsets.push_back(-right_most);
@@ -230,13 +230,15 @@ CandidateMap mapOf(const Setting& s, const Lateral& lateral, const LaneCandidate
   // What moves is checked only where the car can be about each time:
   // between braking at once and accelerating all the way from v0 (the
   // search's accelerations lie within both), over the step before and the
-  // step after (the search checks a step's stations at both its ends).
+  // step after (the search checks a step's stations at both its ends), and
+  // as far beyond as the search looks for what blocks the way ahead.
   const double v0 = s.v0, brake = s.brake, accelerate = s.accelerate;
   const auto nearest = [&](double t) { return t < v0 / brake ? v0 * t - 0.5 * brake * t * t : 0.5 * v0 * v0 / brake; };
   const auto farthest = [&](double t) { return v0 * t + 0.5 * accelerate * t * t; };
   for (std::size_t k = 0; k < s.times; ++k) {
     const double t = k * c.time_step_s;
-    const double from = nearest(std::max(0.0, t - c.time_step_s)), to = farthest(t + c.time_step_s);
+    const double from = nearest(std::max(0.0, t - c.time_step_s));
+    const double to = farthest(t + c.time_step_s) + c.speed.clearance_m + c.station_step_m;
     const auto first = static_cast<std::size_t>(std::max(0.0, std::floor(from / c.station_step_m) - 1.0));
     const std::size_t last =
         std::min({stations, map.staticLimit(), static_cast<std::size_t>(std::ceil(to / c.station_step_m)) + 2});
