@@ -387,7 +387,6 @@ int main(int argc, char** argv) {
     double driving = 0.0, off_lane = 0.0;
     long fallbacks = 0;
     std::vector<double> cycles, timed;
-    std::vector<std::string> failed;
     for (std::size_t i = 0; i < results.size(); ++i) {
       const Result& r = results[i];
       collisions += r.collisions;
@@ -398,8 +397,6 @@ int main(int argc, char** argv) {
         time_sum += r.time_to_goal;
         // A scenario whose free road is not reached counts its own time there.
         free_sum += free_road[i].reached ? free_road[i].time_to_goal : r.time_to_goal;
-      } else {
-        failed.push_back(r.file);
       }
       min_ped = std::min(min_ped, r.min_pedestrian);
       cycles.insert(cycles.end(), r.cycle_ms.begin(), r.cycle_ms.end());
@@ -434,20 +431,20 @@ int main(int argc, char** argv) {
     }
     // The scenarios that failed (or, with --per-scenario, every one), to
     // stderr, whatever the output format.
-    for (const Result& r : results) {
-      if (cli.flag("per-scenario")) {
-        const Result& free = free_road[static_cast<std::size_t>(&r - results.data())];
-        fmt::print(stderr, "  {} {}: {} {:.1f} s (free road {}), driving {:.1f} s, off lane {:.1f} s, {} control-planner cycles{}\n",
-                   mode.name, r.file, r.reached ? "reached" : "not reached", r.reached ? r.time_to_goal : 0.0,
-                   free.reached ? fmt::format("{:.1f} s", free.time_to_goal) : "not reached", r.driving_s,
-                   r.off_lane_s, r.control_fallbacks,
-                   r.collisions > 0 ? fmt::format(", {} collisions ({} passive)", r.collisions, r.passive) : "");
-        continue;
+    const bool every = cli.flag("per-scenario");
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      const Result& r = results[i];
+      if (!every && r.collisions == 0 && r.reached) continue;
+      std::string line = fmt::format("  {} {}: {}", mode.name, r.file, r.reached ? "reached" : "not reached");
+      if (every) {
+        const Result& free = free_road[i];
+        line += fmt::format(" {:.1f} s (free road {}), driving {:.1f} s, off lane {:.1f} s, {} control-planner cycles",
+                            r.reached ? r.time_to_goal : 0.0,
+                            free.reached ? fmt::format("{:.1f} s", free.time_to_goal) : "not reached", r.driving_s,
+                            r.off_lane_s, r.control_fallbacks);
       }
-      if (r.collisions > 0 || !r.reached) {
-        fmt::print(stderr, "  {} {}: {}{}\n", mode.name, r.file, r.reached ? "reached" : "not reached",
-                   r.collisions > 0 ? fmt::format(", {} collisions ({} passive)", r.collisions, r.passive) : "");
-      }
+      if (r.collisions > 0) line += fmt::format(", {} collisions ({} passive)", r.collisions, r.passive);
+      fmt::print(stderr, "{}\n", line);
     }
   }
   if (cli.flag("json")) {

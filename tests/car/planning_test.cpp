@@ -335,12 +335,13 @@ TEST(Pmp, TheSameInputsGiveTheSamePlanWhateverRanBefore) {
   config.max_wall_s = 0.0;
   const VehicleState start{3.0, 10.0, 0.0, 1.0, 0.0};
   const PlanGoal goal{Pose2(20, 12, 0)};
-  const auto trajectory = [&](PartialMotionPlanner& pmp) {
-    const auto plan = pmp.plan(start, 0.0, goal);
+  // The plan from `start` at t0, its times from t0.
+  const auto trajectory = [&](PartialMotionPlanner& pmp, double t0 = 0.0) {
+    const auto plan = pmp.plan(start, t0, goal);
     EXPECT_TRUE(plan.has_value());
     std::vector<double> out;
     if (plan) {
-      for (const TimedState& q : plan->trajectory) out.insert(out.end(), {q.t, q.state.x, q.state.y, q.state.heading});
+      for (const TimedState& q : plan->trajectory) out.insert(out.end(), {q.t - t0, q.state.x, q.state.y, q.state.heading});
     }
     return out;
   };
@@ -353,11 +354,7 @@ TEST(Pmp, TheSameInputsGiveTheSamePlanWhateverRanBefore) {
   PartialMotionPlanner second(model, f, config);
   EXPECT_EQ(trajectory(second), reference) << "a new planner, after others drew";
   // The same state planned a cycle later (a car standing still): other samples.
-  const auto later = second.plan(start, 0.1, goal);
-  ASSERT_TRUE(later.has_value());
-  std::vector<double> shifted;
-  for (const TimedState& q : later->trajectory) shifted.insert(shifted.end(), {q.t - 0.1, q.state.x, q.state.y, q.state.heading});
-  EXPECT_NE(shifted, reference) << "another cycle, another tree";
+  EXPECT_NE(trajectory(second, 0.1), reference) << "another cycle, another tree";
   config.seed = 2;
   PartialMotionPlanner reseeded(model, f, config);
   EXPECT_NE(trajectory(reseeded), reference) << "another seed, another tree";

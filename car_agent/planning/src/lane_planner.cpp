@@ -41,8 +41,9 @@ struct Lateral {
 // what comes from behind) is the one to start on, and a later cycle may
 // find the rest of it.
 double cutShortCost(const SpeedProfile& profile, double horizon_s, double cost) {
-  if (profile.complete || profile.samples.empty()) return profile.complete ? 0.0 : 2.0 * cost;
-  return cost * (2.0 - std::clamp(profile.samples.back().t / horizon_s, 0.0, 1.0));
+  if (profile.complete) return 0.0;
+  const double lasted = profile.samples.empty() ? 0.0 : profile.samples.back().t;
+  return cost * (2.0 - std::clamp(lasted / horizon_s, 0.0, 1.0));
 }
 
 // What every candidate of one plan shares: the car's state on the
