@@ -43,6 +43,43 @@ TEST(ReferencePath, KeepsToTheRightOfATwoWayLane) {
   EXPECT_NEAR(f.heading_error, 0.1, 1e-9);
 }
 
+TEST(ReferencePath, TurnsAtTheLeastRadiusWhereTheItinerarysArcIsTighter) {
+  // The server's itinerary: east along y = 0, a right turn as an arc of
+  // radius 4 about (20, -4) in waypoints 0.9 m apart, south along x = 24.
+  // Keeping 1.5 m right moves the arc inward to radius 2.5; the lines kept
+  // meet at (22.5, -1.5), and the reference turns there by an arc of the
+  // least radius 5: its middle r (sqrt 2 - 1) = 2.07 m from that corner,
+  // its curvature nowhere above 1/5.
+  std::vector<LaneWaypoint> w;
+  for (double x = 0.0; x < 20.0 - 1e-9; x += 1.0) w.push_back({Pose2(x, 0.0, 0.0), 2.0, 6.0, 1.5});
+  for (int k = 0; k <= 7; ++k) {
+    const double a = 0.5 * M_PI * k / 7.0;
+    w.push_back({Pose2(20.0 + 4.0 * std::sin(a), -4.0 + 4.0 * std::cos(a), -a), 2.0, 6.0, 1.5});
+  }
+  for (double y = -5.0; y >= -24.0 - 1e-9; y -= 1.0) w.push_back({Pose2(24.0, y, -M_PI / 2), 2.0, 6.0, 1.5});
+  const ReferencePath ref(w, 5.0);
+  ASSERT_FALSE(ref.empty());
+  for (double s = 0.0; s <= ref.length(); s += 0.1) EXPECT_LE(std::abs(ref.at(s).curvature), 1.0 / 5.0 + 0.01) << s;
+  const ReferencePath::Frenet f = ref.project(Pose2(22.5, -1.5, -M_PI / 4));
+  EXPECT_NEAR(std::abs(f.d), 5.0 * (std::sqrt(2.0) - 1.0), 0.05);
+  // Two straights of 22.5 - 5 m and a quarter circle of radius 5.
+  EXPECT_NEAR(ref.length(), 2.0 * 17.5 + 0.5 * M_PI * 5.0, 0.05);
+  EXPECT_NEAR(ref.at(1.0).position.y(), -1.5, 1e-9);
+  EXPECT_NEAR(ref.at(ref.length() - 1.0).position.x(), 22.5, 1e-9);
+}
+
+TEST(ReferencePath, RoundsACornerAsTightlyAsTheLastStraightLeavesRoom) {
+  // A left turn at (20, 0) with 3 m left after it: the arc's tangents are
+  // 3 m long (all of the last straight), its radius 3, not the asked 5.
+  std::vector<LaneWaypoint> w{{Pose2(0, 0, 0), 2.0, 3.0, 0.0}, {Pose2(20, 0, 0), 2.0, 3.0, 0.0},
+                              {Pose2(20, 3, M_PI / 2), 2.0, 3.0, 0.0}};
+  const ReferencePath ref(w, 5.0);
+  ASSERT_FALSE(ref.empty());
+  EXPECT_NEAR(ref.length(), 17.0 + 0.5 * M_PI * 3.0, 0.05);
+  EXPECT_NEAR(ref.at(10.0).curvature, 0.0, 1e-9);
+  EXPECT_NEAR(ref.at(17.0 + 0.25 * M_PI * 3.0).curvature, 1.0 / 3.0, 0.01);
+}
+
 struct EmptyLane {
   VehicleParams params;
   VehicleModel model{params};
@@ -182,6 +219,38 @@ TEST(LanePlanner, EndsExactlyAtTheStop) {
   EXPECT_NEAR(length, 8.0, 0.05);
   EXPECT_LE(c.profile.samples.back().v, 0.15);
   EXPECT_NEAR(c.profile.endS(), 8.0, 0.3);
+}
+
+// Planned again every cycle from where the car got to (as the driver does),
+// a change of offset gets there: 2 m aside, at 1.5 m/s, the car is within
+// 10 cm of the centre after 25 m. (When each cycle's change started afresh
+// over its whole length, flat, the car overshot here to 0.47 m the other
+// side; in closed loop with the driver's rollouts it hardly moved at all.)
+TEST(LanePlanner, AChangeOfOffsetPlannedAgainEachCycleGetsThere) {
+  EmptyLane s;
+  const ReferencePath ref(straight(80.0, 6.0), 5.0);
+  VehicleState car;
+  car.y = 2.0;
+  car.speed = 1.5;
+  double t = 0.0;
+  while (car.x < 25.0) {
+    const auto candidates = s.planner.plan(car, t, 8.0, ref, car.x, std::nullopt, 1.5);
+    ASSERT_FALSE(candidates.empty());
+    const LaneCandidate& best = candidates.front();
+    s.planner.chose(best);
+    // One cycle along its path at its profile's speed.
+    const double along = best.profile.sAt(0.1) / s.planner.config().station_step_m;
+    const std::size_t j = std::min(best.path.size() - 2, static_cast<std::size_t>(along));
+    const double u = along - static_cast<double>(j);
+    const Pose2& a = best.path[j];
+    const Pose2& b = best.path[j + 1];
+    car.x = a.x() + u * (b.x() - a.x());
+    car.y = a.y() + u * (b.y() - a.y());
+    car.heading = a.heading() + u * normalizeAngle(b.heading() - a.heading());
+    car.speed = best.profile.vAt(0.1);
+    t += 0.1;
+  }
+  EXPECT_LT(std::abs(car.y), 0.1);
 }
 
 TEST(LanePlanner, TheSameInputsGiveTheSameCandidates) {

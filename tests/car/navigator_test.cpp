@@ -280,14 +280,14 @@ TEST(Navigator, StopsInThePickUpZoneFromTheAisle) {
   EXPECT_TRUE(loop.world.collisionMonitor().collisions().empty());
 }
 
-// The itinerary the server gives from A01's approach node to the pick-up:
-// west along aisle 1, north up the west aisle, west along aisle 2.
-std::vector<Pose2> fromA01ToThePickUp() {
-  std::vector<Pose2> itinerary;
-  for (double x = 15.25; x > 10.5; x -= 0.5) itinerary.emplace_back(x, 8.55, M_PI);
-  for (double y = 8.55; y < 25.65; y += 0.5) itinerary.emplace_back(10.5, y, M_PI / 2);
-  for (double x = 10.5; x >= 3.5; x -= 0.5) itinerary.emplace_back(x, 25.65, M_PI);
-  return itinerary;
+// The itinerary the server gives from A01's approach node to the pick-up
+// (the lane graph's route with its lanes' widths and speed limits): west
+// along aisle 1, north up the west aisle, west along aisle 2.
+std::vector<LaneWaypoint> fromA01ToThePickUp(const Premises& premises, const VehicleParams& vehicle) {
+  const LaneGraph& g = premises.lane_graph;
+  const parking::RoutePlanner planner(g);
+  const auto r = planner.plan(*g.nodeIndex("a1_01"), *g.nodeIndex("pickup"));
+  return laneWaypoints(g, planner.itinerary(*r, vehicle.minTurningRadius()));
 }
 
 // Out of A01 for the pick-up zone, as the car agent is sent there (the
@@ -308,7 +308,7 @@ struct OutOfA01 {
         loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0}, {}, std::move(taken)) {}
 
   void leave() {
-    loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(), zone),
+    loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(premises, loop.config.vehicle), zone),
                            zoneStop(zone, M_PI, loop.config.vehicle, 0.5), &place, parked);
     // Arrived as the car agent judges the pick-up (CarAgent::report: at
     // rest, its middle in the zone, whatever the navigator says), here on
@@ -558,11 +558,12 @@ TEST(Navigator, TurnsRoundAfterWaitingThirtySecondsWithSomeoneNear) {
 // swing keeps its room (place_entry_test.cpp), the car drives past the
 // place and backs in. (Before, the forward quarter circle it fell back on
 // ran it against A02's car, and the remedies took it round for minutes.)
-TEST(Navigator, BacksIntoA01FromTheDropOffWithA02AndB01Taken) {
+void backIntoA01(bool lane_planning) {
   const Premises premises = *loadPremisesFile(AVP_DEFAULT_MAP);
   const Place& place = *premises.findPlace("A01");
   NavigatorConfig nc;
   nc.refresh_within_m = 0.0;
+  nc.lane_planning = lane_planning;
   Loop loop(VehicleState{3.5, 8.55, 0.0, 0.0, 0.0}, nc, {"A02", "B01"});
   std::vector<Pose2> itinerary;
   for (double x = 3.5; x <= 15.25 + 1e-9; x += 1.0) itinerary.emplace_back(x, 8.55, 0.0);
@@ -573,6 +574,13 @@ TEST(Navigator, BacksIntoA01FromTheDropOffWithA02AndB01Taken) {
   EXPECT_LT(loop.min_speed, -0.2);  // it backed in
   expectParkedIn(loop, "A01");
 }
+
+TEST(Navigator, BacksIntoA01FromTheDropOffWithA02AndB01Taken) { backIntoA01(false); }
+
+// The same along the lane: the manoeuvre's start lies past the itinerary's
+// end (the place's node), and the lane planner's reference runs on to it.
+// (Ending with the itinerary, the car stood at its end for good.)
+TEST(Navigator, OnTheLaneBacksIntoA01PastTheItinerarysEnd) { backIntoA01(true); }
 
 }  // namespace
 }  // namespace avp::car

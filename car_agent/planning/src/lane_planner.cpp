@@ -68,6 +68,7 @@ struct Setting {
   std::size_t times = 0;
   double accelerate = 0.0, brake = 0.0;  // the bounds of the search's accelerations
   double last_offset = std::numeric_limits<double>::quiet_NaN();
+  double last_settled_at_s = std::numeric_limits<double>::quiet_NaN();
 
   // The length of a change of offset by `delta`: gentle (the slope bound),
   // or sharp (the curvature bound: a quintic's peak curvature is about
@@ -119,7 +120,12 @@ std::vector<double> candidateOffsets(const Setting& s) {
 // where its changes do not both fit before the stop.
 std::optional<Lateral> lateralOf(const Setting& s, double settle, bool returns, bool sharp) {
   const LanePlannerConfig& c = s.c;
-  const double first_length = s.changeLength(settle - s.f.d, sharp);
+  double first_length = s.changeLength(settle - s.f.d, sharp);
+  // The last cycle's change to this offset ends where it did (no shorter
+  // than the sharp change: what the steering can do).
+  if (!returns && std::abs(settle - s.last_offset) < 1e-6 && std::isfinite(s.last_settled_at_s)) {
+    first_length = std::clamp(s.last_settled_at_s - s.f.s, s.changeLength(settle - s.f.d, true), first_length);
+  }
   Lateral lateral{Quintic(s.f.d, s.slope0, settle, first_length), std::nullopt, 0.0};
   if (returns) {
     lateral.second = Quintic(settle, 0.0, 0.0, s.changeLength(settle, sharp));
@@ -270,6 +276,7 @@ Evaluation evaluate(const Setting& s, double settle, bool returns, bool sharp) {
   cand.offset = settle;
   cand.returns = returns;
   cand.ends_at_stop = s.to_stop;
+  cand.settled_at_s = s.f.s + lateral->first.length;
   std::vector<double> along;  // the reference's arc (from the car's) at each station
   samplePath(s, *lateral, cand, along);
   CandidateMap m = mapOf(s, *lateral, cand, along);
@@ -340,6 +347,7 @@ std::vector<LaneCandidate> LanePlanner::plan(const VehicleState& start, double t
   s.accelerate = std::max(p.max_acceleration, *most_a);
   s.brake = std::max({p.max_deceleration, -*least_a, 1e-3});
   s.last_offset = last_offset_;
+  s.last_settled_at_s = last_settled_at_s_;
   const std::vector<double> offsets = candidateOffsets(s);
 
   // The first candidate with nothing in its way ends the search, since every

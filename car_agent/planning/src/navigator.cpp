@@ -64,11 +64,19 @@ void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop
       }
     }
     const bool behind = (end->translation() - lanes[nearest].pose.translation()).dot(lanes[nearest].pose.direction()) < 0.0;
-    LaneWaypoint last = lanes[nearest];
     lanes.resize(behind && nearest > 0 ? nearest : nearest + 1);
-    last.pose = *end;
-    last.keep_right_m = 0.0;
-    lanes.push_back(last);
+    // Then on along the last lane to abreast of the end: the stop is an
+    // offset from the lane there (LaneStop::d), reached by the lane
+    // planner's candidates. (Ended on the end itself, the reference's last
+    // segment ran aslant from the lane's side to a stop beside it, a
+    // corner no car steers.)
+    const LaneWaypoint& last = lanes.back();
+    const double ahead = (end->translation() - last.pose.translation()).dot(last.pose.direction());
+    if (ahead > config_.lane_end_min_m) {
+      LaneWaypoint abreast = last;
+      abreast.pose = Pose2(last.pose.translation() + ahead * last.pose.direction(), last.pose.heading());
+      lanes.push_back(abreast);
+    }
   }
   reference_ = ReferencePath(lanes, config_.lane_radius_factor * model_.params().minTurningRadius());
   driver_->lanePlanner().forget();
@@ -132,7 +140,7 @@ void Navigator::planEntry(const std::vector<Pose2>& itinerary) {
   follower_.emplace(points, final_, config_.lookahead_m, precise_from);
   follower_->setCorridor(config_.corridor_half_width_m);
   to_place_.forget();
-  planReference(std::nullopt, entry_->manoeuvre.start);
+  planReference(entry_->manoeuvre.start, entry_->manoeuvre.start);
 }
 
 void Navigator::refreshEntry(const VehicleState& ego) {

@@ -12,9 +12,74 @@ struct Corner {
   std::size_t waypoint;  // whose lane attributes the point carries
 };
 
-// Each corner replaced by a circular arc of `radius` tangent to both
-// segments, where half of each segment leaves room for its tangents
-// (otherwise the corner stays: the rest is the car's steering).
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// The chain as its straight runs: consecutive segments within `run_tol`
+// of one heading form a run, and a run of at least `min_run_m` (or the
+// first or last) is straight. What lies between two straight runs (the
+// server's arc of waypoints round a corner, a lane's side changing at a
+// corner) is replaced by the point where the runs' lines meet, when they
+// meet ahead of the first and behind the second within `max_reach_m`;
+// else it stays as it is. Returns the chain's start, those corners and
+// its end (collinear points dropped).
+std::vector<Corner> straightened(const std::vector<Corner>& in, double max_reach_m) {
+  constexpr double run_tol = 1.0 * M_PI / 180.0;
+  constexpr double min_run_m = 1.5;
+  if (in.size() < 3) return in;
+  struct Run {
+    std::size_t first, last;  // points: the run goes from in[first] to in[last]
+    double length;
+  };
+  std::vector<Run> runs;
+  for (std::size_t i = 0; i + 1 < in.size(); ++i) {
+    const Vec2 seg = in[i + 1].p - in[i].p;
+    const double heading = std::atan2(seg.y(), seg.x());
+    if (!runs.empty()) {
+      Run& r = runs.back();
+      const Vec2 first = in[r.first + 1].p - in[r.first].p;
+      if (std::abs(normalizeAngle(heading - std::atan2(first.y(), first.x()))) < run_tol) {
+        r.last = i + 1;
+        r.length += seg.norm();
+        continue;
+      }
+    }
+    runs.push_back({i, i + 1, seg.norm()});
+  }
+  std::vector<Corner> out{in.front()};
+  std::size_t previous = 0;  // the last straight run
+  for (std::size_t k = 1; k < runs.size(); ++k) {
+    const bool straight = runs[k].length >= min_run_m || k + 1 == runs.size();
+    if (!straight) continue;
+    const Run& a = runs[previous];
+    const Run& b = runs[k];
+    const Vec2 pa = in[a.last].p, pb = in[b.first].p;
+    const Vec2 ua = (in[a.last].p - in[a.first].p).normalized(), ub = (in[b.last].p - in[b.first].p).normalized();
+    const double sin_turn = cross(ua, ub);
+    bool joined = false;
+    if (b.first == a.last) {
+      out.push_back(in[b.first]);  // the runs meet at a point: that is the corner
+      joined = true;
+    } else if (std::abs(sin_turn) > std::sin(5.0 * M_PI / 180.0) && ua.dot(ub) > -0.9) {
+      const double ta = cross(pb - pa, ub) / sin_turn;  // pa + ta ua = pb + tb ub
+      const double tb = cross(pb - pa, ua) / sin_turn;
+      if (ta >= -0.05 && tb <= 0.05 && ta <= max_reach_m && -tb <= max_reach_m) {
+        out.push_back({pa + ta * ua, in[b.first].waypoint});
+        joined = true;
+      }
+    }
+    if (!joined) {
+      for (std::size_t i = a.last; i <= b.first; ++i) out.push_back(in[i]);
+    }
+    previous = k;
+  }
+  if ((out.back().p - in.back().p).norm() > 1e-9) out.push_back(in.back());
+  return out;
+}
+
+// Each corner replaced by a circular arc tangent to both segments: of
+// `radius`, or as large as the segments leave room for (half of a segment
+// between two corners, all of one that ends the chain); a corner with no
+// room stays (the rest is the car's steering).
 std::vector<Corner> rounded(const std::vector<Corner>& in, double radius, double spacing) {
   if (in.size() < 3) return in;
   std::vector<Corner> out{in.front()};
@@ -24,19 +89,22 @@ std::vector<Corner> rounded(const std::vector<Corner>& in, double radius, double
     if (la < 1e-9 || lb < 1e-9) continue;
     const Vec2 u = (c - a) / la, w = (b - c) / lb;
     const double turn = std::acos(std::clamp(u.dot(w), -1.0, 1.0));
-    const double tangent = radius * std::tan(0.5 * turn);
-    if (turn < 1e-4 || turn > M_PI - 1e-3 || tangent > 0.5 * std::min(la, lb)) {
+    const double room = std::min(i == 1 ? la : 0.5 * la, i + 2 == in.size() ? lb : 0.5 * lb);
+    const double half_tan = std::tan(0.5 * turn);
+    const double r = turn < 1e-4 ? 0.0 : std::min(radius, room / std::max(half_tan, 1e-9));
+    const double tangent = r * half_tan;
+    if (turn < 1e-4 || turn > M_PI - 1e-3 || tangent < 1e-3) {
       out.push_back(in[i]);
       continue;
     }
     const Vec2 start = c - u * tangent;
-    const double side = u.x() * w.y() - u.y() * w.x() > 0.0 ? 1.0 : -1.0;  // left turn: +1
-    const Vec2 centre = start + side * radius * Vec2(-u.y(), u.x());
+    const double side = cross(u, w) > 0.0 ? 1.0 : -1.0;  // left turn: +1
+    const Vec2 centre = start + side * r * Vec2(-u.y(), u.x());
     const double a0 = std::atan2(start.y() - centre.y(), start.x() - centre.x());
-    const int n = std::max(2, static_cast<int>(std::ceil(radius * turn / spacing)));
+    const int n = std::max(2, static_cast<int>(std::ceil(r * turn / spacing)));
     for (int k = 0; k <= n; ++k) {
       const double angle = a0 + side * turn * k / n;
-      out.push_back({centre + radius * Vec2(std::cos(angle), std::sin(angle)), k * 2 < n ? in[i - 1].waypoint : in[i].waypoint});
+      out.push_back({centre + r * Vec2(std::cos(angle), std::sin(angle)), k * 2 < n ? in[i - 1].waypoint : in[i].waypoint});
     }
   }
   out.push_back(in.back());
@@ -56,13 +124,18 @@ ReferencePath::ReferencePath(const std::vector<LaneWaypoint>& waypoints, double 
     corners.push_back({p, i});
   }
   if (corners.size() < 2) return;
-  corners = rounded(corners, min_radius, std::min(step_m, 0.5));
-  // Resampled every step_m along the rounded chain.
+  // The lane's side moved inward shrinks an itinerary's arc round a corner
+  // below the car's turning radius: the corners are the runs' meeting
+  // points, rounded again (ReferencePath.TurnsAtTheLeastRadiusWhereTheItinerarysArcIsTighter).
+  const std::vector<Corner> kept = corners;
+  corners = rounded(straightened(corners, 4.0 * min_radius), min_radius, std::min(step_m, 0.5));
+  // Resampled every step_m along the rounded chain; each point takes the
+  // lane attributes of the nearest of the kept points (found going forward).
   std::vector<double> chain_s{0.0};
   for (std::size_t i = 1; i < corners.size(); ++i) chain_s.push_back(chain_s.back() + (corners[i].p - corners[i - 1].p).norm());
   const double total = chain_s.back();
   const int n = std::max(1, static_cast<int>(std::ceil(total / step_m)));
-  std::size_t seg = 0;
+  std::size_t seg = 0, nearest = 0;
   for (int k = 0; k <= n; ++k) {
     const double s = total * k / n;
     while (seg + 2 < corners.size() && chain_s[seg + 1] < s) ++seg;
@@ -70,7 +143,8 @@ ReferencePath::ReferencePath(const std::vector<LaneWaypoint>& waypoints, double 
     const double len = std::max(1e-12, chain_s[seg + 1] - chain_s[seg]);
     const double u = std::clamp((s - chain_s[seg]) / len, 0.0, 1.0);
     const Vec2 p = corners[seg].p + u * (corners[seg + 1].p - corners[seg].p);
-    const LaneWaypoint& lane = waypoints[u < 0.5 ? corners[seg].waypoint : corners[seg + 1].waypoint];
+    while (nearest + 1 < kept.size() && (kept[nearest + 1].p - p).norm() <= (kept[nearest].p - p).norm()) ++nearest;
+    const LaneWaypoint& lane = waypoints[kept[nearest].waypoint];
     Point point;
     point.position = p;
     point.speed_limit = lane.speed_limit;

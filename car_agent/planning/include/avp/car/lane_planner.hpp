@@ -79,6 +79,9 @@ struct LaneCandidate {
   bool returns = false;     // a pass: back to the lane's centre after the offset
   std::vector<Pose2> path;  // every station_step_m of arc from the start state
   bool ends_at_stop = false;
+  // Where (the reference's arc) its change to `offset` ends: a later plan
+  // for the same offset ends its change there too.
+  double settled_at_s = std::numeric_limits<double>::quiet_NaN();
   SpeedProfile profile;
   double cost = 0.0;
 };
@@ -102,15 +105,27 @@ class LanePlanner {
   std::vector<LaneCandidate> plan(const VehicleState& start, double t0, double horizon_s,
                                   const ReferencePath& reference, double from_s, std::optional<LaneStop> stop,
                                   double max_speed, double a0 = 0.0) const;
-  // The candidate the driver committed: the next plan is measured from it.
-  void chose(const LaneCandidate& candidate) { last_offset_ = candidate.returns ? 0.0 : candidate.offset; }
-  void forget() { last_offset_ = std::numeric_limits<double>::quiet_NaN(); }
+  // The candidate the driver committed: the next plan is measured from it,
+  // and a candidate for the same offset ends its change where this one's
+  // does. (Planned again each cycle over a fresh transition length, a
+  // change that starts flat moved the car by micrometres per cycle, and a
+  // car off the offset stayed off it for good: pinned by
+  // LanePlanner.AChangeOfOffsetPlannedAgainEachCycleGetsThere.)
+  void chose(const LaneCandidate& candidate) {
+    last_offset_ = candidate.returns ? 0.0 : candidate.offset;
+    last_settled_at_s_ = candidate.returns ? std::numeric_limits<double>::quiet_NaN() : candidate.settled_at_s;
+  }
+  void forget() {
+    last_offset_ = std::numeric_limits<double>::quiet_NaN();
+    last_settled_at_s_ = last_offset_;
+  }
 
  private:
   const VehicleModel& model_;
   const FutureModel& future_;
   LanePlannerConfig config_;
   double last_offset_ = std::numeric_limits<double>::quiet_NaN();
+  double last_settled_at_s_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The lane attributes of an itinerary's waypoints from the premises' lane

@@ -24,6 +24,9 @@ struct NavigatorConfig {
   double off_lane_rad = 0.8;
   // The reference's corners are arcs of this factor of the least turning radius.
   double lane_radius_factor = 1.2;
+  // The reference runs on along its last lane to abreast of its end (a
+  // stop) when that lies more than this ahead of the last waypoint.
+  double lane_end_min_m = 0.25;
   // An itinerary given as poses only: this drivable width about it.
   double default_lane_width_m = 3.0;
   double lookahead_m = 8.0;
