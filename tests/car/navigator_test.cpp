@@ -302,10 +302,10 @@ struct OutOfA01 {
   Loop loop;
   double handover_heading = NAN;
 
-  explicit OutOfA01(bool tail_first = false, std::vector<std::string> taken = {})
+  explicit OutOfA01(bool tail_first = false, std::vector<std::string> taken = {}, NavigatorConfig nc = {})
       : parked(tail_first ? VehicleParams{}.rearAxleFor(place.pose * Pose2(0.0, 0.0, M_PI)) * Pose2(0.5, 0.0, 0.0)
                           : VehicleParams{}.rearAxleFor(place.pose) * Pose2(-0.35, 0.0, 0.0)),
-        loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0}, {}, std::move(taken)) {}
+        loop(VehicleState{parked.x(), parked.y(), parked.heading(), 0.0, 0.0}, nc, std::move(taken)) {}
 
   void leave() {
     loop.navigator->toPose(itineraryIntoZone(fromA01ToThePickUp(premises, loop.config.vehicle), zone),
@@ -443,10 +443,12 @@ TEST(Navigator, LeavesAPlaceItStandsTightInStraightFirst) {
 // at rest wanders so; the stop's cover is 0.07 m from the wall's margin):
 // in its model the car stands in the wall, and without the slack the car
 // agent gives it there (updateFieldSlack) no way out was ever free.
-TEST(Navigator, LeavesAPlaceItStandsTooDeepIn) {
+void leaveFromTooDeepIn(bool lane_planning) {
+  NavigatorConfig nc;
+  nc.lane_planning = lane_planning;
   for (const double deeper : {0.1, 0.25}) {
     SCOPED_TRACE(deeper);
-    OutOfA01 out;
+    OutOfA01 out(false, {}, nc);
     out.parked = out.parked * Pose2(deeper, 0.0, 0.0);
     out.loop.world.~World();
     new (&out.loop.world) sim::World(out.loop.premises, out.loop.config, withParked({}));
@@ -463,6 +465,13 @@ TEST(Navigator, LeavesAPlaceItStandsTooDeepIn) {
     EXPECT_EQ(out.loop.future->fieldSlack(), 0.0) << "gone once the car is out";
   }
 }
+
+TEST(Navigator, LeavesAPlaceItStandsTooDeepIn) { leaveFromTooDeepIn(false); }
+
+// The same along the lanes: round the corner into aisle 2 the car comes
+// 0.8 m off the lane's line, 1.5 m short of the zone's stop, and stops part
+// way onto the line on the lane's heading (LaneStop::squeeze off).
+TEST(Navigator, OnTheLaneLeavesAPlaceItStandsTooDeepInForThePickUp) { leaveFromTooDeepIn(true); }
 
 // Stopped on its way with its tail in pillar-1's margin (where an emergency
 // brake left car-1 in a 1-car demo; no plan starts in collision, and it

@@ -132,11 +132,19 @@ std::optional<Lateral> lateralOf(const Setting& s, double settle, bool returns, 
     lateral.second_from = first_length + c.pass_hold_m;
   }
   if (s.near_stop) {
-    // Straight onto the stop's line, ending `stop_straight_m` before it
-    // (or at once where there is less room than that).
+    // Straight onto the stop's line, ending `stop_straight_m` before it (or
+    // at once where there is less room than that); unless the stop says
+    // squeeze, no sharper than the sharp change. (Squeezed, 0.8 m aside in
+    // 0.1 m, the path stood the car 40 degrees off the lane at the pick-up's
+    // stop: pinned by Navigator.OnTheLaneLeavesAPlaceItStandsTooDeepInForThePickUp;
+    // not squeezed, a car bound for a manoeuvre's start 4 m beside the lane
+    // stood 3.3 m short of it for good, in the in-process car agent test
+    // with the lane planner and in pmp_scenarios's parking family.)
+    const double delta = s.stop->d - s.f.d;
+    const double room = std::max(0.1, std::min(s.reach, s.room_before_stop));
+    const double squeezed = std::clamp(s.changeLength(delta, sharp), 0.1, room);
     lateral.first = Quintic(s.f.d, s.slope0, s.stop->d,
-                            std::clamp(s.changeLength(s.stop->d - s.f.d, sharp), 0.1,
-                                       std::max(0.1, std::min(s.reach, s.room_before_stop))));
+                            s.stop->squeeze ? squeezed : std::max(s.changeLength(delta, true), squeezed));
   } else if (s.to_stop) {
     // Settled, then back onto the stop's line: the second change starts
     // once the first has ended, and is skipped where they do not both fit.

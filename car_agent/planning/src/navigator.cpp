@@ -51,7 +51,7 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
   toPose(lanesOf(itinerary), goal, from_place, parked);
 }
 
-void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop) {
+void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop, bool squeeze) {
   std::vector<LaneWaypoint> lanes = lanes_;
   if (end && !lanes.empty()) {
     // The itinerary up to the end: its waypoints past the one nearest the
@@ -84,7 +84,7 @@ void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop
   lane_s_known_ = false;
   if (reference_.empty()) return;
   const ReferencePath::Frenet f = reference_.project(stop);
-  lane_stop_ = LaneStop{std::min(f.s, reference_.length()), f.d};
+  lane_stop_ = LaneStop{std::min(f.s, reference_.length()), f.d, squeeze};
 }
 
 bool Navigator::onLane(const VehicleState& ego) {
@@ -140,7 +140,7 @@ void Navigator::planEntry(const std::vector<Pose2>& itinerary) {
   follower_.emplace(points, final_, config_.lookahead_m, precise_from);
   follower_->setCorridor(config_.corridor_half_width_m);
   to_place_.forget();
-  planReference(entry_->manoeuvre.start, entry_->manoeuvre.start);
+  planReference(entry_->manoeuvre.start, entry_->manoeuvre.start, true);
 }
 
 void Navigator::refreshEntry(const VehicleState& ego) {
@@ -165,7 +165,7 @@ void Navigator::toPose(const std::vector<LaneWaypoint>& itinerary, const PlanGoa
   lanes_ = itinerary;
   itinerary_.clear();
   for (const LaneWaypoint& w : itinerary) itinerary_.push_back(w.pose);
-  planReference(goal.pose, goal.pose);
+  planReference(goal.pose, goal.pose, false);
   if (from_place != nullptr && !itinerary.empty()) leaving_ = Leaving{*from_place, parked, -1.0};
   planExit();
   along_.forget();

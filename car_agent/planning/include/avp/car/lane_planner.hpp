@@ -70,6 +70,13 @@ struct LanePlannerConfig {
 struct LaneStop {
   double s = 0.0;
   double d = 0.0;
+  // Where a change onto the stop's line does not fit before it: on, it is
+  // squeezed into the room left (the car gets as near the stop as it can,
+  // off the lane's heading: a manoeuvre's start, which the join takes from
+  // within metres); off, it is no sharper than the sharp change (the car
+  // stops part way onto the line, on the lane's heading: a goal that holds
+  // the heading to 0.2 rad and the place to its tolerance).
+  bool squeeze = false;
 };
 
 // One way along the lane: a path that settles at `offset` (and reaches the
