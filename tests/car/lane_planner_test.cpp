@@ -223,9 +223,8 @@ TEST(LanePlanner, EndsExactlyAtTheStop) {
 
 // Planned again every cycle from where the car got to (as the driver does),
 // a change of offset gets there: 2 m aside, at 1.5 m/s, the car is within
-// 10 cm of the centre after 25 m. (When each cycle's change started afresh
-// over its whole length, flat, the car overshot here to 0.47 m the other
-// side; in closed loop with the driver's rollouts it hardly moved at all.)
+// 10 cm of the centre after 25 m (a change started afresh each cycle, flat,
+// overshoots here by 0.47 m).
 TEST(LanePlanner, AChangeOfOffsetPlannedAgainEachCycleGetsThere) {
   EmptyLane s;
   const ReferencePath ref(straight(80.0, 6.0), 5.0);

@@ -462,6 +462,9 @@ void leaveFromTooDeepIn(bool lane_planning) {
     ASSERT_TRUE(arrived) << out.where();
     out.expectTheWayOutDriven();
     out.expectInTheZoneUnhurt();
+    if (lane_planning) {
+      EXPECT_LT(std::abs(normalizeAngle(out.car().heading - M_PI)), 0.2) << "on the lane's heading at the stop";
+    }
     EXPECT_EQ(out.loop.future->fieldSlack(), 0.0) << "gone once the car is out";
   }
 }

@@ -134,12 +134,8 @@ std::optional<Lateral> lateralOf(const Setting& s, double settle, bool returns, 
   if (s.near_stop) {
     // Straight onto the stop's line, ending `stop_straight_m` before it (or
     // at once where there is less room than that); unless the stop says
-    // squeeze, no sharper than the sharp change. (Squeezed, 0.8 m aside in
-    // 0.1 m, the path stood the car 40 degrees off the lane at the pick-up's
-    // stop: pinned by Navigator.OnTheLaneLeavesAPlaceItStandsTooDeepInForThePickUp;
-    // not squeezed, a car bound for a manoeuvre's start 4 m beside the lane
-    // stood 3.3 m short of it for good, in the in-process car agent test
-    // with the lane planner and in pmp_scenarios's parking family.)
+    // squeeze, no sharper than the sharp change, so that a goal is reached
+    // on the lane's heading (Navigator.OnTheLaneLeavesAPlaceItStandsTooDeepInForThePickUp).
     const double delta = s.stop->d - s.f.d;
     const double room = std::max(0.1, std::min(s.reach, s.room_before_stop));
     const double squeezed = std::clamp(s.changeLength(delta, sharp), 0.1, room);

@@ -65,17 +65,21 @@ void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop
     }
     const bool behind = (end->translation() - lanes[nearest].pose.translation()).dot(lanes[nearest].pose.direction()) < 0.0;
     lanes.resize(behind && nearest > 0 ? nearest : nearest + 1);
-    // Then on along the last lane to abreast of the end: the stop is an
-    // offset from the lane there (LaneStop::d), reached by the lane
-    // planner's candidates. (Ended on the end itself, the reference's last
-    // segment ran aslant from the lane's side to a stop beside it, a
-    // corner no car steers.)
-    const LaneWaypoint& last = lanes.back();
+    // Then on along the last lane to abreast of the end, whose offset from
+    // the lane there is the stop's d: a stop beside the lane is reached by
+    // the candidates, not by a corner aslant to it (pinned by
+    // Navigator.OnTheLaneBacksIntoA01PastTheItinerarysEnd).
+    const LaneWaypoint last = lanes.back();
     const double ahead = (end->translation() - last.pose.translation()).dot(last.pose.direction());
     if (ahead > config_.lane_end_min_m) {
       LaneWaypoint abreast = last;
       abreast.pose = Pose2(last.pose.translation() + ahead * last.pose.direction(), last.pose.heading());
       lanes.push_back(abreast);
+    } else if (lanes.size() < 2) {
+      LaneWaypoint at_end = last;  // one waypoint left: the end itself makes the line
+      at_end.pose = *end;
+      at_end.keep_right_m = 0.0;
+      lanes.push_back(at_end);
     }
   }
   reference_ = ReferencePath(lanes, config_.lane_radius_factor * model_.params().minTurningRadius());

@@ -9,20 +9,29 @@ namespace {
 
 struct Corner {
   Vec2 p;
-  std::size_t waypoint;  // whose lane attributes the point carries
+  std::size_t waypoint;  // the waypoint it came from
 };
 
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// The chain from in[from] to in[to] turns `turn` radians over a length
+// tighter than `radius` would.
+bool tighterThan(const std::vector<Corner>& in, std::size_t from, std::size_t to, double turn, double radius) {
+  double length = 0.0;
+  for (std::size_t i = from; i < to; ++i) length += (in[i + 1].p - in[i].p).norm();
+  return length < radius * turn;
+}
 
 // The chain as its straight runs: consecutive segments within `run_tol`
 // of one heading form a run, and a run of at least `min_run_m` (or the
 // first or last) is straight. What lies between two straight runs (the
 // server's arc of waypoints round a corner, a lane's side changing at a
 // corner) is replaced by the point where the runs' lines meet, when they
-// meet ahead of the first and behind the second within `max_reach_m`;
-// else it stays as it is. Returns the chain's start, those corners and
-// its end (collinear points dropped).
-std::vector<Corner> straightened(const std::vector<Corner>& in, double max_reach_m) {
+// meet ahead of the first and behind the second within `max_reach_m`, and
+// when it turns tighter than `radius` (its length over its turn); else it
+// stays as it is (a wide curve is the lane's own). Returns the chain's
+// start, those corners and its end (collinear points dropped).
+std::vector<Corner> straightened(const std::vector<Corner>& in, double radius, double max_reach_m) {
   constexpr double run_tol = 1.0 * M_PI / 180.0;
   constexpr double min_run_m = 1.5;
   if (in.size() < 3) return in;
@@ -59,7 +68,8 @@ std::vector<Corner> straightened(const std::vector<Corner>& in, double max_reach
     if (b.first == a.last) {
       out.push_back(in[b.first]);  // the runs meet at a point: that is the corner
       joined = true;
-    } else if (std::abs(sin_turn) > std::sin(5.0 * M_PI / 180.0) && ua.dot(ub) > -0.9) {
+    } else if (std::abs(sin_turn) > std::sin(5.0 * M_PI / 180.0) && ua.dot(ub) > -0.9 &&
+               tighterThan(in, a.last, b.first, std::acos(std::clamp(ua.dot(ub), -1.0, 1.0)), radius)) {
       const double ta = cross(pb - pa, ub) / sin_turn;  // pa + ta ua = pb + tb ub
       const double tb = cross(pb - pa, ua) / sin_turn;
       if (ta >= -0.05 && tb <= 0.05 && ta <= max_reach_m && -tb <= max_reach_m) {
@@ -127,10 +137,10 @@ ReferencePath::ReferencePath(const std::vector<LaneWaypoint>& waypoints, double 
   // The lane's side moved inward shrinks an itinerary's arc round a corner
   // below the car's turning radius: the corners are the runs' meeting
   // points, rounded again (ReferencePath.TurnsAtTheLeastRadiusWhereTheItinerarysArcIsTighter).
-  const std::vector<Corner> kept = corners;
-  corners = rounded(straightened(corners, 4.0 * min_radius), min_radius, std::min(step_m, 0.5));
+  const std::vector<Corner> lane_points = corners;
+  corners = rounded(straightened(corners, min_radius, 4.0 * min_radius), min_radius, std::min(step_m, 0.5));
   // Resampled every step_m along the rounded chain; each point takes the
-  // lane attributes of the nearest of the kept points (found going forward).
+  // lane attributes of the nearest lane point (found going forward).
   std::vector<double> chain_s{0.0};
   for (std::size_t i = 1; i < corners.size(); ++i) chain_s.push_back(chain_s.back() + (corners[i].p - corners[i - 1].p).norm());
   const double total = chain_s.back();
@@ -143,8 +153,12 @@ ReferencePath::ReferencePath(const std::vector<LaneWaypoint>& waypoints, double 
     const double len = std::max(1e-12, chain_s[seg + 1] - chain_s[seg]);
     const double u = std::clamp((s - chain_s[seg]) / len, 0.0, 1.0);
     const Vec2 p = corners[seg].p + u * (corners[seg + 1].p - corners[seg].p);
-    while (nearest + 1 < kept.size() && (kept[nearest + 1].p - p).norm() <= (kept[nearest].p - p).norm()) ++nearest;
-    const LaneWaypoint& lane = waypoints[kept[nearest].waypoint];
+    // The nearest within the next few (the chain goes forward; a local
+    // minimum of one step does not hold it).
+    for (std::size_t j = nearest + 1; j < std::min(lane_points.size(), nearest + 16); ++j) {
+      if ((lane_points[j].p - p).norm() < (lane_points[nearest].p - p).norm()) nearest = j;
+    }
+    const LaneWaypoint& lane = waypoints[lane_points[nearest].waypoint];
     Point point;
     point.position = p;
     point.speed_limit = lane.speed_limit;

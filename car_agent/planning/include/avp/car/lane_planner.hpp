@@ -70,12 +70,9 @@ struct LanePlannerConfig {
 struct LaneStop {
   double s = 0.0;
   double d = 0.0;
-  // Where a change onto the stop's line does not fit before it: on, it is
-  // squeezed into the room left (the car gets as near the stop as it can,
-  // off the lane's heading: a manoeuvre's start, which the join takes from
-  // within metres); off, it is no sharper than the sharp change (the car
-  // stops part way onto the line, on the lane's heading: a goal that holds
-  // the heading to 0.2 rad and the place to its tolerance).
+  // A change onto the stop's line that does not fit before it is squeezed
+  // into the room left (a manoeuvre's start: nearer is what the join needs),
+  // or else kept no sharper than the sharp change (a goal: its heading holds).
   bool squeeze = false;
 };
 
@@ -114,10 +111,8 @@ class LanePlanner {
                                   double max_speed, double a0 = 0.0) const;
   // The candidate the driver committed: the next plan is measured from it,
   // and a candidate for the same offset ends its change where this one's
-  // does. (Planned again each cycle over a fresh transition length, a
-  // change that starts flat moved the car by micrometres per cycle, and a
-  // car off the offset stayed off it for good: pinned by
-  // LanePlanner.AChangeOfOffsetPlannedAgainEachCycleGetsThere.)
+  // does: a change that starts flat, planned afresh each cycle, never gets
+  // there (LanePlanner.AChangeOfOffsetPlannedAgainEachCycleGetsThere).
   void chose(const LaneCandidate& candidate) {
     last_offset_ = candidate.returns ? 0.0 : candidate.offset;
     last_settled_at_s_ = candidate.returns ? std::numeric_limits<double>::quiet_NaN() : candidate.settled_at_s;
