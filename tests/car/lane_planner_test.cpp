@@ -68,6 +68,26 @@ TEST(ReferencePath, TurnsAtTheLeastRadiusWhereTheItinerarysArcIsTighter) {
   EXPECT_NEAR(ref.at(ref.length() - 1.0).position.x(), 22.5, 1e-9);
 }
 
+TEST(ReferencePath, KeepsACurveWiderThanTheLeastRadius) {
+  // A quarter circle of radius 12 about (0, 12) in waypoints 1 m apart,
+  // between 10 m straights: wider than the least radius 5, it stays, every
+  // point of the reference within 5 cm of the circle (joined at the lines'
+  // meeting point and rounded at 5, its middle would be 2.9 m outside it).
+  std::vector<LaneWaypoint> w;
+  for (double x = -10.0; x < 0.0 - 1e-9; x += 1.0) w.push_back({Pose2(x, 0.0, 0.0), 2.0, 6.0, 0.0});
+  const int n = 19;
+  for (int k = 0; k <= n; ++k) {
+    const double a = 0.5 * M_PI * k / n;
+    w.push_back({Pose2(12.0 * std::sin(a), 12.0 - 12.0 * std::cos(a), a), 2.0, 6.0, 0.0});
+  }
+  for (double y = 13.0; y <= 22.0 + 1e-9; y += 1.0) w.push_back({Pose2(12.0, y, M_PI / 2), 2.0, 6.0, 0.0});
+  const ReferencePath ref(w, 5.0);
+  ASSERT_FALSE(ref.empty());
+  for (double s = 10.5; s <= 10.0 + 6.0 * M_PI - 0.5; s += 0.25) {
+    EXPECT_NEAR((ref.at(s).position - Vec2(0.0, 12.0)).norm(), 12.0, 0.05) << s;
+  }
+}
+
 TEST(ReferencePath, RoundsACornerAsTightlyAsTheLastStraightLeavesRoom) {
   // A left turn at (20, 0) with 3 m left after it: the arc's tangents are
   // 3 m long (all of the last straight), its radius 3, not the asked 5.
