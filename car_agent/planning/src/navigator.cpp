@@ -51,33 +51,33 @@ void Navigator::toPose(const std::vector<Pose2>& itinerary, const PlanGoal& goal
   toPose(lanesOf(itinerary), goal, from_place, parked);
 }
 
-void Navigator::planReference(const std::optional<Pose2>& end, const Pose2& stop, bool squeeze) {
+void Navigator::planReference(const Pose2& stop, bool squeeze) {
   std::vector<LaneWaypoint> lanes = lanes_;
-  if (end && !lanes.empty()) {
-    // The itinerary up to the end: its waypoints past the one nearest the
-    // end dropped, and that one too where the end lies behind it.
+  if (!lanes.empty()) {
+    // The itinerary up to the stop: its waypoints past the one nearest the
+    // stop dropped, and that one too where the stop lies behind it.
     std::size_t nearest = 0;
     for (std::size_t i = 1; i < lanes.size(); ++i) {
-      if ((lanes[i].pose.translation() - end->translation()).norm() <
-          (lanes[nearest].pose.translation() - end->translation()).norm()) {
+      if ((lanes[i].pose.translation() - stop.translation()).norm() <
+          (lanes[nearest].pose.translation() - stop.translation()).norm()) {
         nearest = i;
       }
     }
-    const bool behind = (end->translation() - lanes[nearest].pose.translation()).dot(lanes[nearest].pose.direction()) < 0.0;
+    const bool behind = (stop.translation() - lanes[nearest].pose.translation()).dot(lanes[nearest].pose.direction()) < 0.0;
     lanes.resize(behind && nearest > 0 ? nearest : nearest + 1);
-    // Then on along the last lane to abreast of the end, whose offset from
+    // Then on along the last lane to abreast of the stop, whose offset from
     // the lane there is the stop's d: a stop beside the lane is reached by
     // the candidates, not by a corner aslant to it (pinned by
     // Navigator.OnTheLaneBacksIntoA01PastTheItinerarysEnd).
     const LaneWaypoint last = lanes.back();
-    const double ahead = (end->translation() - last.pose.translation()).dot(last.pose.direction());
+    const double ahead = (stop.translation() - last.pose.translation()).dot(last.pose.direction());
     if (ahead > config_.lane_end_min_m) {
       LaneWaypoint abreast = last;
       abreast.pose = Pose2(last.pose.translation() + ahead * last.pose.direction(), last.pose.heading());
       lanes.push_back(abreast);
     } else if (lanes.size() < 2) {
-      LaneWaypoint at_end = last;  // one waypoint left: the end itself makes the line
-      at_end.pose = *end;
+      LaneWaypoint at_end = last;  // one waypoint left: the stop itself makes the line
+      at_end.pose = stop;
       at_end.keep_right_m = 0.0;
       lanes.push_back(at_end);
     }
@@ -144,7 +144,7 @@ void Navigator::planEntry(const std::vector<Pose2>& itinerary) {
   follower_.emplace(points, final_, config_.lookahead_m, precise_from);
   follower_->setCorridor(config_.corridor_half_width_m);
   to_place_.forget();
-  planReference(entry_->manoeuvre.start, entry_->manoeuvre.start, true);
+  planReference(entry_->manoeuvre.start, true);
 }
 
 void Navigator::refreshEntry(const VehicleState& ego) {
@@ -169,7 +169,7 @@ void Navigator::toPose(const std::vector<LaneWaypoint>& itinerary, const PlanGoa
   lanes_ = itinerary;
   itinerary_.clear();
   for (const LaneWaypoint& w : itinerary) itinerary_.push_back(w.pose);
-  planReference(goal.pose, goal.pose, false);
+  planReference(goal.pose, false);
   if (from_place != nullptr && !itinerary.empty()) leaving_ = Leaving{*from_place, parked, -1.0};
   planExit();
   along_.forget();

@@ -199,9 +199,9 @@ class Navigator {
   // The entry into place_ from `itinerary`, and the follower along them.
   void planEntry(const std::vector<Pose2>& itinerary);
   bool withinTheLines(const VehicleState& ego) const;
-  // The reference along lanes_ (and to `end` when given), its stop at
-  // `stop` (LaneStop::squeeze: a manoeuvre's start, not a goal).
-  void planReference(const std::optional<Pose2>& end, const Pose2& stop, bool squeeze);
+  // The reference along lanes_ up to abreast of `stop`, and its stop there
+  // (LaneStop::squeeze: a manoeuvre's start, not a goal).
+  void planReference(const Pose2& stop, bool squeeze);
   // Where the car is along the reference; whether it is on the lane there.
   bool onLane(const VehicleState& ego);
   // Near enough the end of the way out of the place (exit_) to leave the rest to the planner.
